@@ -1,0 +1,15 @@
+# Google Benchmark suites, run by deploy/bench. Each suite is bench/<suite>_bench.cpp and builds
+# build/bench/wingman_bench_<suite>. Peers (scikit-fmm, PyTorch) live in bench/peers/.
+file(GLOB WINGMAN_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${WINGMAN_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  string(REPLACE "_bench" "" suite ${name})
+  add_executable(wingman_bench_${suite} ${src})
+  target_link_libraries(wingman_bench_${suite} PRIVATE benchmark::benchmark wingman_common)
+  foreach(lib wingman_planner wingman_worker wingman_learner wingman_transport wingman_dds)
+    if(TARGET ${lib})
+      target_link_libraries(wingman_bench_${suite} PRIVATE ${lib})
+    endif()
+  endforeach()
+  set_target_properties(wingman_bench_${suite} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endforeach()

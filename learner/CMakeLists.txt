@@ -1,0 +1,1 @@
+# Filled in by the learner work; see the issues.

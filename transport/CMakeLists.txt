@@ -1,0 +1,1 @@
+# Filled in by the transport work; see the issues.
