@@ -11,3 +11,20 @@ target_include_directories(security_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(security_tests PRIVATE
   WINGMAN_MAKE_CREDENTIALS="${WINGMAN_MAKE_CREDENTIALS}"
   WINGMAN_SECURITY_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+# A learner-shaped and a worker-shaped DDS process for the multi-host test (deploy/multihost).
+add_executable(wingman_dds_probe dds_probe.cpp)
+target_include_directories(wingman_dds_probe PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(wingman_dds_probe PRIVATE wingman_idl fastrtps)
+set_target_properties(wingman_dds_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# Many hosts on one machine: network namespaces + veth pairs (needs root; exit 77 = skipped).
+set(WINGMAN_NETNS_TEST ${PROJECT_SOURCE_DIR}/deploy/multihost/netns-test)
+add_test(NAME multihost_netns_discovery_server
+  COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery server --domain 61
+          --probe $<TARGET_FILE:wingman_dds_probe>)
+add_test(NAME multihost_netns_secure_peers
+  COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery peers --secure --domain 62
+          --probe $<TARGET_FILE:wingman_dds_probe>)
+set_tests_properties(multihost_netns_discovery_server multihost_netns_secure_peers PROPERTIES
+  LABELS slow TIMEOUT 180 SKIP_RETURN_CODE 77)

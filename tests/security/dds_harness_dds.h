@@ -45,6 +45,8 @@ struct ParticipantOptions {
   bool udp_only = false;    // no shared memory: hosts in network namespaces share /dev/shm
   std::vector<std::string> peers;  // IPv4 unicast initial peers (UDP-only discovery)
   std::string discovery_server;    // "IP:PORT": a client of `fastdds discovery`
+  // The server's GUID prefix: that of `fastdds discovery -i 0` by default (-i N: byte 2 is N).
+  std::string discovery_server_prefix = "44.53.00.5f.45.50.52.4f.53.49.4d.41";
   double lease_s = 0;              // participant lease duration (0: Fast DDS default, 20 s)
 };
 
@@ -81,7 +83,9 @@ class Participant : public fdds::DomainParticipantListener {
       locator.port = 0;  // 0: the well-known ports of every participant id
       builtin.initialPeersList.push_back(locator);
     }
-    if (!o.discovery_server.empty()) AddDiscoveryServer(qos, o.discovery_server);
+    if (!o.discovery_server.empty()) {
+      AddDiscoveryServer(qos, o.discovery_server, o.discovery_server_prefix);
+    }
     participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
         o.domain_id, qos, this, fdds::StatusMask::none());
     if (participant_ == nullptr) {
@@ -126,14 +130,16 @@ class Participant : public fdds::DomainParticipantListener {
   }
 
  private:
-  static void AddDiscoveryServer(fdds::DomainParticipantQos& qos, const std::string& address) {
+  static void AddDiscoveryServer(fdds::DomainParticipantQos& qos, const std::string& address,
+                                 const std::string& prefix) {
     const auto colon = address.find(':');
     if (colon == std::string::npos) {
       throw std::invalid_argument("discovery server '" + address + "' is not IP:PORT");
     }
     rtps::RemoteServerAttributes server;
-    // The default GUID prefix of `fastdds discovery -i 0`.
-    server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");
+    if (!server.ReadguidPrefix(prefix.c_str())) {
+      throw std::invalid_argument("discovery server GUID prefix '" + prefix + "' is not 12 hex bytes");
+    }
     rtps::Locator_t locator;
     rtps::IPLocator::setIPv4(locator, address.substr(0, colon));
     locator.port = static_cast<uint32_t>(std::stoul(address.substr(colon + 1)));
