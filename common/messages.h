@@ -14,7 +14,8 @@ namespace wingman {
 struct TransitionBatch {
   std::string run_id;
   uint32_t worker_id = 0;
-  uint64_t sequence = 0;        // per worker, +1 per batch: a gap is a lost batch
+  uint64_t incarnation = 0;     // changes when the worker restarts (its sequence restarts at 0)
+  uint64_t sequence = 0;        // per worker incarnation, +1 per batch: a gap is a lost batch
   uint64_t policy_version = 0;  // weights version the actions were taken with
   uint32_t obs_dim = 0;
   uint32_t count = 0;
@@ -30,6 +31,7 @@ struct TransitionBatch {
 struct RolloutSegment {
   std::string run_id;
   uint32_t worker_id = 0;
+  uint64_t incarnation = 0;
   uint64_t sequence = 0;
   uint64_t policy_version = 0;
   uint32_t obs_dim = 0;
@@ -70,6 +72,7 @@ struct EpisodeSummaryMessage {
 struct WorkerStatusMessage {
   std::string run_id;
   uint32_t worker_id = 0;
+  uint64_t incarnation = 0;
   uint64_t pid = 0;
   double wall_time = 0;
   uint64_t env_steps = 0;
@@ -77,6 +80,8 @@ struct WorkerStatusMessage {
   uint64_t policy_version = 0;
   double env_steps_per_s = 0;
   uint64_t samples_sent = 0;
+  uint64_t publish_failures = 0;  // writes that timed out or failed
+  uint64_t weights_rejected = 0;  // weights of another run or architecture
 };
 
 struct LearnerMetricsMessage {

@@ -1,1 +1,13 @@
-# Filled in by the transport work; see the issues.
+# wingman_transport: the transport interfaces, the learner inbox (validation, per-worker
+# bookkeeping, bounded queue), the in-process transport and the dummy environment. No DDS.
+add_library(wingman_transport STATIC learner_inbox.cpp inproc_transport.cpp dummy_env.cpp
+            worker_loop.cpp learner_service.cpp)
+target_include_directories(wingman_transport PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(wingman_transport PUBLIC wingman_common Threads::Threads)
+
+# wingman_dds: the DDS edge, only *_dds.* files (Fast DDS, generated types, IDL <-> plain).
+file(GLOB WINGMAN_DDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_dds.cpp)
+add_library(wingman_dds STATIC ${WINGMAN_DDS_SOURCES})
+target_link_libraries(wingman_dds PUBLIC wingman_transport wingman_idl fastrtps fastcdr)
+target_compile_definitions(wingman_dds PRIVATE
+  WINGMAN_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/wingman.xml")

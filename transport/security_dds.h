@@ -8,9 +8,8 @@
 // path below is made absolute and prefixed. Header-only so that any *_dds.* file can use it.
 #pragma once
 
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
-
 #include <array>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -21,7 +20,8 @@
 namespace wingman::transport {
 
 // The roles that make-credentials issues identities for.
-inline constexpr std::array<std::string_view, 3> kSecurityRoles = {"learner", "worker", "dashboard"};
+inline constexpr std::array<std::string_view, 3> kSecurityRoles = {"learner", "worker",
+                                                                   "dashboard"};
 
 // The (name, value) properties that enable DDS-Security for `role` with the credentials in `dir`.
 // Throws std::invalid_argument naming the role or the missing file.

@@ -1,0 +1,206 @@
+// The DDS transport between separate participants (same process, own domain ids): everything sent
+// arrives exactly once, invalid and foreign samples are counted, late joiners get the weights, and
+// the learner sees a worker go and come back.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <thread>
+
+#include "tests/transport/test_batches.h"
+#include "tests/transport/test_doubles.h"
+#include "transport/dummy_env.h"
+#include "transport/learner_service.h"
+#include "transport/transport_dds.h"
+#include "transport/worker_loop.h"
+
+namespace wingman::transport {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::CheckingPolicy;
+using testing::CountingTrainer;
+using testing::MakeBatch;
+
+TransportOptions Options(uint32_t domain) {
+  TransportOptions o;
+  o.domain_id = domain;
+  o.lost_after_s = 0.5;
+  return o;
+}
+
+// Polls `done` until it holds or 30 s passed (a bound against hanging, not a timing assertion).
+bool WaitFor(const std::function<bool()>& done) {
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(5ms);
+  }
+  return true;
+}
+
+TEST(DdsTransport, WorkersAndLearnerExchangeEverythingExactly) {
+  const TransportOptions t = Options(161);
+  auto learner = MakeDdsLearnerTransport(t, "run-dds", TransitionSpec{14, 5, 64});
+  constexpr int kWorkers = 2;
+  constexpr uint64_t kSteps = 6000;
+  std::atomic<bool> stop{false};
+  std::vector<WorkerLoopStats> stats(kWorkers);
+  std::vector<std::unique_ptr<CheckingPolicy>> policies;
+  std::vector<std::thread> threads;
+  for (int w = 0; w < kWorkers; ++w) {
+    policies.push_back(std::make_unique<CheckingPolicy>(5));
+    threads.emplace_back([&, w] {
+      auto transport = MakeDdsWorkerTransport(t, "run-dds");
+      DummyEnvOptions eo;
+      eo.num_envs = 8;
+      eo.seed = 7 * w;
+      DummyEnv env(eo);
+      WorkerLoopOptions o;
+      o.worker_id = w;
+      o.incarnation = 1;
+      o.run_id = "run-dds";
+      o.max_env_steps = kSteps;
+      o.seed = w;
+      // Wait until the learner matched, so that nothing is published into the void.
+      WeightsMessage first;
+      ASSERT_TRUE(WaitFor([&] { return transport->PollWeights(0, &first); }));
+      stats[w] = RunWorkerLoop(o, env, policies[w].get(), *transport, stop);
+      // Stay on the domain until the learner got everything (RELIABLE delivery needs the writer).
+      WaitFor([&] { return learner->inbox().Stats().transitions >= kWorkers * kSteps; });
+    });
+  }
+  CountingTrainer trainer;
+  LearnerServiceOptions lo;
+  lo.run_id = "run-dds";
+  lo.weights_every = 20;
+  lo.replay_ratio = 0.05;
+  lo.max_env_steps = kWorkers * kSteps;
+  lo.max_seconds = 60;  // a bound against hanging
+  const auto r = RunLearnerService(lo, &trainer, *learner, nullptr, nullptr, stop);
+  for (auto& th : threads) th.join();
+
+  EXPECT_EQ(r.stop_reason, "budget");
+  EXPECT_EQ(r.env_steps, kWorkers * kSteps);
+  EXPECT_EQ(trainer.transitions, kWorkers * kSteps);
+  uint64_t episodes = 0;
+  for (int w = 0; w < kWorkers; ++w) {
+    EXPECT_EQ(stats[w].publish_failures, 0u);
+    EXPECT_GT(policies[w]->loads.load(), 0);
+    episodes += stats[w].episodes;
+  }
+  EXPECT_TRUE(WaitFor([&] { return learner->inbox().Stats().episodes == episodes; }));
+  const InboxStats s = learner->inbox().Stats();
+  EXPECT_EQ(s.lost_batches, 0u);
+  EXPECT_EQ(s.rejected_total, 0u);
+  EXPECT_EQ(s.foreign_run, 0u);
+  const auto workers = learner->inbox().Workers();
+  ASSERT_EQ(workers.size(), 2u);
+  for (const auto& w : workers) {
+    EXPECT_EQ(w.transitions, kSteps);
+    EXPECT_GT(w.status.env_steps, 0u);
+  }
+}
+
+TEST(DdsTransport, LearnerRejectsAndCountsBadAndForeignSamples) {
+  const TransportOptions t = Options(162);
+  auto learner = MakeDdsLearnerTransport(t, "run-a", TransitionSpec{3, 2, 64});
+  auto rogue = MakeDdsWorkerTransport(t, "run-a");
+  // Wait for matching: a heartbeat arrives.
+  WorkerStatusMessage st;
+  st.run_id = "run-a";
+  st.worker_id = 1;
+  st.incarnation = 1;
+  ASSERT_TRUE(WaitFor([&] {
+    rogue->PublishStatus(st);
+    return learner->inbox().Stats().statuses > 0;
+  }));
+  auto nan = MakeBatch("run-a", 1, 0);
+  nan.obs[0] = std::nanf("");
+  auto dims = MakeBatch("run-a", 1, 1, 4, 7);
+  auto action = MakeBatch("run-a", 1, 2);
+  action.actions[0] = 9;
+  auto foreign = MakeBatch("run-b", 1, 3);
+  auto good = MakeBatch("run-a", 1, 4);
+  for (const auto* b : {&nan, &dims, &action, &foreign, &good})
+    ASSERT_TRUE(rogue->PublishTransitions(*b));
+  ASSERT_TRUE(WaitFor([&] {
+    const auto s = learner->inbox().Stats();
+    return s.rejected_total == 3 && s.foreign_run == 1 && s.batches == 1;
+  }));
+  const auto s = learner->inbox().Stats();
+  EXPECT_EQ(s.rejected[static_cast<size_t>(RejectReason::kNonFinite)], 1u);
+  EXPECT_EQ(s.rejected[static_cast<size_t>(RejectReason::kBadShape)], 1u);
+  EXPECT_EQ(s.rejected[static_cast<size_t>(RejectReason::kBadAction)], 1u);
+  // The good batch has sequence 4 and the rejected ones did not advance the sequence: 4 lost.
+  EXPECT_EQ(s.lost_batches, 4u);
+}
+
+TEST(DdsTransport, LateJoinerGetsTheLatestWeightsAndIgnoresOtherRuns) {
+  const TransportOptions t = Options(163);
+  auto learner = MakeDdsLearnerTransport(t, "run-w", TransitionSpec{3, 2, 64});
+  WeightsMessage w;
+  w.run_id = "run-w";
+  w.architecture = "mlp";
+  w.params.assign(40000, 0.5f);  // 160 KB: fragmented
+  for (uint64_t v = 1; v <= 5; ++v) {
+    w.version = v;
+    w.params[0] = static_cast<float>(v);
+    ASSERT_TRUE(learner->PublishWeights(w));
+  }
+  auto late = MakeDdsWorkerTransport(t, "run-w");
+  WeightsMessage got;
+  ASSERT_TRUE(WaitFor([&] { return late->PollWeights(0, &got); }));
+  EXPECT_EQ(got.version, 5u);  // KEEP_LAST 1: only the newest
+  EXPECT_EQ(got.params.size(), 40000u);
+  EXPECT_EQ(got.params[0], 5.f);
+
+  // Weights of another learner on the same domain are ignored and counted.
+  auto other = MakeDdsLearnerTransport(t, "run-x", TransitionSpec{3, 2, 64});
+  w.run_id = "run-x";
+  w.version = 9;
+  ASSERT_TRUE(other->PublishWeights(w));
+  ASSERT_TRUE(WaitFor([&] {
+    WeightsMessage ignored;
+    EXPECT_FALSE(late->PollWeights(5, &ignored));
+    return late->foreign_weights() >= 1;
+  }));
+}
+
+TEST(DdsTransport, LearnerSeesAWorkerGoLostAndComeBack) {
+  const TransportOptions t = Options(164);
+  auto learner = MakeDdsLearnerTransport(t, "run-l", TransitionSpec{3, 2, 64});
+  auto beat = [&](WorkerTransport& w, uint64_t incarnation) {
+    WorkerStatusMessage st;
+    st.run_id = "run-l";
+    st.worker_id = 3;
+    st.incarnation = incarnation;
+    st.pid = incarnation;
+    return w.PublishStatus(st);
+  };
+  auto state = [&] {
+    const auto ws = learner->inbox().Workers();
+    return ws.empty() ? WorkerRecord{} : ws[0];
+  };
+  {
+    auto first = MakeDdsWorkerTransport(t, "run-l");
+    ASSERT_TRUE(WaitFor([&] {
+      beat(*first, 10);
+      return state().pid == 10;
+    }));
+  }  // the worker goes away
+  ASSERT_TRUE(WaitFor([&] { return state().state == WorkerState::kLost; }));
+  auto second = MakeDdsWorkerTransport(t, "run-l");
+  ASSERT_TRUE(WaitFor([&] {
+    beat(*second, 20);
+    return state().state == WorkerState::kAlive && state().pid == 20;
+  }));
+  const WorkerRecord w = state();
+  EXPECT_EQ(w.times_lost, 1u);
+  EXPECT_EQ(w.times_back, 1u);
+  EXPECT_EQ(w.restarts, 1u);
+}
+
+}  // namespace
+}  // namespace wingman::transport

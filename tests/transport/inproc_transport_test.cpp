@@ -1,0 +1,142 @@
+#include "transport/inproc_transport.h"
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "tests/transport/test_doubles.h"
+#include "transport/dummy_env.h"
+#include "transport/learner_service.h"
+#include "transport/worker_loop.h"
+
+namespace wingman::transport {
+namespace {
+
+using testing::CheckingPolicy;
+using testing::CountingTrainer;
+
+TEST(DummyEnv, IsDeterministicUnderItsSeed) {
+  DummyEnvOptions o;
+  o.num_envs = 3;
+  o.seed = 9;
+  DummyEnv a(o), b(o);
+  std::vector<float> oa(3 * 14), ob(3 * 14), na(3 * 14), nb(3 * 14), ra(3), rb(3);
+  std::vector<uint8_t> ta(3), tb(3), ua(3), ub(3);
+  std::vector<EpisodeEnd> ea, eb;
+  a.Reset(oa.data());
+  b.Reset(ob.data());
+  const int32_t actions[3] = {4, 0, 2};
+  for (int t = 0; t < 60; ++t) {
+    a.Step(actions, oa.data(), na.data(), ra.data(), ta.data(), ua.data(), &ea);
+    b.Step(actions, ob.data(), nb.data(), rb.data(), tb.data(), ub.data(), &eb);
+    ASSERT_EQ(oa, ob);
+    ASSERT_EQ(na, nb);
+  }
+  ASSERT_EQ(ea.size(), eb.size());
+  EXPECT_GT(ea.size(), 3u);
+  EXPECT_EQ(ea[0].outcome, "goal");  // env 0 always moves right
+}
+
+TEST(DownsamplePath, KeepsEndpointsAndBound) {
+  std::vector<float> path;
+  for (int i = 0; i < 100; ++i) path.insert(path.end(), {float(i), 0.f, 1.f});
+  const auto d = DownsamplePath(path, 10);
+  ASSERT_EQ(d.size(), 30u);
+  EXPECT_EQ(d[0], 0.f);
+  EXPECT_EQ(d[27], 99.f);
+  EXPECT_EQ(DownsamplePath(path, 200), path);
+}
+
+TEST(InProcTransport, WorkersAndLearnerExchangeEverythingExactly) {
+  TransportOptions t;
+  t.inbox_batches = 8;  // small, so that back-pressure really happens
+  InProcHub hub("run-1", TransitionSpec{14, 5, 64}, t);
+  constexpr uint64_t kStepsPerWorker = 4000;
+  constexpr int kWorkers = 3;
+  std::atomic<bool> stop{false};
+  std::vector<WorkerLoopStats> stats(kWorkers);
+  std::vector<std::unique_ptr<CheckingPolicy>> policies;
+  std::vector<std::thread> threads;
+  for (int w = 0; w < kWorkers; ++w) {
+    policies.push_back(std::make_unique<CheckingPolicy>(5));
+    threads.emplace_back([&, w] {
+      DummyEnvOptions eo;
+      eo.num_envs = 4;
+      eo.seed = 100 * w;
+      DummyEnv env(eo);
+      WorkerLoopOptions o;
+      o.worker_id = w;
+      o.incarnation = 1;
+      o.run_id = "run-1";
+      o.max_env_steps = kStepsPerWorker;
+      o.epsilon = 0.5;
+      o.seed = w;
+      auto transport = hub.MakeWorker();
+      stats[w] = RunWorkerLoop(o, env, policies[w].get(), *transport, stop);
+    });
+  }
+  CountingTrainer trainer;
+  LearnerServiceOptions lo;
+  lo.run_id = "run-1";
+  lo.weights_every = 10;
+  lo.replay_ratio = 0.05;
+  lo.max_env_steps = kWorkers * kStepsPerWorker;
+  lo.metrics_period_s = 0.01;
+  int records = 0;
+  auto learner = hub.MakeLearner();
+  const auto r = RunLearnerService(
+      lo, &trainer, *learner, nullptr,
+      [&](const nlohmann::json& j) { records += j["type"] == "learner"; }, stop);
+  for (auto& th : threads) th.join();
+
+  EXPECT_EQ(r.stop_reason, "budget");
+  EXPECT_EQ(r.env_steps, kWorkers * kStepsPerWorker);
+  EXPECT_EQ(trainer.transitions, kWorkers * kStepsPerWorker);
+  EXPECT_EQ(trainer.max_action, 4);
+  // The replay ratio holds: floor(0.05 * env steps) updates (the last pass may stop short).
+  EXPECT_LE(r.updates, static_cast<uint64_t>(0.05 * r.env_steps));
+  EXPECT_GE(r.updates + 64, static_cast<uint64_t>(0.05 * r.env_steps));
+  EXPECT_EQ(r.version, 2 + r.updates / 10);  // initial + every 10 updates + final
+  uint64_t episodes = 0;
+  for (int w = 0; w < kWorkers; ++w) {
+    EXPECT_EQ(stats[w].env_steps, kStepsPerWorker);
+    EXPECT_EQ(stats[w].publish_failures, 0u);
+    EXPECT_GT(stats[w].policy_version, 0u);
+    EXPECT_GT(policies[w]->loads.load(), 0);
+    episodes += stats[w].episodes;
+  }
+  EXPECT_EQ(r.episodes, episodes);
+  const InboxStats s = hub.inbox().Stats();
+  EXPECT_EQ(s.lost_batches, 0u);
+  EXPECT_EQ(s.rejected_total, 0u);
+  EXPECT_EQ(s.transitions, kWorkers * kStepsPerWorker);
+  EXPECT_GT(records, 0);
+  ASSERT_TRUE(hub.latest_metrics());
+  EXPECT_EQ(hub.latest_metrics()->run_id, "run-1");
+  const auto workers = hub.inbox().Workers();
+  ASSERT_EQ(workers.size(), static_cast<size_t>(kWorkers));
+  for (const auto& w : workers) EXPECT_EQ(w.transitions, kStepsPerWorker);
+}
+
+TEST(InProcTransport, WorkerIgnoresWeightsOfAnotherRun) {
+  TransportOptions t;
+  InProcHub hub("run-1", TransitionSpec{14, 5, 64}, t);
+  auto learner = hub.MakeLearner();
+  auto worker = hub.MakeWorker();
+  WeightsMessage w;
+  w.run_id = "run-2";
+  w.version = 3;
+  learner->PublishWeights(w);
+  WeightsMessage got;
+  EXPECT_FALSE(worker->PollWeights(0, &got));
+  EXPECT_EQ(worker->foreign_weights(), 1u);
+  w.run_id = "run-1";
+  w.version = 4;
+  learner->PublishWeights(w);
+  EXPECT_TRUE(worker->PollWeights(0, &got));
+  EXPECT_EQ(got.version, 4u);
+  EXPECT_FALSE(worker->PollWeights(4, &got));  // nothing newer
+}
+
+}  // namespace
+}  // namespace wingman::transport

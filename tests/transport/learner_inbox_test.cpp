@@ -1,0 +1,173 @@
+#include "transport/learner_inbox.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "tests/transport/test_batches.h"
+
+namespace wingman::transport {
+namespace {
+
+using testing::MakeBatch;
+using namespace std::chrono_literals;
+
+constexpr TransitionSpec kSpec{3, 2, 64};
+
+size_t Rejected(const LearnerInbox& inbox, RejectReason r) {
+  return inbox.Stats().rejected[static_cast<size_t>(r)];
+}
+
+TEST(LearnerInbox, AcceptsValidBatchesAndHandsThemOverInOrder) {
+  LearnerInbox inbox("run", kSpec, 16, 10.0);
+  inbox.OnTransitions(MakeBatch("run", 0, 0));
+  inbox.OnTransitions(MakeBatch("run", 0, 1));
+  std::vector<TransitionBatch> out;
+  ASSERT_EQ(inbox.DrainTransitions(&out, 10, 0ms), 2u);
+  EXPECT_EQ(out[0].sequence, 0u);
+  EXPECT_EQ(out[1].sequence, 1u);
+  EXPECT_EQ(out[1].rewards, MakeBatch("run", 0, 1).rewards);
+  const InboxStats s = inbox.Stats();
+  EXPECT_EQ(s.batches, 2u);
+  EXPECT_EQ(s.transitions, 8u);
+  EXPECT_EQ(s.lost_batches, 0u);
+  EXPECT_EQ(s.rejected_total, 0u);
+}
+
+TEST(LearnerInbox, IgnoresAndCountsSamplesOfAnotherRun) {
+  LearnerInbox inbox("run-a", kSpec, 16, 10.0);
+  inbox.OnTransitions(MakeBatch("run-b", 0, 0));
+  EpisodeSummaryMessage e;
+  e.run_id = "run-b";
+  inbox.OnEpisode(std::move(e));
+  WorkerStatusMessage st;
+  st.run_id = "run-b";
+  inbox.OnStatus(st);
+  std::vector<TransitionBatch> out;
+  EXPECT_EQ(inbox.DrainTransitions(&out, 10, 0ms), 0u);
+  EXPECT_EQ(inbox.Stats().foreign_run, 3u);
+  EXPECT_TRUE(inbox.Workers().empty());
+}
+
+TEST(LearnerInbox, RejectsInvalidSamplesPerReason) {
+  LearnerInbox inbox("run", kSpec, 16, 10.0, /*max_workers=*/8);
+  auto nan_obs = MakeBatch("run", 0, 0);
+  nan_obs.obs[2] = std::nanf("");
+  auto inf_reward = MakeBatch("run", 0, 1);
+  inf_reward.rewards[0] = INFINITY;
+  auto inf_next = MakeBatch("run", 0, 2);
+  inf_next.next_obs[5] = -INFINITY;
+  auto wrong_dim = MakeBatch("run", 0, 3, 4, /*obs_dim=*/5);
+  auto short_actions = MakeBatch("run", 0, 4);
+  short_actions.actions.pop_back();
+  auto empty = MakeBatch("run", 0, 5, 0);
+  auto too_many = MakeBatch("run", 0, 6, 65);
+  auto negative_action = MakeBatch("run", 0, 7);
+  negative_action.actions[1] = -1;
+  auto big_action = MakeBatch("run", 0, 8);
+  big_action.actions[0] = 2;  // num_actions = 2
+  auto bad_worker = MakeBatch("run", 8, 0);
+  for (auto* b : {&nan_obs, &inf_reward, &inf_next, &wrong_dim, &short_actions, &empty, &too_many,
+                  &negative_action, &big_action, &bad_worker}) {
+    inbox.OnTransitions(std::move(*b));
+  }
+  EXPECT_EQ(Rejected(inbox, RejectReason::kNonFinite), 3u);
+  EXPECT_EQ(Rejected(inbox, RejectReason::kBadShape), 4u);
+  EXPECT_EQ(Rejected(inbox, RejectReason::kBadAction), 2u);
+  EXPECT_EQ(Rejected(inbox, RejectReason::kBadWorker), 1u);
+  EXPECT_EQ(inbox.Stats().rejected_total, 10u);
+  EXPECT_EQ(inbox.Stats().batches, 0u);
+  std::vector<TransitionBatch> out;
+  EXPECT_EQ(inbox.DrainTransitions(&out, 100, 0ms), 0u);
+  const auto workers = inbox.Workers();
+  ASSERT_EQ(workers.size(), 1u);  // worker 8 is out of range and not tracked
+  EXPECT_EQ(workers[0].rejected, 9u);
+}
+
+TEST(LearnerInbox, CountsSequenceGapsPerWorkerAsLost) {
+  LearnerInbox inbox("run", kSpec, 64, 10.0);
+  for (uint64_t seq : {0, 1, 4, 5, 9}) inbox.OnTransitions(MakeBatch("run", 1, seq));
+  for (uint64_t seq : {0, 1, 2}) inbox.OnTransitions(MakeBatch("run", 2, seq));
+  const auto workers = inbox.Workers();
+  ASSERT_EQ(workers.size(), 2u);
+  EXPECT_EQ(workers[0].lost_batches, 2u + 3u);  // 2,3 and 6,7,8
+  EXPECT_EQ(workers[1].lost_batches, 0u);
+  EXPECT_EQ(inbox.Stats().lost_batches, 5u);
+}
+
+TEST(LearnerInbox, AWorkerRestartRestartsItsSequenceWithoutCountingLosses) {
+  LearnerInbox inbox("run", kSpec, 64, 10.0);
+  for (uint64_t seq : {0, 1, 2, 3}) inbox.OnTransitions(MakeBatch("run", 0, seq, 4, 3, 100));
+  for (uint64_t seq : {0, 1}) inbox.OnTransitions(MakeBatch("run", 0, seq, 4, 3, 200));
+  // A late batch of the old incarnation is data, but does not disturb the new sequence.
+  inbox.OnTransitions(MakeBatch("run", 0, 4, 4, 3, 100));
+  inbox.OnTransitions(MakeBatch("run", 0, 2, 4, 3, 200));
+  const auto w = inbox.Workers().at(0);
+  EXPECT_EQ(w.restarts, 1u);
+  EXPECT_EQ(w.incarnation, 200u);
+  EXPECT_EQ(w.lost_batches, 0u);
+  EXPECT_EQ(w.batches, 8u);
+}
+
+TEST(LearnerInbox, TracksPolicyLag) {
+  LearnerInbox inbox("run", kSpec, 64, 10.0);
+  inbox.SetLearnerVersion(7);
+  auto b = MakeBatch("run", 3, 0);
+  b.policy_version = 4;
+  inbox.OnTransitions(std::move(b));
+  auto c = MakeBatch("run", 3, 1);
+  c.policy_version = 6;
+  inbox.OnTransitions(std::move(c));
+  const auto w = inbox.Workers().at(0);
+  EXPECT_EQ(w.policy_lag, 1u);
+  EXPECT_EQ(w.max_policy_lag, 3u);
+  EXPECT_EQ(w.acting_version, 6u);
+}
+
+TEST(LearnerInbox, WorkerIsLostWhenSilentAndBackWhenHeardAgain) {
+  LearnerInbox inbox("run", kSpec, 64, /*lost_after_s=*/0.05);
+  WorkerStatusMessage st;
+  st.run_id = "run";
+  st.worker_id = 5;
+  st.incarnation = 1;
+  st.pid = 1234;
+  inbox.OnStatus(st);
+  EXPECT_EQ(inbox.Workers().at(0).state, WorkerState::kAlive);
+  EXPECT_EQ(inbox.Workers().at(0).pid, 1234u);
+  std::this_thread::sleep_for(120ms);
+  auto w = inbox.Workers().at(0);
+  EXPECT_EQ(w.state, WorkerState::kLost);
+  EXPECT_EQ(w.times_lost, 1u);
+  inbox.OnStatus(st);
+  w = inbox.Workers().at(0);
+  EXPECT_EQ(w.state, WorkerState::kAlive);
+  EXPECT_EQ(w.times_back, 1u);
+}
+
+TEST(LearnerInbox, FullQueueBlocksTheProducerInsteadOfDropping) {
+  LearnerInbox inbox("run", kSpec, /*capacity=*/2, 10.0);
+  std::atomic<int> pushed{0};
+  std::thread producer([&] {
+    for (uint64_t s = 0; s < 5; ++s) {
+      inbox.OnTransitions(MakeBatch("run", 0, s));
+      ++pushed;
+    }
+  });
+  while (pushed.load() < 2) std::this_thread::yield();
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(pushed.load(), 2);  // the third push waits for room, it is not dropped
+  EXPECT_EQ(inbox.queued_batches(), 2u);
+  std::vector<TransitionBatch> out;
+  while (out.size() < 5) inbox.DrainTransitions(&out, 10, 100ms);
+  producer.join();
+  for (size_t i = 0; i < out.size(); ++i) EXPECT_EQ(out[i].sequence, i);
+  EXPECT_EQ(inbox.Stats().lost_batches, 0u);
+}
+
+TEST(LearnerInbox, RejectsAnImpossibleSpec) {
+  EXPECT_THROW(LearnerInbox("run", TransitionSpec{0, 2, 64}, 4, 1.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace wingman::transport

@@ -1,0 +1,70 @@
+#include "transport/dummy_env.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace wingman::transport {
+
+DummyEnv::DummyEnv(const DummyEnvOptions& options) : o_(options) {
+  if (o_.num_envs < 1 || o_.obs_dim < 2 || o_.num_actions < 1 || o_.max_steps < 1) {
+    throw std::invalid_argument(
+        "DummyEnv: need num_envs >= 1, obs_dim >= 2, num_actions >= 1, "
+        "max_steps >= 1, got " +
+        std::to_string(o_.num_envs) + ", " + std::to_string(o_.obs_dim) + ", " +
+        std::to_string(o_.num_actions) + ", " + std::to_string(o_.max_steps));
+  }
+  for (int e = 0; e < o_.num_envs; ++e) rngs_.emplace_back(o_.seed + e);
+  x_.assign(o_.num_envs, 0.5);
+  t_.assign(o_.num_envs, 0);
+  returns_.assign(o_.num_envs, 0.f);
+}
+
+void DummyEnv::ResetOne(int e) {
+  x_[e] = std::uniform_real_distribution<double>(0.3, 0.7)(rngs_[e]);
+  t_[e] = 0;
+  returns_[e] = 0;
+}
+
+void DummyEnv::Observe(int e, float* out) const {
+  out[0] = static_cast<float>(x_[e]);
+  out[1] = static_cast<float>(t_[e]) / o_.max_steps;
+  for (int i = 2; i < o_.obs_dim; ++i) out[i] = static_cast<float>(std::sin(i * x_[e]));
+}
+
+void DummyEnv::Reset(float* obs) {
+  for (int e = 0; e < o_.num_envs; ++e) {
+    ResetOne(e);
+    Observe(e, obs + static_cast<size_t>(e) * o_.obs_dim);
+  }
+}
+
+void DummyEnv::Step(const int32_t* actions, float* obs, float* next_obs, float* reward,
+                    uint8_t* terminal, uint8_t* truncated, std::vector<EpisodeEnd>* ended) {
+  const double centre = 0.5 * (o_.num_actions - 1);
+  for (int e = 0; e < o_.num_envs; ++e) {
+    x_[e] += (actions[e] - centre) * o_.step;
+    ++t_[e];
+    const bool goal = x_[e] >= 1.0, crash = x_[e] <= 0.0, timeout = t_[e] >= o_.max_steps;
+    reward[e] = goal ? 1.f : crash ? -1.f : -0.01f;
+    terminal[e] = goal || crash;
+    truncated[e] = !terminal[e] && timeout;
+    returns_[e] += reward[e];
+    float* o = obs + static_cast<size_t>(e) * o_.obs_dim;
+    Observe(e, next_obs + static_cast<size_t>(e) * o_.obs_dim);
+    if (terminal[e] || truncated[e]) {
+      EpisodeEnd end;
+      end.env = e;
+      end.outcome = goal ? "goal" : crash ? "collision_building" : "timeout";
+      end.scenario = "dummy";
+      end.episode_return = returns_[e];
+      end.length = static_cast<uint32_t>(t_[e]);
+      end.min_separation = 0;
+      end.path = {static_cast<float>(x_[e]), 0.f, 0.f};
+      ended->push_back(std::move(end));
+      ResetOne(e);
+    }
+    Observe(e, o);
+  }
+}
+
+}  // namespace wingman::transport

@@ -1,0 +1,226 @@
+#include "transport/learner_inbox.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace wingman::transport {
+
+const char* ToString(RejectReason reason) {
+  switch (reason) {
+    case RejectReason::kBadShape:
+      return "bad_shape";
+    case RejectReason::kNonFinite:
+      return "non_finite";
+    case RejectReason::kBadAction:
+      return "bad_action";
+    case RejectReason::kBadWorker:
+      return "bad_worker";
+    case RejectReason::kCount:
+      break;
+  }
+  return "unknown";
+}
+
+const char* ToString(WorkerState state) { return state == WorkerState::kAlive ? "alive" : "lost"; }
+
+namespace {
+bool AllFinite(const std::vector<float>& v) {
+  for (float x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
+}  // namespace
+
+bool ValidateBatch(const TransitionBatch& b, const TransitionSpec& spec, RejectReason* reason) {
+  const size_t n = b.count;
+  const size_t obs = static_cast<size_t>(b.count) * spec.obs_dim;
+  if (b.obs_dim != spec.obs_dim || n == 0 || n > spec.max_count || b.obs.size() != obs ||
+      b.next_obs.size() != obs || b.actions.size() != n || b.rewards.size() != n ||
+      b.terminal.size() != n || b.truncated.size() != n) {
+    *reason = RejectReason::kBadShape;
+    return false;
+  }
+  if (!AllFinite(b.obs) || !AllFinite(b.next_obs) || !AllFinite(b.rewards)) {
+    *reason = RejectReason::kNonFinite;
+    return false;
+  }
+  for (int32_t a : b.actions) {
+    if (a < 0 || static_cast<uint32_t>(a) >= spec.num_actions) {
+      *reason = RejectReason::kBadAction;
+      return false;
+    }
+  }
+  return true;
+}
+
+LearnerInbox::LearnerInbox(std::string run_id, TransitionSpec spec, size_t capacity_batches,
+                           double lost_after_s, uint32_t max_workers)
+    : run_id_(std::move(run_id)),
+      spec_(spec),
+      lost_after_s_(lost_after_s),
+      max_workers_(max_workers),
+      queue_(capacity_batches) {
+  if (spec.obs_dim == 0 || spec.num_actions == 0) {
+    throw std::invalid_argument(
+        "LearnerInbox: obs_dim and num_actions must be > 0, got obs_dim = " +
+        std::to_string(spec.obs_dim) + ", num_actions = " + std::to_string(spec.num_actions));
+  }
+}
+
+double LearnerInbox::Now() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+WorkerRecord& LearnerInbox::Touch(uint32_t worker_id, uint64_t incarnation) {
+  const double now = Now();
+  auto [it, inserted] = workers_.try_emplace(worker_id);
+  WorkerRecord& w = it->second;
+  if (inserted) {
+    w.worker_id = worker_id;
+    w.incarnation = incarnation;
+  } else if (incarnation > w.incarnation) {  // the worker restarted: its sequence restarts
+    w.incarnation = incarnation;
+    w.next_sequence = 0;
+    ++w.restarts;
+  }
+  if (w.state == WorkerState::kLost) {
+    w.state = WorkerState::kAlive;
+    ++w.times_back;
+  }
+  w.last_seen_s = now;
+  return w;
+}
+
+void LearnerInbox::OnTransitions(TransitionBatch&& batch) {
+  {
+    std::lock_guard lock(mutex_);
+    if (batch.run_id != run_id_) {
+      ++stats_.foreign_run;
+      return;
+    }
+    RejectReason reason{};
+    const bool valid = batch.worker_id < max_workers_ ? ValidateBatch(batch, spec_, &reason)
+                                                      : (reason = RejectReason::kBadWorker, false);
+    if (!valid) {
+      ++stats_.rejected[static_cast<size_t>(reason)];
+      ++stats_.rejected_total;
+      if (reason != RejectReason::kBadWorker) ++Touch(batch.worker_id, batch.incarnation).rejected;
+      return;
+    }
+    WorkerRecord& w = Touch(batch.worker_id, batch.incarnation);
+    if (batch.incarnation == w.incarnation) {
+      if (batch.sequence > w.next_sequence) {
+        const uint64_t gap = batch.sequence - w.next_sequence;
+        w.lost_batches += gap;
+        stats_.lost_batches += gap;
+      }
+      if (batch.sequence >= w.next_sequence) w.next_sequence = batch.sequence + 1;
+    }
+    ++w.batches;
+    w.transitions += batch.count;
+    w.acting_version = batch.policy_version;
+    w.policy_lag =
+        learner_version_ > batch.policy_version ? learner_version_ - batch.policy_version : 0;
+    if (w.policy_lag > w.max_policy_lag) w.max_policy_lag = w.policy_lag;
+    ++stats_.batches;
+    stats_.transitions += batch.count;
+  }
+  // Outside the lock: wait for room (back-pressure), never drop a valid batch.
+  using namespace std::chrono_literals;
+  bool waited = false;
+  while (!queue_.Push(std::move(batch), 100ms)) {
+    if (queue_.closed()) return;
+    waited = true;
+  }
+  if (waited) {
+    std::lock_guard lock(mutex_);
+    ++stats_.queue_waits;
+  }
+}
+
+void LearnerInbox::OnEpisode(EpisodeSummaryMessage&& episode) {
+  std::lock_guard lock(mutex_);
+  if (episode.run_id != run_id_) {
+    ++stats_.foreign_run;
+    return;
+  }
+  if (episode.worker_id >= max_workers_) {
+    ++stats_.rejected[static_cast<size_t>(RejectReason::kBadWorker)];
+    ++stats_.rejected_total;
+    return;
+  }
+  ++stats_.episodes;
+  if (episodes_.size() >= kMaxPendingEpisodes) {
+    ++stats_.episodes_overflow;
+    return;
+  }
+  episodes_.push_back(std::move(episode));
+}
+
+void LearnerInbox::OnStatus(const WorkerStatusMessage& status) {
+  std::lock_guard lock(mutex_);
+  if (status.run_id != run_id_) {
+    ++stats_.foreign_run;
+    return;
+  }
+  if (status.worker_id >= max_workers_) {
+    ++stats_.rejected[static_cast<size_t>(RejectReason::kBadWorker)];
+    ++stats_.rejected_total;
+    return;
+  }
+  ++stats_.statuses;
+  WorkerRecord& w = Touch(status.worker_id, status.incarnation);
+  if (status.incarnation == w.incarnation) {
+    w.pid = status.pid;
+    w.status = status;
+  }
+}
+
+void LearnerInbox::CountForeign() {
+  std::lock_guard lock(mutex_);
+  ++stats_.foreign_run;
+}
+
+size_t LearnerInbox::DrainTransitions(std::vector<TransitionBatch>* out, size_t max_batches,
+                                      std::chrono::milliseconds wait) {
+  return queue_.PopMany(out, max_batches, wait);
+}
+
+size_t LearnerInbox::DrainEpisodes(std::vector<EpisodeSummaryMessage>* out) {
+  std::lock_guard lock(mutex_);
+  const size_t n = episodes_.size();
+  for (auto& e : episodes_) out->push_back(std::move(e));
+  episodes_.clear();
+  return n;
+}
+
+void LearnerInbox::SetLearnerVersion(uint64_t version) {
+  std::lock_guard lock(mutex_);
+  learner_version_ = version;
+}
+
+void LearnerInbox::UpdateStatesLocked(double now) {
+  for (auto& [id, w] : workers_) {
+    if (w.state == WorkerState::kAlive && now - w.last_seen_s > lost_after_s_) {
+      w.state = WorkerState::kLost;
+      ++w.times_lost;
+    }
+  }
+}
+
+std::vector<WorkerRecord> LearnerInbox::Workers() {
+  std::lock_guard lock(mutex_);
+  UpdateStatesLocked(Now());
+  std::vector<WorkerRecord> out;
+  out.reserve(workers_.size());
+  for (const auto& [id, w] : workers_) out.push_back(w);
+  return out;
+}
+
+InboxStats LearnerInbox::Stats() const {
+  std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+}  // namespace wingman::transport

@@ -1,0 +1,116 @@
+// Where every sample the learner receives arrives, whatever the transport: it ignores samples of
+// other runs, rejects invalid ones (per reason), counts per-worker sequence gaps as lost batches,
+// follows each worker through its heartbeats (alive / lost / back) and its policy lag, and hands
+// valid batches to the training loop through a bounded queue.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "common/messages.h"
+#include "transport/bounded_queue.h"
+
+namespace wingman::transport {
+
+// What a valid TransitionBatch looks like for this learner.
+struct TransitionSpec {
+  uint32_t obs_dim = 0;
+  uint32_t num_actions = 0;
+  uint32_t max_count = 4096;  // transitions per batch
+};
+
+enum class RejectReason { kBadShape, kNonFinite, kBadAction, kBadWorker, kCount };
+const char* ToString(RejectReason reason);  // bad_shape | non_finite | bad_action | bad_worker
+
+// Checks a batch against `spec`; returns true if valid, else sets *reason.
+bool ValidateBatch(const TransitionBatch& batch, const TransitionSpec& spec, RejectReason* reason);
+
+enum class WorkerState { kAlive, kLost };
+const char* ToString(WorkerState state);  // alive | lost
+
+struct WorkerRecord {
+  uint32_t worker_id = 0;
+  WorkerState state = WorkerState::kAlive;
+  uint64_t incarnation = 0;  // current incarnation (process start)
+  uint64_t pid = 0;
+  double last_seen_s = 0;  // inbox clock, seconds
+  uint64_t batches = 0;
+  uint64_t transitions = 0;
+  uint64_t lost_batches = 0;  // sequence gaps
+  uint64_t rejected = 0;
+  uint64_t restarts = 0;  // incarnation changes
+  uint64_t times_lost = 0;
+  uint64_t times_back = 0;      // lost -> alive again
+  uint64_t acting_version = 0;  // policy version of its last batch
+  uint64_t policy_lag = 0;      // learner version - acting version, at its last batch
+  uint64_t max_policy_lag = 0;
+  uint64_t next_sequence = 0;  // expected sequence of the next batch of this incarnation
+  WorkerStatusMessage status;  // last heartbeat
+};
+
+struct InboxStats {
+  uint64_t batches = 0;  // accepted
+  uint64_t transitions = 0;
+  uint64_t foreign_run = 0;  // samples of another run (all topics), ignored
+  std::array<uint64_t, static_cast<size_t>(RejectReason::kCount)> rejected{};
+  uint64_t rejected_total = 0;
+  uint64_t lost_batches = 0;
+  uint64_t episodes = 0;
+  uint64_t statuses = 0;
+  uint64_t queue_waits = 0;        // pushes that found the queue full and waited (back-pressure)
+  uint64_t episodes_overflow = 0;  // episode summaries dropped because nobody drained them
+};
+
+class LearnerInbox {
+ public:
+  LearnerInbox(std::string run_id, TransitionSpec spec, size_t capacity_batches,
+               double lost_after_s, uint32_t max_workers = 4096);
+
+  // Called by the transport's receive side. OnTransitions blocks while the queue is full
+  // (back-pressure) until there is room or the inbox is closed.
+  void OnTransitions(TransitionBatch&& batch);
+  void OnEpisode(EpisodeSummaryMessage&& episode);
+  void OnStatus(const WorkerStatusMessage& status);
+  // Samples of other topics the transport saw with a foreign run id.
+  void CountForeign();
+
+  // The training loop: moves up to `max_batches` valid batches into *out (waits up to `wait`).
+  size_t DrainTransitions(std::vector<TransitionBatch>* out, size_t max_batches,
+                          std::chrono::milliseconds wait);
+  size_t DrainEpisodes(std::vector<EpisodeSummaryMessage>* out);
+
+  void SetLearnerVersion(uint64_t version);
+  // Updates alive/lost from the time since each worker was last heard of, then returns all.
+  std::vector<WorkerRecord> Workers();
+  InboxStats Stats() const;
+  size_t queued_batches() const { return queue_.size(); }
+  void Close() { queue_.Close(); }
+
+  const std::string& run_id() const { return run_id_; }
+  const TransitionSpec& spec() const { return spec_; }
+  double Now() const;  // seconds since the inbox was made
+
+ private:
+  WorkerRecord& Touch(uint32_t worker_id, uint64_t incarnation);  // mutex_ held
+  void UpdateStatesLocked(double now);
+
+  const std::string run_id_;
+  const TransitionSpec spec_;
+  const double lost_after_s_;
+  const uint32_t max_workers_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  BoundedQueue<TransitionBatch> queue_;
+  mutable std::mutex mutex_;
+  std::map<uint32_t, WorkerRecord> workers_;
+  InboxStats stats_;
+  uint64_t learner_version_ = 0;
+  std::vector<EpisodeSummaryMessage> episodes_;
+  static constexpr size_t kMaxPendingEpisodes = 100000;
+};
+
+}  // namespace wingman::transport

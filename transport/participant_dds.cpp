@@ -1,0 +1,102 @@
+#include "transport/participant_dds.h"
+
+#include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <fastdds/dds/topic/qos/TopicQos.hpp>
+#include <filesystem>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+
+#ifndef WINGMAN_DEFAULT_QOS_FILE
+#error "WINGMAN_DEFAULT_QOS_FILE must name deploy/qos/wingman.xml"
+#endif
+
+namespace wingman::transport {
+
+namespace dds = eprosima::fastdds::dds;
+
+std::string ResolveQosFile(const TransportOptions& options) {
+  if (!options.qos_file.empty()) return options.qos_file;
+  if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); env && *env) return env;
+  return WINGMAN_DEFAULT_QOS_FILE;
+}
+
+void LoadQosProfiles(const std::string& file) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard lock(mutex);
+  if (loaded.count(file)) return;
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  // Loads $FASTRTPS_DEFAULT_PROFILES_FILE if set; without this call the default participant QoS
+  // ignores the XML.
+  factory->load_profiles();
+  const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  if (!(env && std::filesystem::path(env) == std::filesystem::path(file))) {
+    if (!std::filesystem::exists(file)) {
+      throw std::runtime_error("Fast DDS QoS profile file '" + file + "' does not exist");
+    }
+    if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("Fast DDS rejected the QoS profile file '" + file + "'");
+    }
+  }
+  loaded.insert(file);
+}
+
+ParticipantDds::ParticipantDds(const TransportOptions& options) {
+  const std::string file = ResolveQosFile(options);
+  LoadQosProfiles(file);
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  participant_ =
+      factory->create_participant_with_profile(options.domain_id, options.participant_profile);
+  if (!participant_) {
+    throw std::runtime_error("DDS: cannot create a participant on domain " +
+                             std::to_string(options.domain_id) + " with profile '" +
+                             options.participant_profile + "' of '" + file +
+                             "' (missing profile, or an element Fast DDS does not know)");
+  }
+  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw std::runtime_error("DDS: cannot create the publisher or subscriber");
+  }
+}
+
+ParticipantDds::~ParticipantDds() {
+  participant_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+dds::Topic* ParticipantDds::MakeTopic(const char* name, dds::TypeSupport type) {
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error(std::string("DDS: cannot register type ") + type.get_type_name());
+  }
+  dds::Topic* topic =
+      participant_->create_topic(name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+  if (!topic) throw std::runtime_error(std::string("DDS: cannot create topic ") + name);
+  return topic;
+}
+
+dds::DataWriter* ParticipantDds::MakeWriter(dds::Topic* topic, const char* profile) {
+  dds::DataWriter* writer = publisher_->create_datawriter_with_profile(topic, profile);
+  if (!writer) {
+    throw std::runtime_error(std::string("DDS: cannot create a writer on ") + topic->get_name() +
+                             " with profile '" + profile + "' (missing or invalid profile)");
+  }
+  return writer;
+}
+
+dds::DataReader* ParticipantDds::MakeReader(dds::Topic* topic, const char* profile) {
+  dds::DataReader* reader = subscriber_->create_datareader_with_profile(topic, profile);
+  if (!reader) {
+    throw std::runtime_error(std::string("DDS: cannot create a reader on ") + topic->get_name() +
+                             " with profile '" + profile + "' (missing or invalid profile)");
+  }
+  return reader;
+}
+
+}  // namespace wingman::transport

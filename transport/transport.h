@@ -1,0 +1,73 @@
+// The transport between workers and the learner, free of DDS. Two implementations share these
+// interfaces: the in-process one (threads, bounded queues; inproc_transport.h) for debugging and
+// fast tests, and the DDS one (*_dds.h) for real runs. Only the wiring differs (Sample Factory).
+//
+// Worker side: publish TransitionBatch / EpisodeSummary / WorkerStatus, poll the latest Weights.
+// Learner side: received samples go through a LearnerInbox (validation, per-worker bookkeeping,
+// a bounded queue the training loop drains); the learner publishes versioned Weights and metrics.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "common/messages.h"
+#include "transport/learner_inbox.h"
+
+namespace wingman::transport {
+
+struct TransportOptions {
+  std::string kind = "dds";  // dds | inproc
+  uint32_t domain_id = 17;   // DDS domain of the run; tests use their own
+  std::string qos_file;      // empty: $FASTRTPS_DEFAULT_PROFILES_FILE, else deploy/qos/wingman.xml
+  std::string participant_profile = "wingman_shm";
+  uint32_t batch_transitions = 64;  // transitions per TransitionBatch sample
+  uint32_t inbox_batches = 4096;    // learner's bounded queue (batches)
+  double heartbeat_s = 0.25;        // worker status period
+  double lost_after_s = 2.0;        // a worker silent this long is marked lost
+
+  template <class V>
+  void Visit(V& v) {
+    v.Choice("kind", kind, "transport between workers and learner", {"dds", "inproc"});
+    v.Field("domain_id", domain_id, "DDS domain id of the run", 0, 232);
+    v.Field(
+        "qos_file", qos_file,
+        "Fast DDS XML profiles (empty: $FASTRTPS_DEFAULT_PROFILES_FILE or deploy/qos/wingman.xml)");
+    v.Choice("participant_profile", participant_profile,
+             "participant profile of deploy/qos/wingman.xml: shared memory on one host, UDP "
+             "unicast or a Discovery Server client across hosts",
+             {"wingman_shm", "wingman_udp", "wingman_discovery_client"});
+    v.Field("batch_transitions", batch_transitions, "transitions per DDS sample", 1, 4096);
+    v.Field("inbox_batches", inbox_batches, "learner inbox capacity in batches (back-pressure)", 1,
+            1 << 20);
+    v.Field("heartbeat_s", heartbeat_s, "worker status (heartbeat) period, seconds", 0.01, 60);
+    v.Field("lost_after_s", lost_after_s, "a worker silent this long is lost, seconds", 0.05, 600);
+  }
+};
+
+class WorkerTransport {
+ public:
+  virtual ~WorkerTransport() = default;
+  // Each publish may block for back-pressure (bounded by the QoS max_blocking_time); false when the
+  // sample could not be handed over (the caller counts it as a publish failure).
+  virtual bool PublishTransitions(const TransitionBatch& batch) = 0;
+  virtual bool PublishEpisode(const EpisodeSummaryMessage& episode) = 0;
+  virtual bool PublishStatus(const WorkerStatusMessage& status) = 0;
+  // If weights of this run newer than `have_version` arrived, moves the newest into *out.
+  virtual bool PollWeights(uint64_t have_version, WeightsMessage* out) = 0;
+  // Weights samples ignored because they belong to another run.
+  virtual uint64_t foreign_weights() const = 0;
+  // True when a learner is there to receive transitions (over DDS: the transitions writer has
+  // matched a reader). Samples written before would be lost, so the worker loop waits for it.
+  virtual bool LearnerConnected() = 0;
+};
+
+class LearnerTransport {
+ public:
+  virtual ~LearnerTransport() = default;
+  virtual LearnerInbox& inbox() = 0;
+  virtual bool PublishWeights(const WeightsMessage& weights) = 0;
+  virtual bool PublishMetrics(const LearnerMetricsMessage& metrics) = 0;
+};
+
+}  // namespace wingman::transport

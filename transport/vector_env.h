@@ -1,0 +1,66 @@
+// The small contracts the worker loop and the learner service drive, so that the same loops run
+// the real UAV environment and Eigen algorithms (adapted in app/) and, in the transport tests and
+// benchmarks, the DummyEnv without physics (EnvPool style).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/messages.h"
+
+namespace wingman::transport {
+
+struct EpisodeEnd {
+  int env = 0;
+  std::string outcome;   // goal | collision_building | collision_master | out_of_map | timeout
+  std::string scenario;  // near-start | middle | near-goal | ...
+  float episode_return = 0;
+  uint32_t length = 0;
+  float min_separation = 0;
+  std::vector<float> path;  // [n, 3] flown path (the worker loop downsamples it)
+};
+
+// E environments stepped together; finished environments reset themselves.
+class VectorEnv {
+ public:
+  virtual ~VectorEnv() = default;
+  virtual int num_envs() const = 0;
+  virtual int obs_dim() const = 0;
+  virtual int num_actions() const = 0;
+  // obs: [E, obs_dim], the first observations.
+  virtual void Reset(float* obs) = 0;
+  // Applies actions [E]. next_obs [E, obs_dim] is the observation the action led to (the final
+  // one when the episode ended); obs [E, obs_dim] is overwritten with the observation to act on
+  // next (the reset observation where an episode ended). reward, terminal, truncated: [E].
+  virtual void Step(const int32_t* actions, float* obs, float* next_obs, float* reward,
+                    uint8_t* terminal, uint8_t* truncated, std::vector<EpisodeEnd>* ended) = 0;
+};
+
+// The acting side of a policy: greedy actions from the latest weights.
+class ActingPolicy {
+ public:
+  virtual ~ActingPolicy() = default;
+  // Loads broadcast weights; false (with the reason) when they do not fit this network.
+  virtual bool Load(const WeightsMessage& weights, std::string* why) = 0;
+  // obs [E, obs_dim] -> actions [E].
+  virtual void Greedy(const float* obs, int num_envs, int32_t* actions) = 0;
+};
+
+// The learning side (DQN family, Ape-X style: replay lives in the learner).
+class Trainer {
+ public:
+  virtual ~Trainer() = default;
+  virtual void Observe(const TransitionBatch& batch) = 0;  // into the replay buffer
+  virtual bool Ready() const = 0;                          // enough in replay to update
+  virtual void Update() = 0;                               // one gradient step
+  virtual std::vector<float> Params() const = 0;           // flat parameter vector
+  virtual std::string Architecture() const = 0;
+  // Metrics since the last call (loss, mean Q, epsilon...), name -> value.
+  virtual std::vector<std::pair<std::string, double>> TakeMetrics() = 0;
+  // Writes a checkpoint of the learner's state into `dir`; returns the file written.
+  virtual std::string Checkpoint(const std::string& dir, uint64_t updates) = 0;
+};
+
+}  // namespace wingman::transport

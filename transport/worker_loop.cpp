@@ -1,0 +1,198 @@
+#include "transport/worker_loop.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+namespace wingman::transport {
+
+std::vector<float> DownsamplePath(const std::vector<float>& path, uint32_t max_points) {
+  const size_t n = path.size() / 3;
+  if (n <= max_points || max_points < 2) return path;
+  std::vector<float> out;
+  out.reserve(3 * max_points);
+  for (uint32_t k = 0; k < max_points; ++k) {
+    const size_t i = (k * (n - 1)) / (max_points - 1);  // k = last -> i = n - 1
+    out.insert(out.end(), path.begin() + 3 * i, path.begin() + 3 * i + 3);
+  }
+  return out;
+}
+
+namespace {
+
+double WallTime() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// Accumulates transitions of E envs into one TransitionBatch until it holds batch_transitions.
+class BatchBuilder {
+ public:
+  BatchBuilder(const WorkerLoopOptions& o, int obs_dim) : o_(o), obs_dim_(obs_dim) { Clear(); }
+  void Add(const float* obs, const float* next_obs, int32_t action, float reward, uint8_t terminal,
+           uint8_t truncated) {
+    b_.obs.insert(b_.obs.end(), obs, obs + obs_dim_);
+    b_.next_obs.insert(b_.next_obs.end(), next_obs, next_obs + obs_dim_);
+    b_.actions.push_back(action);
+    b_.rewards.push_back(reward);
+    b_.terminal.push_back(terminal);
+    b_.truncated.push_back(truncated);
+    ++b_.count;
+  }
+  bool full() const { return b_.count >= o_.batch_transitions; }
+  bool empty() const { return b_.count == 0; }
+  TransitionBatch& batch() { return b_; }
+  void Clear() {
+    b_.run_id = o_.run_id;
+    b_.worker_id = o_.worker_id;
+    b_.incarnation = o_.incarnation;
+    b_.obs_dim = static_cast<uint32_t>(obs_dim_);
+    b_.count = 0;
+    b_.obs.clear();
+    b_.next_obs.clear();
+    b_.actions.clear();
+    b_.rewards.clear();
+    b_.terminal.clear();
+    b_.truncated.clear();
+  }
+
+ private:
+  const WorkerLoopOptions& o_;
+  const int obs_dim_;
+  TransitionBatch b_;
+};
+
+}  // namespace
+
+WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, ActingPolicy* policy,
+                              WorkerTransport& transport, const std::atomic<bool>& stop) {
+  if (!policy && !o.act_randomly) {
+    throw std::invalid_argument("RunWorkerLoop: a policy is needed unless act_randomly is set");
+  }
+  const int E = env.num_envs(), D = env.obs_dim(), A = env.num_actions();
+  std::vector<float> obs(static_cast<size_t>(E) * D), next_obs(obs.size());  // [E, D]
+  std::vector<float> reward(E);                                              // [E]
+  std::vector<uint8_t> terminal(E), truncated(E);                            // [E]
+  std::vector<int32_t> actions(E);                                           // [E]
+  std::vector<float> acted_obs(obs.size());                                  // [E, D]
+  std::vector<EpisodeEnd> ended;
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::uniform_int_distribution<int32_t> random_action(0, A - 1);
+
+  WorkerLoopStats s;
+  BatchBuilder builder(o, D);
+  uint64_t sequence = 0;
+  bool have_weights = false;
+  WeightsMessage weights;
+  auto publish_status = [&](double steps_per_s) {
+    WorkerStatusMessage st;
+    st.run_id = o.run_id;
+    st.worker_id = o.worker_id;
+    st.incarnation = o.incarnation;
+    st.pid = static_cast<uint64_t>(::getpid());
+    st.wall_time = WallTime();
+    st.env_steps = s.env_steps;
+    st.episodes = s.episodes;
+    st.policy_version = s.policy_version;
+    st.env_steps_per_s = steps_per_s;
+    st.samples_sent = s.batches_sent;
+    st.publish_failures = s.publish_failures;
+    st.weights_rejected = s.weights_rejected + transport.foreign_weights();
+    if (!transport.PublishStatus(st)) ++s.publish_failures;
+  };
+
+  // Transitions written while no learner listens are lost: wait (heartbeating) until one is there.
+  auto wait_for_learner = [&] {
+    if (transport.LearnerConnected()) return;
+    ++s.learner_waits;
+    while (!stop.load(std::memory_order_relaxed) && !transport.LearnerConnected()) {
+      publish_status(0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  };
+  wait_for_learner();
+  env.Reset(obs.data());
+  auto last_beat = std::chrono::steady_clock::now();
+  uint64_t steps_at_last_beat = 0;
+  publish_status(0);
+  while (!stop.load(std::memory_order_relaxed) &&
+         (o.max_env_steps == 0 || s.env_steps < o.max_env_steps)) {
+    if (policy && transport.PollWeights(s.policy_version, &weights)) {
+      std::string why;
+      if (policy->Load(weights, &why)) {
+        have_weights = true;
+        s.policy_version = weights.version;
+        ++s.weights_loaded;
+      } else {
+        ++s.weights_rejected;
+        spdlog::warn("worker {}: rejected weights version {}: {}", o.worker_id, weights.version,
+                     why);
+      }
+    }
+    // Until the first weights arrive the actor explores uniformly (Ape-X actors start likewise).
+    if (!o.act_randomly && have_weights) policy->Greedy(obs.data(), E, actions.data());
+    for (int e = 0; e < E; ++e) {
+      if (o.act_randomly || !have_weights || uniform(rng) < o.epsilon)
+        actions[e] = random_action(rng);
+    }
+    acted_obs = obs;
+    ended.clear();
+    env.Step(actions.data(), obs.data(), next_obs.data(), reward.data(), terminal.data(),
+             truncated.data(), &ended);
+    s.env_steps += E;
+    for (int e = 0; e < E; ++e) {
+      builder.Add(&acted_obs[static_cast<size_t>(e) * D], &next_obs[static_cast<size_t>(e) * D],
+                  actions[e], reward[e], terminal[e], truncated[e]);
+      if (builder.full()) {
+        TransitionBatch& b = builder.batch();
+        b.sequence = sequence++;
+        b.policy_version = s.policy_version;
+        if (transport.PublishTransitions(b))
+          ++s.batches_sent;
+        else
+          ++s.publish_failures;
+        builder.Clear();
+      }
+    }
+    for (EpisodeEnd& end : ended) {
+      ++s.episodes;
+      EpisodeSummaryMessage m;
+      m.run_id = o.run_id;
+      m.worker_id = o.worker_id;
+      m.policy_version = s.policy_version;
+      m.env_steps = s.env_steps;
+      m.scenario = std::move(end.scenario);
+      m.outcome = std::move(end.outcome);
+      m.episode_return = end.episode_return;
+      m.length = end.length;
+      m.min_separation = end.min_separation;
+      m.path = DownsamplePath(end.path, o.path_points);
+      if (!transport.PublishEpisode(m)) ++s.publish_failures;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_beat).count();
+    if (since >= o.heartbeat_s) {
+      publish_status((s.env_steps - steps_at_last_beat) / since);
+      wait_for_learner();
+      last_beat = std::chrono::steady_clock::now();
+      steps_at_last_beat = s.env_steps;
+    }
+  }
+  if (!builder.empty()) {  // the last partial batch, so that every env step is delivered
+    TransitionBatch& b = builder.batch();
+    b.sequence = sequence++;
+    b.policy_version = s.policy_version;
+    if (transport.PublishTransitions(b))
+      ++s.batches_sent;
+    else
+      ++s.publish_failures;
+  }
+  publish_status(0);
+  return s;
+}
+
+}  // namespace wingman::transport

@@ -1,0 +1,49 @@
+// The worker process loop (Ape-X actor): step E environments with the latest weights, act
+// epsilon-greedy, publish transitions in batches tagged with worker id, incarnation, policy version
+// and sequence number, a heartbeat every heartbeat_s, and one summary per finished episode.
+// Transport- and environment-agnostic: the same loop runs over DDS or in-process, on the UAV env or
+// the DummyEnv.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "transport/transport.h"
+#include "transport/vector_env.h"
+
+namespace wingman::transport {
+
+struct WorkerLoopOptions {
+  uint32_t worker_id = 0;
+  uint64_t incarnation = 0;  // e.g. the process start time in ns
+  std::string run_id;
+  double epsilon = 0.1;  // this actor's exploration rate (Ape-X: eps_i)
+  uint32_t batch_transitions = 64;
+  double heartbeat_s = 0.25;
+  uint64_t max_env_steps = 0;  // stop after this many env steps (0: until stopped)
+  uint32_t path_points = 32;   // flown path downsampled to at most this many points
+  bool act_randomly = false;   // transport-only runs: no policy inference
+  uint64_t seed = 1;
+};
+
+struct WorkerLoopStats {
+  uint64_t env_steps = 0;
+  uint64_t episodes = 0;
+  uint64_t batches_sent = 0;
+  uint64_t publish_failures = 0;
+  uint64_t weights_loaded = 0;
+  uint64_t weights_rejected = 0;  // wrong architecture (other runs are filtered by the transport)
+  uint64_t policy_version = 0;
+  uint64_t learner_waits = 0;  // times the loop paused because no learner was connected
+};
+
+// Downsamples a flown path [n, 3] to at most max_points points, keeping the first and the last.
+std::vector<float> DownsamplePath(const std::vector<float>& path, uint32_t max_points);
+
+// Runs until `stop` is set or max_env_steps is reached. `policy` may be null when act_randomly.
+WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& options, VectorEnv& env,
+                              ActingPolicy* policy, WorkerTransport& transport,
+                              const std::atomic<bool>& stop);
+
+}  // namespace wingman::transport
