@@ -1,1 +1,14 @@
-# Filled in by the worker work; see the issues.
+# wingman_worker: the UAV avoidance environment (thesis section 6.2), EnvBatch, baselines. No DDS:
+# the worker's transport files add themselves to WINGMAN_WORKER_SOURCES below.
+if(NOT TARGET wingman_planner)  # the environment flies the planner's scenarios
+  message(STATUS "wingman_worker: not built (no wingman_planner target)")
+  return()
+endif()
+set(WINGMAN_WORKER_SOURCES
+  prepared_scenario.cpp
+  uav_env.cpp
+  env_batch.cpp
+  baselines.cpp
+)
+add_library(wingman_worker STATIC ${WINGMAN_WORKER_SOURCES})
+target_link_libraries(wingman_worker PUBLIC wingman_planner wingman_common Eigen3::Eigen)

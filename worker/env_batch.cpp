@@ -1,0 +1,64 @@
+#include "worker/env_batch.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace wingman::worker {
+
+EnvBatch::EnvBatch(std::shared_ptr<const EnvScenarios> scenarios, int num_envs, uint64_t seed,
+                   ScenarioOrder order) {
+  if (!scenarios) throw std::invalid_argument("EnvBatch: no scenario set given");
+  if (num_envs < 1) {
+    throw std::invalid_argument("EnvBatch: num_envs must be >= 1, got " + std::to_string(num_envs));
+  }
+  envs_.reserve(num_envs);
+  for (int e = 0; e < num_envs; ++e) {
+    envs_.emplace_back(scenarios, seed, e);
+    if (order == ScenarioOrder::kCycle) envs_.back().SetScenarioCycle(e, num_envs);
+  }
+  obs_dim_ = scenarios->obs_dim();
+  obs_.assign(static_cast<size_t>(num_envs) * obs_dim_, 0.0f);
+  final_obs_.assign(obs_.size(), 0.0f);
+  reward_.assign(num_envs, 0.0f);
+  terminal_.assign(num_envs, 0);
+  truncated_.assign(num_envs, 0);
+}
+
+void EnvBatch::Reset() {
+  for (int e = 0; e < num_envs(); ++e)
+    envs_[e].Reset(obs_.data() + static_cast<size_t>(e) * obs_dim_);
+  std::fill(reward_.begin(), reward_.end(), 0.0f);
+  std::fill(terminal_.begin(), terminal_.end(), 0);
+  std::fill(truncated_.begin(), truncated_.end(), 0);
+}
+
+void EnvBatch::Step(std::span<const int32_t> actions) {
+  const int n = num_envs();
+  if (static_cast<int>(actions.size()) != n) {
+    throw std::invalid_argument("EnvBatch::Step: got " + std::to_string(actions.size()) +
+                                " actions for " + std::to_string(n) + " environments");
+  }
+  for (int e = 0; e < n; ++e) {
+    float* row = obs_.data() + static_cast<size_t>(e) * obs_dim_;
+    const StepResult r = envs_[e].Step(actions[e], row);
+    reward_[e] = r.reward;
+    terminal_[e] = IsTerminal(r.outcome);
+    truncated_[e] = r.outcome == Outcome::kTimeout;
+    if (r.outcome != Outcome::kNone) {
+      std::copy(row, row + obs_dim_, final_obs_.data() + static_cast<size_t>(e) * obs_dim_);
+      counts_.Add(r.outcome);
+      if (keep_episodes_) finished_.push_back(envs_[e].TakeLastEpisode());
+      envs_[e].Reset(row);
+    }
+  }
+  env_steps_ += n;
+}
+
+std::vector<EpisodeRecord> EnvBatch::TakeFinished() {
+  std::vector<EpisodeRecord> out;
+  out.swap(finished_);
+  return out;
+}
+
+}  // namespace wingman::worker

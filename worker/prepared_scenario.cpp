@@ -1,0 +1,369 @@
+#include "worker/prepared_scenario.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "worker/observation.h"
+
+namespace wingman::worker {
+namespace {
+
+constexpr double kTableSpacing = 0.125;  // cells between arc-table entries
+constexpr double kMeetSpacing = 0.5;     // cells between samples of the closest-approach search
+
+std::string Vec(const Eigen::Vector3d& p) {
+  std::ostringstream os;
+  os << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
+  return os.str();
+}
+
+uint64_t HashMasters(const std::vector<const planner::Path*>& paths, int nx, int ny, int nz) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* data, size_t bytes) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < bytes; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  const int dims[3] = {nx, ny, nz};
+  mix(dims, sizeof(dims));
+  for (const planner::Path* path : paths) {
+    const size_t n = path->size();
+    mix(&n, sizeof(n));
+    for (const auto& p : *path) mix(p.data(), 3 * sizeof(double));
+  }
+  return h;
+}
+
+// Arc length along the master's track where it should be at the slave's step 0 so that, with the
+// slave flown straight (theta = 0) at speed v, both reach their closest approach at the same time.
+float MeetingOffset(const ArcTable& slave, const ArcTable& master, double master_speed, double v) {
+  const int ns = static_cast<int>(std::ceil(slave.length() / kMeetSpacing)) + 1;
+  const int nm = static_cast<int>(std::ceil(master.length() / kMeetSpacing)) + 1;
+  std::vector<Eigen::Vector3f> mp(nm);
+  for (int j = 0; j < nm; ++j)
+    mp[j] = master.At(static_cast<float>(std::min(j * kMeetSpacing, double(master.length()))));
+  float best = std::numeric_limits<float>::infinity();
+  double best_s = 0.0, best_m = 0.0;
+  for (int i = 0; i < ns; ++i) {
+    const double s = std::min(i * kMeetSpacing, double(slave.length()));
+    const Eigen::Vector3f p = slave.At(static_cast<float>(s));
+    for (int j = 0; j < nm; ++j) {
+      const float d2 = (p - mp[j]).squaredNorm();
+      if (d2 < best) {
+        best = d2;
+        best_s = s;
+        best_m = std::min(j * kMeetSpacing, double(master.length()));
+      }
+    }
+  }
+  return static_cast<float>(best_m - master_speed * (best_s / v));
+}
+
+}  // namespace
+
+// ---- ArcTable -----------------------------------------------------------------------------------
+
+ArcTable::ArcTable(const planner::Path& path, bool horizontal, double max_ds) {
+  if (path.empty()) throw std::invalid_argument("ArcTable: the path has no points");
+  const size_t m = path.size();
+  std::vector<double> c(m, 0.0);  // cumulative arc length at each vertex
+  for (size_t k = 1; k < m; ++k) {
+    const Eigen::Vector3d d = path[k] - path[k - 1];
+    c[k] = c[k - 1] + (horizontal ? std::hypot(d.x(), d.y()) : d.norm());
+  }
+  const double length = c.back();
+  n_ = std::max(2, static_cast<int>(std::ceil(length / max_ds)) + 1);
+  const double ds = length / (n_ - 1);
+  length_ = static_cast<float>(length);
+  inv_ds_ = length > 0 ? static_cast<float>(1.0 / ds) : 0.0f;
+  xyz_.resize(3 * static_cast<size_t>(n_));
+  size_t seg = 0;
+  for (int j = 0; j < n_; ++j) {
+    Eigen::Vector3d q;
+    if (j == n_ - 1 || m == 1) {
+      q = j == n_ - 1 ? path.back() : path.front();
+    } else {
+      const double s = j * ds;
+      while (seg + 2 < m && c[seg + 1] <= s) ++seg;
+      const double len = c[seg + 1] - c[seg];
+      const double f = len > 0 ? std::clamp((s - c[seg]) / len, 0.0, 1.0) : 0.0;
+      q = path[seg] + f * (path[seg + 1] - path[seg]);
+    }
+    for (int a = 0; a < 3; ++a) xyz_[3 * j + a] = static_cast<float>(q[a]);
+  }
+}
+
+// ---- VerticalClearance --------------------------------------------------------------------------
+
+VerticalClearance::VerticalClearance(const planner::VoxelMap& map)
+    : nx_(map.nx()), ny_(map.ny()), nz_(map.nz()) {
+  ceiling_.resize(map.cells());
+  floor_.resize(map.cells());
+  for (int j = 0; j < ny_; ++j) {
+    for (int i = 0; i < nx_; ++i) {
+      int next = nz_;  // first occupied cell at or above k
+      for (int k = nz_ - 1; k >= 0; --k) {
+        if (map.Occupied(i, j, k)) next = k;
+        ceiling_[map.Index(i, j, k)] = static_cast<float>(next) - 0.5f;
+      }
+      int prev = -1;  // last occupied cell at or below k
+      for (int k = 0; k < nz_; ++k) {
+        if (map.Occupied(i, j, k)) prev = k;
+        floor_[map.Index(i, j, k)] = static_cast<float>(prev) + 0.5f;
+      }
+    }
+  }
+}
+
+// ---- MasterPathField ----------------------------------------------------------------------------
+
+MasterPathField::MasterPathField(const std::vector<const planner::Path*>& paths, int nx, int ny,
+                                 int nz, float exact_radius)
+    : nx_(nx), ny_(ny), nz_(nz) {
+  constexpr float kHalfDiagonal = 0.8660254f;  // a point is this close to its cell's centre
+  const float near_radius = exact_radius + kHalfDiagonal;
+  const int64_t cells = static_cast<int64_t>(nx) * ny * nz;
+  for (const planner::Path* path : paths) {
+    if (path->empty()) throw std::invalid_argument("MasterPathField: a master path has no points");
+    Segments s;
+    const size_t count = path->size() == 1 ? 1 : path->size() - 1;
+    for (size_t k = 0; k < count; ++k) {
+      const Eigen::Vector3d a = (*path)[k];
+      const Eigen::Vector3d d =
+          path->size() == 1 ? Eigen::Vector3d::Zero().eval() : Eigen::Vector3d((*path)[k + 1] - a);
+      s.ax.push_back(float(a.x()));
+      s.ay.push_back(float(a.y()));
+      s.az.push_back(float(a.z()));
+      s.dx.push_back(float(d.x()));
+      s.dy.push_back(float(d.y()));
+      s.dz.push_back(float(d.z()));
+      const double l2 = d.squaredNorm();
+      s.inv_len2.push_back(l2 > 0 ? float(1.0 / l2) : 0.0f);
+    }
+    // Brute force over the segments for every cell centre, once per set of master paths.
+    Cells out;
+    out.entry.resize(cells);
+    out.list_begin.push_back(0);
+    const int ns = s.size();
+    std::vector<float> d2(ns);
+    for (int k = 0; k < nz; ++k) {
+      for (int j = 0; j < ny; ++j) {
+        for (int i = 0; i < nx; ++i) {
+          const float px = float(i), py = float(j), pz = float(k);
+          for (int q = 0; q < ns; ++q) {
+            const float wx = px - s.ax[q], wy = py - s.ay[q], wz = pz - s.az[q];
+            const float t = std::clamp((wx * s.dx[q] + wy * s.dy[q] + wz * s.dz[q]) * s.inv_len2[q],
+                                       0.0f, 1.0f);
+            const float ex = wx - t * s.dx[q], ey = wy - t * s.dy[q], ez = wz - t * s.dz[q];
+            d2[q] = ex * ex + ey * ey + ez * ez;
+          }
+          const int best = static_cast<int>(std::min_element(d2.begin(), d2.end()) - d2.begin());
+          const float dmin = std::sqrt(d2[best]);
+          const int64_t cell = i + static_cast<int64_t>(nx) * (j + static_cast<int64_t>(ny) * k);
+          if (dmin >= near_radius) {
+            out.entry[cell] = best;
+            continue;
+          }
+          const float bound = (dmin + 2 * kHalfDiagonal) * (dmin + 2 * kHalfDiagonal);
+          for (int q = 0; q < ns; ++q) {
+            if (d2[q] <= bound) out.candidates.push_back(q);
+          }
+          out.entry[cell] = -static_cast<int32_t>(out.list_begin.size());
+          out.list_begin.push_back(static_cast<int32_t>(out.candidates.size()));
+        }
+      }
+    }
+    masters_.push_back(std::move(s));
+    cells_.push_back(std::move(out));
+  }
+}
+
+void MasterPathField::Closest(const Segments& s, int k, const Eigen::Vector3f& p, float* d2,
+                              Eigen::Vector3f* q) {
+  const Eigen::Vector3f a(s.ax[k], s.ay[k], s.az[k]);
+  const Eigen::Vector3f d(s.dx[k], s.dy[k], s.dz[k]);
+  const float t = std::clamp((p - a).dot(d) * s.inv_len2[k], 0.0f, 1.0f);
+  *q = a + t * d;
+  *d2 = (p - *q).squaredNorm();
+}
+
+MasterPathField::Nearest MasterPathField::Query(const Eigen::Vector3f& p) const {
+  const Eigen::Vector3i c = CellOf(p, nx_, ny_, nz_);
+  const int64_t cell =
+      c.x() + static_cast<int64_t>(nx_) * (c.y() + static_cast<int64_t>(ny_) * c.z());
+  float best = std::numeric_limits<float>::infinity();
+  Eigen::Vector3f best_q = Eigen::Vector3f::Zero();
+  auto consider = [&](const Segments& s, int k) {
+    float d2;
+    Eigen::Vector3f q;
+    Closest(s, k, p, &d2, &q);
+    if (d2 < best) {
+      best = d2;
+      best_q = q;
+    }
+  };
+  for (size_t m = 0; m < masters_.size(); ++m) {
+    const Segments& s = masters_[m];
+    const Cells& c = cells_[m];
+    const int32_t entry = c.entry[cell];
+    if (entry >= 0) {
+      const int lo = std::max(entry - 2, 0), hi = std::min(entry + 2, s.size() - 1);
+      for (int k = lo; k <= hi; ++k) consider(s, k);
+    } else {
+      const int list = -entry - 1;
+      for (int i = c.list_begin[list]; i < c.list_begin[list + 1]; ++i) {
+        consider(s, c.candidates[i]);
+      }
+    }
+  }
+  return {std::sqrt(best), best_q};
+}
+
+MasterPathField::Nearest MasterPathField::QueryExact(const Eigen::Vector3f& p) const {
+  float best = std::numeric_limits<float>::infinity();
+  Eigen::Vector3f best_q = Eigen::Vector3f::Zero();
+  for (const Segments& s : masters_) {
+    for (int k = 0; k < s.size(); ++k) {
+      float d2;
+      Eigen::Vector3f q;
+      Closest(s, k, p, &d2, &q);
+      if (d2 < best) {
+        best = d2;
+        best_q = q;
+      }
+    }
+  }
+  return {std::sqrt(best), best_q};
+}
+
+// ---- EnvScenarios
+// --------------------------------------------------------------------------------
+
+void ValidateEnvOptions(const EnvOptions& o) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("env options: " + what); };
+  auto range = [&](const char* name, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi)) {
+      std::ostringstream os;
+      os << "env." << name << " must be in [" << lo << ", " << hi << "], got " << v;
+      fail(os.str());
+    }
+  };
+  if (o.collision != "path" && o.collision != "dynamic") {
+    fail("env.collision must be 'path' or 'dynamic', got '" + o.collision + "'");
+  }
+  if (o.observation != "thesis" && o.observation != "sensing") {
+    fail("env.observation must be 'thesis' or 'sensing', got '" + o.observation + "'");
+  }
+  if (o.master_timing != "meet" && o.master_timing != "scenario") {
+    fail("env.master_timing must be 'meet' or 'scenario', got '" + o.master_timing + "'");
+  }
+  range("speed", o.speed, 0.05, 5.0);
+  range("masters", o.masters, 1, kMaxMasters);
+  range("goal_radius", o.goal_radius, 0.05, 10.0);
+  range("building_radius", o.building_radius, 0.0, 5.0);
+  range("master_separation", o.master_separation, 0.1, 20.0);
+  range("reward_exponent", o.reward_exponent, 0.01, 10.0);
+  range("max_steps", o.max_steps, 0, 1e6);
+  range("sensing_range", o.sensing_range, 1.0, 1000.0);
+  range("path_record_every", o.path_record_every, 1, 1000);
+}
+
+int EnvScenarios::obs_dim() const { return sensing_ ? kSensingObsDim : kThesisObsDim; }
+
+EnvScenarios::EnvScenarios(std::vector<planner::Scenario> scenarios, const EnvOptions& options)
+    : options_(options),
+      dynamic_(options.collision == "dynamic"),
+      sensing_(options.observation == "sensing") {
+  ValidateEnvOptions(options);
+  if (scenarios.empty()) throw std::invalid_argument("scenario set: no scenarios given");
+  std::map<const planner::VoxelMap*, std::shared_ptr<const VerticalClearance>> vertical_cache;
+  std::map<uint64_t, std::shared_ptr<const MasterPathField>> tube_cache;
+  scenarios_.reserve(scenarios.size());
+  for (size_t i = 0; i < scenarios.size(); ++i) {
+    auto src = std::make_shared<const planner::Scenario>(std::move(scenarios[i]));
+    const planner::Scenario& sc = *src;
+    const std::string name =
+        sc.map_id + "/" + planner::ToString(sc.place) + "/" + std::to_string(i);
+    auto fail = [&](const std::string& what) {
+      throw std::invalid_argument("scenario " + std::to_string(i) + " (" + name + "): " + what);
+    };
+    if (!sc.map) fail("has no map");
+    const planner::VoxelMap& map = *sc.map;
+    if (!sc.clearance) fail("has no clearance field");
+    const planner::ScalarField& cl = *sc.clearance;
+    if (cl.nx != map.nx() || cl.ny != map.ny() || cl.nz != map.nz() ||
+        static_cast<int64_t>(cl.values.size()) != map.cells()) {
+      fail("clearance field is " + std::to_string(cl.nx) + "x" + std::to_string(cl.ny) + "x" +
+           std::to_string(cl.nz) + " with " + std::to_string(cl.values.size()) +
+           " values, the map is " + std::to_string(map.nx()) + "x" + std::to_string(map.ny()) +
+           "x" + std::to_string(map.nz()));
+    }
+    if (sc.slave_path.size() < 2) {
+      fail("slave_path has " + std::to_string(sc.slave_path.size()) + " points, needs >= 2");
+    }
+    if (static_cast<int>(sc.masters.size()) < options.masters) {
+      fail("has " + std::to_string(sc.masters.size()) +
+           " master tracks, env.masters = " + std::to_string(options.masters));
+    }
+    const double goal_gap = (sc.slave_path.back() - sc.goal).norm();
+    if (goal_gap > options.goal_radius) {
+      fail("goal " + Vec(sc.goal) + " is " + std::to_string(goal_gap) +
+           " cells from the end of slave_path " + Vec(sc.slave_path.back()) +
+           ", more than env.goal_radius");
+    }
+
+    PreparedScenario p;
+    p.source = src;
+    p.name = name;
+    p.slave = ArcTable(sc.slave_path, /*horizontal=*/true, kTableSpacing);
+    if (p.slave.length() < 1e-3) fail("slave_path has no horizontal length");
+    std::vector<const planner::Path*> master_paths;
+    for (int m = 0; m < options.masters; ++m) {
+      const planner::MasterTrack& track = sc.masters[m];
+      if (track.path.empty()) fail("master " + std::to_string(m) + " has an empty path");
+      if (!(track.speed >= 0.0)) {
+        fail("master " + std::to_string(m) + " speed is " + std::to_string(track.speed));
+      }
+      PreparedMaster pm;
+      pm.track = ArcTable(track.path, /*horizontal=*/false, kTableSpacing);
+      pm.speed = static_cast<float>(track.speed);
+      pm.start_offset = options.master_timing == "meet"
+                            ? MeetingOffset(p.slave, pm.track, track.speed, options.speed)
+                            : static_cast<float>(track.start_offset);
+      p.masters.push_back(std::move(pm));
+      master_paths.push_back(&track.path);
+    }
+    auto& vertical = vertical_cache[sc.map.get()];
+    if (!vertical) vertical = std::make_shared<const VerticalClearance>(map);
+    p.vertical = vertical;
+    if (!dynamic_) {
+      auto& tube = tube_cache[HashMasters(master_paths, map.nx(), map.ny(), map.nz())];
+      if (!tube) {
+        // Exact within 1 cell beyond the separation: collisions and min_separation.
+        tube = std::make_shared<const MasterPathField>(
+            master_paths, map.nx(), map.ny(), map.nz(),
+            static_cast<float>(options.master_separation) + 1.0f);
+      }
+      p.tube = tube;
+    }
+    p.clearance = FieldView{cl.values.data(), cl.nx, cl.ny, cl.nz};
+    p.occupancy = map.occupancy().data();
+    p.goal = sc.goal.cast<float>();
+    p.extent = Eigen::Vector3f(float(map.nx()), float(map.ny()), float(map.nz()));
+    p.d_gmax = static_cast<float>(map.Diagonal());
+    p.max_steps = options.max_steps > 0
+                      ? options.max_steps
+                      : static_cast<int>(std::ceil(2.0 * p.slave.length() / options.speed)) + 20;
+    scenarios_.push_back(std::move(p));
+  }
+}
+
+std::shared_ptr<const EnvScenarios> MakeEnvScenarios(std::vector<planner::Scenario> scenarios,
+                                                     const EnvOptions& options) {
+  return std::make_shared<const EnvScenarios>(std::move(scenarios), options);
+}
+
+}  // namespace wingman::worker

@@ -1,0 +1,288 @@
+#include "worker/uav_env.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace wingman::worker {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kDegToRad = 3.14159265358979323846f / 180.0f;
+
+// Smallest squared distance between two points flying straight lines during one step:
+// their offset goes linearly from a (start) to a + b (end).
+inline float SweptDistance2(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const float bb = b.squaredNorm();
+  const float tau = bb > 0.0f ? std::clamp(-a.dot(b) / bb, 0.0f, 1.0f) : 0.0f;
+  return (a + tau * b).squaredNorm();
+}
+
+inline bool OutsideMap(const PreparedScenario& sc, const Eigen::Vector3f& p) {
+  return !(p.x() >= -0.5f && p.y() >= -0.5f && p.z() >= -0.5f && p.x() <= sc.extent.x() - 0.5f &&
+           p.y() <= sc.extent.y() - 0.5f && p.z() <= sc.extent.z() - 0.5f);
+}
+
+// Inside an occupied cell, or closer than `radius` to a building (interpolated clearance).
+inline bool InBuilding(const PreparedScenario& sc, const Eigen::Vector3f& p, float radius) {
+  const FieldView& f = sc.clearance;
+  const Eigen::Vector3i c = CellOf(p, f.nx, f.ny, f.nz);
+  return sc.occupancy[f.Index(c.x(), c.y(), c.z())] != 0 || f.Interpolate(p) < radius;
+}
+
+}  // namespace
+
+const char* ToString(Outcome outcome) {
+  switch (outcome) {
+    case Outcome::kNone:
+      return "none";
+    case Outcome::kGoal:
+      return "goal";
+    case Outcome::kCollisionBuilding:
+      return "collision_building";
+    case Outcome::kCollisionMaster:
+      return "collision_master";
+    case Outcome::kOutOfMap:
+      return "out_of_map";
+    case Outcome::kTimeout:
+      return "timeout";
+  }
+  return "unknown";
+}
+
+uint64_t OutcomeCounts::episodes() const {
+  uint64_t total = 0;
+  for (int i = 1; i < kNumOutcomes; ++i) total += n[i];
+  return total;
+}
+
+EpisodeSummaryMessage ToMessage(const EpisodeRecord& record, const std::string& run_id,
+                                uint32_t worker_id, uint64_t policy_version, uint64_t env_steps) {
+  EpisodeSummaryMessage m;
+  m.run_id = run_id;
+  m.worker_id = worker_id;
+  m.policy_version = policy_version;
+  m.env_steps = env_steps;
+  m.scenario = record.scenario;
+  m.outcome = ToString(record.outcome);
+  m.episode_return = record.episode_return;
+  m.length = record.length;
+  m.min_separation = record.min_separation;
+  m.path = record.path;
+  return m;
+}
+
+UavEnv::UavEnv(std::shared_ptr<const EnvScenarios> scenarios, uint64_t seed, int env_id)
+    : set_(std::move(scenarios)), env_id_(env_id), obs_dim_(0), rng_(0) {
+  if (!set_) throw std::invalid_argument("UavEnv: no scenario set given");
+  const EnvOptions& o = set_->options();
+  rng_ = planner::Rng(planner::DeriveSeed(seed, static_cast<uint64_t>(env_id)));
+  obs_dim_ = set_->obs_dim();
+  for (int a = 0; a < kNumActions; ++a) {
+    const double theta = kPitchDegrees[a] * kDegToRad;
+    dx_[a] = static_cast<float>(o.speed * std::cos(theta));
+    dz_[a] = static_cast<float>(o.speed * std::sin(theta));
+  }
+  dz_[kActionLevel] = 0.0f;  // exactly level
+  goal_r2_ = static_cast<float>(o.goal_radius * o.goal_radius);
+  building_r_ = static_cast<float>(o.building_radius);
+  sep_ = static_cast<float>(o.master_separation);
+  exponent_ = static_cast<float>(o.reward_exponent);
+  r_goal_ = static_cast<float>(o.reward_goal);
+  r_collision_ = static_cast<float>(o.reward_collision);
+  record_every_ = o.path_record_every;
+  dynamic_ = set_->dynamic();
+  sensing_ = set_->sensing();
+  scales_.inv_range = static_cast<float>(1.0 / o.sensing_range);
+  scales_.inv_2v = static_cast<float>(1.0 / (2.0 * o.speed));
+}
+
+void UavEnv::SetScenarioCycle(size_t first, size_t stride) {
+  cycle_next_ = first % set_->size();
+  cycle_stride_ = stride;
+}
+
+void UavEnv::Reset(float* obs) {
+  size_t index;
+  if (cycle_stride_ > 0) {
+    index = cycle_next_;
+    cycle_next_ = (cycle_next_ + cycle_stride_) % set_->size();
+  } else {
+    index = static_cast<size_t>(rng_.Int(0, static_cast<int>(set_->size()) - 1));
+  }
+  Begin(index, obs);
+}
+
+void UavEnv::ResetTo(size_t index, float* obs) {
+  if (index >= set_->size()) {
+    throw std::out_of_range("UavEnv::ResetTo: scenario " + std::to_string(index) +
+                            " not in a set of " + std::to_string(set_->size()));
+  }
+  Begin(index, obs);
+}
+
+void UavEnv::Begin(size_t index, float* obs) {
+  sc_ = &(*set_)[index];
+  const PreparedScenario& sc = *sc_;
+  scenario_index_ = index;
+  t_ = 0;
+  s_ = 0.0f;
+  h_ = 0.0f;
+  pos_ = SlaveAt(0.0f, 0.0f);
+  vel_ = SlaveAt(dx_[kActionLevel], 0.0f) - pos_;  // as if the last step had been level
+  return_ = 0.0f;
+  done_ = false;
+
+  Eigen::Vector3f master_point = Eigen::Vector3f::Zero(), master_vel = Eigen::Vector3f::Zero();
+  for (size_t m = 0; m < sc.masters.size(); ++m) master_pos_[m] = sc.masters[m].At(0);
+  min_sep_ = Separation(pos_, 0, &master_point);
+  if (dynamic_) {
+    for (size_t m = 0; m < sc.masters.size(); ++m) {
+      if (master_pos_[m] == master_point) {
+        master_vel = master_pos_[m] - sc.masters[m].At(-1);
+        break;
+      }
+    }
+  }
+
+  record_.outcome = Outcome::kNone;
+  record_.scenario_index = index;
+  record_.scenario = sc.name;
+  record_.place = sc.source->place;
+  record_.path.clear();
+  record_.path.reserve(3 * (static_cast<size_t>(sc.max_steps) / record_every_ + 2));
+  Record();
+  if (sensing_) {
+    WriteObs(master_point, master_vel, obs);
+  } else {
+    WriteThesisObs(sc, pos_, obs);
+  }
+}
+
+float UavEnv::Separation(const Eigen::Vector3f& p, int step, Eigen::Vector3f* nearest) const {
+  const PreparedScenario& sc = *sc_;
+  if (!dynamic_) {
+    const MasterPathField::Nearest n = sc.tube->Query(p);
+    if (nearest) *nearest = n.point;
+    return n.distance;
+  }
+  float best = kInf;
+  for (const PreparedMaster& m : sc.masters) {
+    const Eigen::Vector3f q = m.At(step);
+    const float d2 = (p - q).squaredNorm();
+    if (d2 < best) {
+      best = d2;
+      if (nearest) *nearest = q;
+    }
+  }
+  return std::sqrt(best);
+}
+
+bool UavEnv::Blocked(const Eigen::Vector3f& p) const {
+  return OutsideMap(*sc_, p) || InBuilding(*sc_, p, building_r_);
+}
+
+StepResult UavEnv::Step(int action, float* obs) {
+  if (static_cast<unsigned>(action) >= static_cast<unsigned>(kNumActions)) {
+    throw std::out_of_range("UavEnv::Step: action " + std::to_string(action) + " is not in [0, " +
+                            std::to_string(kNumActions) + ")");
+  }
+  if (done_) throw std::logic_error("UavEnv::Step: the episode has ended (or not begun); Reset");
+  const PreparedScenario& sc = *sc_;
+  const Eigen::Vector3f prev = pos_;
+  s_ = std::min(s_ + dx_[action], sc.slave.length());  // eq. 6.3 along the path's projection
+  h_ += dz_[action];                                   // eq. 6.4
+  ++t_;
+  pos_ = SlaveAt(s_, h_);
+  vel_ = pos_ - prev;
+
+  // Separation from the masters: dynamic = closest approach during the step.
+  float sep;
+  Eigen::Vector3f master_point, master_vel = Eigen::Vector3f::Zero();
+  if (dynamic_) {
+    float swept2 = kInf, end2 = kInf;
+    const size_t nm = sc.masters.size();
+    for (size_t m = 0; m < nm; ++m) {
+      const Eigen::Vector3f before = master_pos_[m];
+      const Eigen::Vector3f now = sc.masters[m].At(t_);
+      master_pos_[m] = now;
+      const Eigen::Vector3f a = prev - before;
+      swept2 = std::min(swept2, SweptDistance2(a, (pos_ - now) - a));
+      const float d2 = (pos_ - now).squaredNorm();
+      if (d2 < end2) {
+        end2 = d2;
+        master_point = now;
+        master_vel = now - before;
+      }
+    }
+    sep = std::sqrt(swept2);
+  } else {
+    const MasterPathField::Nearest n = sc.tube->Query(pos_);
+    sep = n.distance;
+    master_point = n.point;
+  }
+  min_sep_ = std::min(min_sep_, sep);
+
+  // Endings, in the documented order.
+  const float dg2 = (sc.goal - pos_).squaredNorm();
+  Outcome outcome = Outcome::kNone;
+  if (OutsideMap(sc, pos_)) {
+    outcome = Outcome::kOutOfMap;
+  } else if (InBuilding(sc, pos_, building_r_)) {
+    outcome = Outcome::kCollisionBuilding;
+  } else if (sep < sep_) {
+    outcome = Outcome::kCollisionMaster;
+  } else if (dg2 < goal_r2_) {
+    outcome = Outcome::kGoal;
+  } else if (t_ >= sc.max_steps) {
+    outcome = Outcome::kTimeout;
+  }
+
+  // Reward (eq. 6.6-6.7).
+  float reward;
+  if (outcome == Outcome::kGoal) {
+    reward = r_goal_;
+  } else if (outcome != Outcome::kNone && outcome != Outcome::kTimeout) {
+    reward = r_collision_;
+  } else {
+    reward = 1.0f - std::pow(std::sqrt(dg2) / sc.d_gmax, exponent_);
+  }
+  return_ += reward;
+
+  if (sensing_) {
+    WriteObs(master_point, master_vel, obs);
+  } else {
+    WriteThesisObs(sc, pos_, obs);
+  }
+  if (outcome != Outcome::kNone) {
+    done_ = true;
+    Record();
+    record_.outcome = outcome;
+    record_.episode_return = return_;
+    record_.length = static_cast<uint32_t>(t_);
+    record_.min_separation = min_sep_;
+  } else if (t_ % record_every_ == 0) {
+    Record();
+  }
+  return {reward, outcome};
+}
+
+void UavEnv::WriteObs(const Eigen::Vector3f& master_point, const Eigen::Vector3f& master_vel,
+                      float* obs) const {
+  WriteSensingObs(*sc_, scales_, ObsInputs{pos_, vel_, master_point, master_vel, s_, h_}, obs);
+}
+
+void UavEnv::Record() {
+  record_.path.push_back(pos_.x());
+  record_.path.push_back(pos_.y());
+  record_.path.push_back(pos_.z());
+}
+
+EpisodeRecord UavEnv::TakeLastEpisode() {
+  EpisodeRecord out = std::move(record_);
+  record_ = EpisodeRecord{};
+  return out;
+}
+
+}  // namespace wingman::worker
