@@ -17,7 +17,7 @@ WINGMAN_BUILD_PACKAGES=(
 )
 # Extra packages for the full test suite (benchmark peers, browser test, report figures).
 WINGMAN_TEST_PACKAGES=(
-  python3 python3-scikit-fmm python3-numpy
+  python3 python3-scikit-fmm python3-numpy python3-torch
   chromium nodejs npm gnuplot-nox prometheus openssl iproute2 clang libclang-rt-14-dev
 )
 
