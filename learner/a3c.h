@@ -1,0 +1,101 @@
+// A3C: asynchronous advantage actor-critic (Mnih et al. 2016, algorithm S3; thesis eq. 4.4).
+//
+// Workers act T steps with the weights they last received and send the segment; the learner
+// applies each segment as it arrives, with its current weights:
+//   R_t = r_t + gamma R_{t+1},  R_T = V(s_T)              (n-step returns, advantage.h)
+//   A_t = R_t - V(s_t)
+//   L = -(1/N) sum log pi(a_t|s_t) A_t + c_v (1/N) sum 1/2 (R_t - V(s_t))^2 - beta H(pi(.|s_t))
+// then one optimiser step (RMSProp in the paper). The lag of a segment is the learner's version
+// minus the version the worker acted with; it is recorded for every segment. With
+// correction = vtrace the off-policy gap of stale segments is corrected by V-trace (IMPALA,
+// Espeholt et al. 2018): the value targets become v_t and the advantages rho_t (r_t + gamma
+// v_{t+1} - V(s_t)), with truncated importance weights pi / mu. A2C (synchronous) is the case
+// where every segment has lag 0, where V-trace reduces to the n-step returns (rho = c = 1).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/messages.h"
+#include "learner/advantage.h"
+#include "learner/nn/actor_critic.h"
+#include "learner/nn/optimizer.h"
+#include "learner/policy_loss.h"
+#include "learner/rollout.h"
+
+namespace wingman::learner {
+
+struct A3cOptions {
+  double gamma = 0.99;             // discount factor
+  int rollout_steps = 5;           // t_max of Mnih et al.: steps per segment
+  int actors = 4;                  // in-process: workers acting concurrently (1 = A2C)
+  int envs_per_actor = 8;          // environments per worker
+  double learning_rate = 7e-4;     // optimiser step size
+  std::string optimizer = "rmsprop";  // rmsprop (paper) | adam
+  double rms_alpha = 0.99;         // RMSProp decay
+  double rms_eps = 1e-5;           // RMSProp epsilon
+  double entropy_coef = 0.01;      // beta of eq. 4.4
+  double value_coef = 0.5;         // weight of the value loss
+  double max_grad_norm = 0.5;      // gradient L2-norm clip (0: off)
+  std::string correction = "none"; // none: n-step returns | vtrace: V-trace for stale segments
+  double rho_bar = 1.0;            // V-trace: clip of the importance weight rho
+  double c_bar = 1.0;              // V-trace: clip of the trace coefficient c
+  nn::ActorCriticOptions network;
+  template <class V>
+  void Visit(V& v) {
+    v.Field("gamma", gamma, "discount factor", 0.0, 1.0);
+    v.Field("rollout_steps", rollout_steps, "steps per segment (t_max)", 1, 100000);
+    v.Field("actors", actors, "workers acting concurrently in one process (1: A2C)", 1, 1024);
+    v.Field("envs_per_actor", envs_per_actor, "environments per worker", 1, 65536);
+    v.Field("learning_rate", learning_rate, "optimiser step size", 1e-8, 1.0);
+    v.Choice("optimizer", optimizer, "optimiser", {"rmsprop", "adam"});
+    v.Field("rms_alpha", rms_alpha, "RMSProp decay of the mean square", 0.0, 1.0);
+    v.Field("rms_eps", rms_eps, "RMSProp / Adam epsilon", 1e-12, 1.0);
+    v.Field("entropy_coef", entropy_coef, "entropy bonus beta (eq. 4.4)", 0.0, 10.0);
+    v.Field("value_coef", value_coef, "value loss weight", 0.0, 100.0);
+    v.Field("max_grad_norm", max_grad_norm, "gradient L2-norm clip (0: off)", 0.0, 1e9);
+    v.Choice("correction", correction,
+             "none: n-step returns; vtrace: V-trace correction of stale segments (IMPALA)",
+             {"none", "vtrace"});
+    v.Field("rho_bar", rho_bar, "V-trace: clip of the importance weight rho", 0.0, 1e6);
+    v.Field("c_bar", c_bar, "V-trace: clip of the trace coefficient c", 0.0, 1e6);
+    v.Section("network", network);
+  }
+};
+
+struct A3cMetrics {
+  bool accepted = false;  // false: the segment was rejected (see rejected_reason)
+  std::string rejected_reason;
+  uint64_t lag = 0;       // learner version - segment version
+  PolicyLossTerms loss;
+  float explained_variance = 0;
+  float grad_norm = 0;
+  float mean_rho = 1;     // mean pi / mu of the segment's actions (1 when on-policy)
+};
+
+class A3cLearner {
+ public:
+  A3cLearner(const A3cOptions& options, const nn::ActorCriticSpec& spec, uint64_t seed);
+  // One gradient step on one segment, with the current weights (version() + 1 afterwards).
+  // A malformed segment is rejected (counted) and changes nothing.
+  A3cMetrics Update(const RolloutSegment& segment);
+  uint64_t version() const { return version_; }
+  uint64_t rejected() const { return rejected_; }
+  nn::ActorCritic& network() { return net_; }
+  const nn::ActorCritic& network() const { return net_; }
+  const A3cOptions& options() const { return options_; }
+
+ private:
+  A3cOptions options_;
+  nn::ActorCritic net_;
+  nn::Optimizer optimizer_;
+  PolicyLoss loss_;
+  SegmentInputs inputs_;
+  std::vector<float> returns_, advantages_, log_rho_;  // [T*E]
+  nn::MatrixXf dlogits_;                               // [A, (T+1)*E]
+  nn::VectorXf dvalues_;                               // [(T+1)*E]
+  uint64_t version_ = 0, rejected_ = 0;
+};
+
+}  // namespace wingman::learner
