@@ -7,6 +7,8 @@
 #include <string>
 
 #include "common/config.h"
+#include "planner/planner_options.h"
+#include "planner/scenario_generator.h"
 
 namespace wingman {
 
@@ -25,12 +27,25 @@ struct RunOptions {
 struct AppConfig {
   uint64_t seed = 1;  // master seed; every component derives its own seed from it
   RunOptions run;
+  planner::MapOptions map;            // planner: the map (city, boxes, OctoMap, raw)
+  planner::PlannerOptions planner;    // planner: FM² and Ceres smoothing
+  planner::ScenarioOptions scenarios; // planner: training / held-out scenarios
 
   template <class V>
   void Visit(V& v) {
     v.Field("seed", seed, "master seed: every RNG derives from it (seed + component id)");
     v.Section("run", run);
+    v.Section("map", map);
+    v.Section("planner", planner);
+    v.Section("scenarios", scenarios);
   }
 };
+
+// The scenario options with the map's city defaults and the planner's FM² and smoothing options.
+inline planner::ScenarioOptions ScenarioOptionsOf(const AppConfig& config) {
+  planner::ScenarioOptions options = config.scenarios;
+  options.Use(config.map, config.planner.fm2, config.planner.smooth);
+  return options;
+}
 
 }  // namespace wingman

@@ -48,6 +48,7 @@ struct Scenario {
   ConflictPlace place = ConflictPlace::kMiddle;
   Eigen::Vector3d conflict_point = Eigen::Vector3d::Zero();  // where the paths come closest
   double conflict_arclength = 0.0;               // along slave_path, cells
+  Path slave_raw_path;                           // the FM² path before smoothing (descent points)
 };
 
 }  // namespace wingman::planner

@@ -1,0 +1,411 @@
+#include "planner/fast_marching.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace wingman::planner {
+namespace {
+
+constexpr int32_t kFar = -1;
+constexpr int32_t kFrozen = -2;
+constexpr int32_t kBlocked = -3;
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+bool FastMarchingOptions::IsValid(std::string* why) const {
+  if (order != 1 && order != 2) {
+    if (why) *why = "order must be 1 or 2, got " + std::to_string(order);
+    return false;
+  }
+  if (queue != "untidy" && queue != "heap") {
+    if (why) *why = "queue must be untidy or heap, got '" + queue + "'";
+    return false;
+  }
+  if (!(bucket_width > 0.0 && bucket_width <= 1.0)) {
+    if (why) *why = "bucket_width must be in (0, 1]";
+    return false;
+  }
+  if (!(deadline_ms >= 0.0)) {
+    if (why) *why = "deadline_ms must be >= 0";
+    return false;
+  }
+  return true;
+}
+
+const char* ToString(FmStatus status) {
+  switch (status) {
+    case FmStatus::kSuccess: return "success";
+    case FmStatus::kInvalidInput: return "invalid input";
+    case FmStatus::kNoSource: return "no source";
+    case FmStatus::kDeadlineExceeded: return "deadline exceeded";
+  }
+  return "unknown";
+}
+
+void FastMarcher::Resize(int nx, int ny, int nz) {
+  nx_ = nx;
+  ny_ = ny;
+  nz_ = nz;
+  sx_ = nx + 4;
+  sy_ = ny + 4;
+  sz_ = nz + 4;
+  const size_t n = static_cast<size_t>(sx_) * sy_ * sz_;
+  inv_speed_.assign(n, 0.0f);
+  blocked_.assign(n, 1);
+  t_.assign(n, kUnreached);
+  pos_.assign(n, kBlocked);
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j) {
+      const int32_t row = PaddedIndex(0, j, k);
+      std::fill(inv_speed_.begin() + row, inv_speed_.begin() + row + nx, 1.0f);
+      std::fill(blocked_.begin() + row, blocked_.begin() + row + nx, 0);
+    }
+  heap_.clear();
+  heap_.reserve(4096);
+  tent_.assign(n, kUnreached);
+  max_speed_ = min_speed_ = 1.0f;
+}
+
+void FastMarcher::SetSpeed(const float* speed) {
+  max_speed_ = 0.0f;
+  min_speed_ = std::numeric_limits<float>::infinity();
+  for (int k = 0; k < nz_; ++k)
+    for (int j = 0; j < ny_; ++j) {
+      const float* s = speed + static_cast<int64_t>(nx_) * (j + static_cast<int64_t>(ny_) * k);
+      const int32_t row = PaddedIndex(0, j, k);
+      for (int i = 0; i < nx_; ++i) {
+        const bool ok = s[i] > 0.0f;  // false for NaN too
+        inv_speed_[row + i] = ok ? 1.0f / s[i] : 0.0f;
+        blocked_[row + i] = ok ? 0 : 1;
+        if (ok) {
+          max_speed_ = std::max(max_speed_, s[i]);
+          min_speed_ = std::min(min_speed_, s[i]);
+        }
+      }
+    }
+  if (max_speed_ == 0.0f) max_speed_ = min_speed_ = 1.0f;
+}
+
+void FastMarcher::ExportTimes(std::vector<float>* out) const {
+  out->resize(static_cast<size_t>(nx_) * ny_ * nz_);
+  float* o = out->data();
+  for (int k = 0; k < nz_; ++k)
+    for (int j = 0; j < ny_; ++j) {
+      const float* row = t_.data() + PaddedIndex(0, j, k);
+      std::copy(row, row + nx_, o);
+      o += nx_;
+    }
+}
+
+// First order: sort the three axis minima a <= b <= c and add dimensions while the solution
+// stays above the next one. Solved relative to a for float precision.
+inline float FastMarcher::Solve1(int32_t c) const {
+  const float* t = t_.data();
+  float a = std::min(t[c - 1], t[c + 1]);
+  float b = std::min(t[c - sx_], t[c + sx_]);
+  float d = std::min(t[c - sx_ * sy_], t[c + sx_ * sy_]);
+  if (a > b) std::swap(a, b);
+  if (b > d) std::swap(b, d);
+  if (a > b) std::swap(a, b);
+  const float f = inv_speed_[c];
+  float r = f;  // relative to a
+  const float bb = b - a;
+  if (r <= bb) return a + r;
+  // two dimensions: (r)^2 + (r - bb)^2 = f^2
+  r = 0.5f * (bb + std::sqrt(2.0f * f * f - bb * bb));
+  const float dd = d - a;
+  if (r <= dd) return a + r;
+  // three dimensions: r^2 + (r - bb)^2 + (r - dd)^2 = f^2
+  const float s = bb + dd;
+  const float q = s * s - 3.0f * (bb * bb + dd * dd - f * f);
+  r = (s + std::sqrt(std::max(q, 0.0f))) * (1.0f / 3.0f);
+  return a + r;
+}
+
+// Second order (Sethian): where both upwind neighbours on an axis are frozen and T2 <= T1, that
+// axis contributes (9/4) (T - (4 T1 - T2) / 3)^2, else (T - T1)^2.
+inline float FastMarcher::Solve2(int32_t c) const {
+  const float* t = t_.data();
+  const int32_t strides[3] = {1, sx_, sx_ * sy_};
+  double wa[3], wb[3];
+  int n = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int32_t s = strides[axis];
+    const float lo = t[c - s], hi = t[c + s];
+    int32_t dir;
+    float t1;
+    if (lo <= hi) {
+      dir = -s;
+      t1 = lo;
+    } else {
+      dir = s;
+      t1 = hi;
+    }
+    if (t1 == kUnreached) continue;
+    const float t2 = t[c + 2 * dir];
+    if (t2 <= t1) {
+      wa[n] = 2.25;
+      wb[n] = (4.0 * t1 - t2) / 3.0;
+    } else {
+      wa[n] = 1.0;
+      wb[n] = t1;
+    }
+    ++n;
+  }
+  // sort by wb
+  for (int x = 1; x < n; ++x)
+    for (int y = x; y > 0 && wb[y] < wb[y - 1]; --y) {
+      std::swap(wb[y], wb[y - 1]);
+      std::swap(wa[y], wa[y - 1]);
+    }
+  const double f = inv_speed_[c];
+  const double base = wb[0];
+  double A = 0, B = 0, C = -f * f, sol = base + f / std::sqrt(wa[0]);
+  for (int m = 0; m < n; ++m) {
+    const double b = wb[m] - base;
+    A += wa[m];
+    B += -2.0 * wa[m] * b;
+    C += wa[m] * b * b;
+    const double disc = B * B - 4.0 * A * C;
+    if (disc < 0) break;
+    const double r = (-B + std::sqrt(disc)) / (2.0 * A);
+    sol = base + r;
+    if (m + 1 < n && sol <= wb[m + 1]) break;
+  }
+  return static_cast<float>(sol);
+}
+
+inline void FastMarcher::Push(int32_t cell, float key) {
+  int32_t slot = static_cast<int32_t>(heap_.size());
+  heap_.push_back({key, cell});
+  Decrease(slot, key);
+}
+
+inline void FastMarcher::Decrease(int32_t slot, float key) {
+  HeapEntry* h = heap_.data();
+  const int32_t cell = h[slot].cell;
+  while (slot > 0) {
+    const int32_t parent = (slot - 1) >> 1;
+    if (h[parent].key <= key) break;
+    h[slot] = h[parent];
+    pos_[h[slot].cell] = slot;
+    slot = parent;
+  }
+  h[slot] = {key, cell};
+  pos_[cell] = slot;
+}
+
+inline int32_t FastMarcher::PopMin() {
+  HeapEntry* h = heap_.data();
+  const int32_t top = h[0].cell;
+  const HeapEntry last = h[heap_.size() - 1];
+  heap_.pop_back();
+  const int32_t n = static_cast<int32_t>(heap_.size());
+  if (n > 0) {
+    int32_t slot = 0;
+    while (true) {
+      int32_t child = 2 * slot + 1;
+      if (child >= n) break;
+      if (child + 1 < n && h[child + 1].key < h[child].key) ++child;
+      if (h[child].key >= last.key) break;
+      h[slot] = h[child];
+      pos_[h[slot].cell] = slot;
+      slot = child;
+    }
+    h[slot] = last;
+    pos_[last.cell] = slot;
+  }
+  return top;
+}
+
+FmSummary FastMarcher::Run(const std::vector<FmSource>& sources, const FastMarchingOptions& options) {
+  const auto t0 = Clock::now();
+  FmSummary summary;
+  std::string why;
+  if (!options.IsValid(&why)) {
+    summary.message = why;
+    return summary;
+  }
+  if (nx_ <= 0) {
+    summary.message = "the grid is empty (call Resize first)";
+    return summary;
+  }
+  std::fill(t_.begin(), t_.end(), kUnreached);
+  const size_t n = pos_.size();
+  for (size_t c = 0; c < n; ++c) pos_[c] = blocked_[c] ? kBlocked : kFar;
+  heap_.clear();
+  seeds_.clear();
+  if (sources.empty()) {
+    summary.status = FmStatus::kNoSource;
+    summary.message = "no source cell";
+    return summary;
+  }
+  for (const FmSource& s : sources) {
+    if (s.i < 0 || s.j < 0 || s.k < 0 || s.i >= nx_ || s.j >= ny_ || s.k >= nz_) {
+      summary.message = "source cell (" + std::to_string(s.i) + ", " + std::to_string(s.j) + ", " +
+                        std::to_string(s.k) + ") is outside the grid";
+      return summary;
+    }
+    const int32_t c = PaddedIndex(s.i, s.j, s.k);
+    if (blocked_[c]) {
+      summary.message = "source cell (" + std::to_string(s.i) + ", " + std::to_string(s.j) + ", " +
+                        std::to_string(s.k) + ") is an obstacle";
+      return summary;
+    }
+    seeds_.push_back({c, s.time});
+  }
+  return options.queue == "heap" ? RunHeap(options, t0) : RunUntidy(options, t0);
+}
+
+FmSummary FastMarcher::RunHeap(const FastMarchingOptions& options, Clock::time_point t0) {
+  FmSummary summary;
+  for (const auto& [c, time] : seeds_) {
+    if (pos_[c] >= 0) {
+      if (time < heap_[pos_[c]].key) Decrease(pos_[c], time);
+    } else {
+      Push(c, time);
+    }
+  }
+  const int32_t sy = sx_, sz = sx_ * sy_;
+  const int32_t offsets[6] = {-1, 1, -sy, sy, -sz, sz};
+  const bool second = options.order == 2;
+  const bool deadline = options.deadline_ms > 0.0;
+  int64_t frozen = 0;
+  float* t = t_.data();
+  int32_t* pos = pos_.data();
+  while (!heap_.empty()) {
+    const float key = heap_[0].key;
+    const int32_t c = PopMin();
+    pos[c] = kFrozen;
+    t[c] = key;
+    ++frozen;
+    if (deadline && (frozen & 4095) == 0 && MsSince(t0) > options.deadline_ms) {
+      summary.status = FmStatus::kDeadlineExceeded;
+      summary.frozen = frozen;
+      summary.elapsed_ms = MsSince(t0);
+      summary.message = "deadline of " + std::to_string(options.deadline_ms) + " ms exceeded after " +
+                        std::to_string(frozen) + " frozen cells";
+      return summary;
+    }
+    for (int m = 0; m < 6; ++m) {
+      const int32_t nb = c + offsets[m];
+      const int32_t p = pos[nb];
+      if (p < kFar) continue;  // frozen or blocked
+      const float cand = second ? Solve2(nb) : Solve1(nb);
+      if (p == kFar) {
+        Push(nb, cand);
+      } else if (cand < heap_[p].key) {
+        Decrease(p, cand);
+      }
+    }
+  }
+  summary.status = FmStatus::kSuccess;
+  summary.frozen = frozen;
+  summary.elapsed_ms = MsSince(t0);
+  summary.message = "success: " + std::to_string(frozen) + " cells frozen";
+  return summary;
+}
+
+FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time_point t0) {
+  FmSummary summary;
+  // Bucket width delta = bucket_width * h / F_max; a candidate exceeds the cell just frozen by at
+  // most h / F_min, so a circular window of h / (F_min delta) + 2 buckets never wraps onto itself.
+  const double delta = options.bucket_width / max_speed_;
+  const double window = (1.0 / min_speed_) / delta + 2.0;
+  if (!(window < double(1 << 22))) return RunHeap(options, t0);  // speeds too uneven for buckets
+  size_t nb = 1;
+  while (nb < static_cast<size_t>(window)) nb <<= 1;
+  if (buckets_.size() < nb) buckets_.resize(nb);
+  for (auto& b : buckets_) b.clear();
+  const size_t mask = nb - 1;
+  const float inv_delta = static_cast<float>(1.0 / delta);
+  std::fill(tent_.begin(), tent_.end(), kUnreached);
+  state_.assign(blocked_.begin(), blocked_.end());  // 0 far or band, 1 blocked, 2 frozen
+  float* tent = tent_.data();
+  uint8_t* state = state_.data();
+  int64_t pending = 0;
+  // Bucket numbers are relative to the least source time so that they start near 0.
+  float base = kUnreached;
+  for (const auto& sd : seeds_) base = std::min(base, sd.second);
+  for (const auto& [c, time] : seeds_) {
+    if (time < tent[c]) {
+      tent[c] = time;
+      buckets_[static_cast<size_t>((time - base) * inv_delta) & mask].push_back(c);
+      ++pending;
+    }
+  }
+  const int32_t sy = sx_, sz = sx_ * sy_;
+  const bool second = options.order == 2;
+  const bool deadline = options.deadline_ms > 0.0;
+  int64_t frozen = 0;
+  float* t = t_.data();
+  std::vector<int32_t>* buckets = buckets_.data();
+  for (int64_t current = 0; pending > 0; ++current) {
+    std::vector<int32_t>& bucket = buckets[static_cast<size_t>(current) & mask];
+    for (size_t q = 0; q < bucket.size(); ++q) {
+      const int32_t c = bucket[q];
+      if (state[c] == 2) continue;  // a stale duplicate
+      state[c] = 2;
+      const float tc = tent[c];
+      t[c] = tc;
+      ++frozen;
+      const int32_t nbs[6] = {c - 1, c + 1, c - sy, c + sy, c - sz, c + sz};
+      for (int32_t nb_cell : nbs) {
+        if (state[nb_cell] != 0) continue;  // frozen or blocked
+        const float cand = second ? Solve2(nb_cell) : Solve1(nb_cell);
+        if (cand < tent[nb_cell]) {
+          // Re-queue only when the candidate moves the cell to an earlier bucket.
+          const int64_t b_new = std::max(static_cast<int64_t>((cand - base) * inv_delta), current);
+          const bool queued = tent[nb_cell] != kUnreached;
+          const int64_t b_old = queued ? std::max(static_cast<int64_t>((tent[nb_cell] - base) * inv_delta), current) : -1;
+          tent[nb_cell] = cand;
+          if (b_new != b_old) {
+            buckets[static_cast<size_t>(b_new) & mask].push_back(nb_cell);
+            ++pending;
+          }
+        }
+      }
+    }
+    pending -= static_cast<int64_t>(bucket.size());
+    bucket.clear();
+    if (deadline && (current & 63) == 0 && MsSince(t0) > options.deadline_ms) {
+      summary.status = FmStatus::kDeadlineExceeded;
+      summary.frozen = frozen;
+      summary.elapsed_ms = MsSince(t0);
+      summary.message = "deadline of " + std::to_string(options.deadline_ms) + " ms exceeded after " +
+                        std::to_string(frozen) + " frozen cells";
+      return summary;
+    }
+  }
+  summary.status = FmStatus::kSuccess;
+  summary.frozen = frozen;
+  summary.elapsed_ms = MsSince(t0);
+  summary.message = "success: " + std::to_string(frozen) + " cells frozen";
+  return summary;
+}
+
+FmSummary FastMarch(int nx, int ny, int nz, const std::vector<float>& speed,
+                    const std::vector<FmSource>& sources, const FastMarchingOptions& options,
+                    std::vector<float>* times) {
+  FastMarcher marcher;
+  if (nx <= 0 || ny <= 0 || nz <= 0 ||
+      speed.size() != static_cast<size_t>(nx) * static_cast<size_t>(ny) * static_cast<size_t>(nz)) {
+    FmSummary s;
+    s.message = "speed map size does not match the grid";
+    return s;
+  }
+  marcher.Resize(nx, ny, nz);
+  marcher.SetSpeed(speed.data());
+  FmSummary s = marcher.Run(sources, options);
+  marcher.ExportTimes(times);
+  return s;
+}
+
+}  // namespace wingman::planner

@@ -1,0 +1,125 @@
+// Fast Marching solver of the Eikonal equation |grad T| * F = 1 on a 3D voxel grid
+// (thesis eq. 5.1-5.9; Sethian 1996).
+//
+// Cells are frozen (their arrival time T is final), in the narrow band (a tentative T, kept in a
+// binary min-heap with a position index so that a smaller candidate is a decrease-key), or unknown
+// (T = +inf). Each step freezes the band cell of least T and updates its six neighbours with the
+// upwind finite-difference solution of
+//
+//   sum over axes of max((T - T_axis) / h, 0)^2 = 1 / F^2                       (eq. 5.6-5.9)
+//
+// where T_axis is the smaller frozen neighbour on that axis (first order), or, with order 2, the
+// second-order one-sided stencil (3T - 4T1 + T2) / 2h where both upwind neighbours are frozen and
+// monotone. Cells of speed F <= 0 are obstacles: never reached (T = +inf). Several sources, each
+// with its own initial time, may be given. Indices are int32, arithmetic is float (first order) or
+// double (second order), the grid is padded by two blocked cells so that no step checks bounds.
+//
+// Two narrow-band queues:
+//   heap    the exact FMM order: a binary min-heap with a position index (decrease-key).
+//   untidy  Yatziv, Bartesaghi & Sapiro (2006), "O(N) implementation of the fast marching
+//           algorithm": a circular array of FIFO buckets of width bucket_width / F_max; a cell is
+//           frozen when its bucket comes up. O(1) per cell instead of O(log n); the order differs
+//           from the exact one only inside a bucket, so T differs from the heap's by at most about
+//           one bucket width (asserted in tests/planner/fast_marching_test.cpp).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace wingman::planner {
+
+inline constexpr float kUnreached = std::numeric_limits<float>::infinity();
+
+struct FastMarchingOptions {
+  int order = 1;             // 1: first-order upwind; 2: second order where the stencil allows
+  double deadline_ms = 0.0;  // 0: none; else stop with kDeadlineExceeded after this long
+  std::string queue = "untidy";  // "untidy" (O(1) buckets) or "heap" (exact order)
+  double bucket_width = 0.05;    // untidy: bucket width, in units of h / F_max
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("order", order, "finite-difference order of the Eikonal update (1 or 2)", 1, 2);
+    v.Field("deadline_ms", deadline_ms, "stop a wave after this many ms (0: no deadline)", 0.0, 1e9);
+    v.Choice("queue", queue, "narrow-band queue: untidy (O(1) buckets) or heap (exact order)", {"untidy", "heap"});
+    v.Field("bucket_width", bucket_width, "untidy queue: bucket width in units of h / F_max", 1e-4, 1.0);
+  }
+  bool IsValid(std::string* why) const;
+};
+
+enum class FmStatus { kSuccess, kInvalidInput, kNoSource, kDeadlineExceeded };
+const char* ToString(FmStatus status);
+
+struct FmSummary {
+  FmStatus status = FmStatus::kInvalidInput;
+  std::string message;
+  int64_t frozen = 0;        // cells whose arrival time is final
+  double elapsed_ms = 0.0;
+  bool ok() const { return status == FmStatus::kSuccess; }
+};
+
+struct FmSource {
+  int i = 0, j = 0, k = 0;
+  float time = 0.0f;
+};
+
+// A reusable solver: its padded work arrays are allocated once per grid size.
+class FastMarcher {
+ public:
+  // Sets the grid size (cells) and clears the speed map (every cell speed 1).
+  void Resize(int nx, int ny, int nz);
+  // Speed per cell (x fastest, nx*ny*nz values); <= 0 or NaN marks an obstacle.
+  void SetSpeed(const float* speed);
+  // Runs one wave from `sources` (sources in obstacles or outside are an error).
+  FmSummary Run(const std::vector<FmSource>& sources, const FastMarchingOptions& options = {});
+
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  int nz() const { return nz_; }
+  // Arrival time of cell (i, j, k) after Run (kUnreached when not reached). Bounds are not checked
+  // beyond the two-cell padding: any i in [-2, nx + 1] is valid and padding reads kUnreached.
+  float Time(int i, int j, int k) const { return t_[PaddedIndex(i, j, k)]; }
+  // Copies the arrival times into an unpadded array (x fastest).
+  void ExportTimes(std::vector<float>* out) const;
+
+  int32_t PaddedIndex(int i, int j, int k) const { return (i + 2) + sx_ * ((j + 2) + sy_ * (k + 2)); }
+  const float* padded_times() const { return t_.data(); }
+  int32_t stride_y() const { return sx_; }
+  int32_t stride_z() const { return sx_ * sy_; }
+
+ private:
+  struct HeapEntry {
+    float key;
+    int32_t cell;
+  };
+  FmSummary RunHeap(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
+  FmSummary RunUntidy(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
+  float Solve1(int32_t c) const;
+  float Solve2(int32_t c) const;
+  void Push(int32_t cell, float key);
+  void Decrease(int32_t slot, float key);
+  int32_t PopMin();
+
+  int nx_ = 0, ny_ = 0, nz_ = 0;
+  int32_t sx_ = 0, sy_ = 0, sz_ = 0;
+  std::vector<float> inv_speed_;  // 1 / F, padded; 0 for blocked
+  std::vector<float> t_;          // frozen times (kUnreached until frozen), padded
+  std::vector<int32_t> pos_;      // >= 0: heap slot; kFar, kFrozen, kBlocked
+  std::vector<HeapEntry> heap_;
+  std::vector<uint8_t> blocked_;  // padded: obstacle or padding
+  std::vector<std::pair<int32_t, float>> seeds_;
+  std::vector<uint8_t> state_;    // untidy: 0 far or band, 1 blocked, 2 frozen
+  std::vector<float> tent_;       // untidy: tentative times, padded
+  std::vector<std::vector<int32_t>> buckets_;
+  float max_speed_ = 1.0f, min_speed_ = 1.0f;
+};
+
+// One-shot helper: arrival times (x fastest) for a speed map and sources.
+FmSummary FastMarch(int nx, int ny, int nz, const std::vector<float>& speed,
+                    const std::vector<FmSource>& sources, const FastMarchingOptions& options,
+                    std::vector<float>* times);
+
+}  // namespace wingman::planner

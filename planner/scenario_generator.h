@@ -1,0 +1,148 @@
+// Scenarios (thesis section 6.2): on a map, the master's FM² path between two free points of the
+// flight band, and slave start/goal pairs whose smoothed FM² path comes within `conflict_distance`
+// cells of the master's path at the chosen part of the slave's path:
+//
+//   near-start   conflict at 10-30 % of the slave's arc length
+//   middle       40-60 %
+//   near-goal    70-90 %          (the ranges are options)
+//
+// How: a "setup" is one master path, a conflict point C on it and a slave goal G on a line through
+// C across the master's path (one FM² second wave, cached); starts are sampled on the far side of
+// C at the distance that puts C at the wanted fraction, planned by descent only, smoothed, and
+// kept when the closest approach of the smoothed slave path and the master's path is within
+// conflict_distance at the wanted fraction. The master's speed and start offset are set so that,
+// flown at constant speed, the master reaches the conflict point when the slave does:
+//
+//   start_offset = s_master(C) - master_speed * (s_slave(C) / slave_speed)
+//
+// (negative when the master must start later than the slave: it then waits at its first point).
+//
+// Train and held-out starts are disjoint by construction: every start cell is assigned to one set
+// by a seeded hash of (map, cell), so the held-out set never shares a start with any training
+// set, whatever their sizes. Held-out maps are other city seeds. Everything is seeded and
+// deterministic.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "planner/fm2.h"
+#include "planner/maps.h"
+#include "planner/scenario.h"
+#include "planner/smoother.h"
+
+namespace wingman::planner {
+
+struct ScenarioOptions {
+  std::vector<std::string> train_maps = {"city:seed=1"};
+  std::vector<std::string> held_out_maps = {"city:seed=1001", "city:seed=1002"};
+  std::vector<std::string> places = {"near-start", "middle", "near-goal"};
+  int train_per_place = 100;       // training scenarios per place and training map
+  int held_out = 1000;             // held-out starts over the training maps (the thesis' test)
+  int held_out_map_per_place = 50; // scenarios per place and held-out map
+  int starts_per_setup = 25;       // starts sharing one master and goal (one FM² wave)
+  double band_min = 3.0;           // flight band: lowest z of start, goal and master end points
+  double band_max = 10.0;          // highest z
+  double endpoint_clearance = 2.0; // cells from the nearest obstacle for start/goal/master ends
+  double conflict_distance = 2.0;  // the slave's path comes this close to the master's (cells)
+  double master_min_length = 40.0; // straight-line distance between the master's end points
+  double slave_min_length = 35.0;  // straight-line start-goal distance range of the slave
+  double slave_max_length = 70.0;
+  std::vector<double> near_start = {0.1, 0.3};  // conflict fraction of the slave's arc length
+  std::vector<double> middle = {0.4, 0.6};
+  std::vector<double> near_goal = {0.7, 0.9};
+  double slave_speed = 1.0;        // cells per step
+  double master_speed = 1.0;       // cells per step
+  double point_spacing = 1.0;      // spacing of slave_path and master paths (cells)
+  int max_attempts = 400;          // start samples per setup before it is replaced
+
+  // Not configuration keys: the map, FM² and smoothing options used (see Use()).
+  CityOptions city;
+  Fm2Options fm2;
+  SmootherOptions smooth;
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("train_maps", train_maps, "map specs of the training scenarios");
+    v.Field("held_out_maps", held_out_maps, "map specs of the held-out maps (other city seeds)");
+    v.Field("places", places, "conflict places to generate: near-start, middle, near-goal");
+    v.Field("train_per_place", train_per_place, "training scenarios per place and training map", 0, 1000000);
+    v.Field("held_out", held_out, "held-out starts over the training maps (disjoint from training)", 0, 1000000);
+    v.Field("held_out_map_per_place", held_out_map_per_place, "scenarios per place and held-out map", 0, 1000000);
+    v.Field("starts_per_setup", starts_per_setup, "starts sharing one master path and slave goal", 1, 1000000);
+    v.Field("band_min", band_min, "flight band: lowest z of the end points (cells)", 0.0, 1e4);
+    v.Field("band_max", band_max, "flight band: highest z of the end points (cells)", 0.0, 1e4);
+    v.Field("endpoint_clearance", endpoint_clearance, "clearance of the end points (cells)", 0.0, 100.0);
+    v.Field("conflict_distance", conflict_distance, "how close the slave's path comes to the master's (cells)", 0.0, 100.0);
+    v.Field("master_min_length", master_min_length, "least distance between the master's end points", 1.0, 1e5);
+    v.Field("slave_min_length", slave_min_length, "least start-goal distance of the slave", 1.0, 1e5);
+    v.Field("slave_max_length", slave_max_length, "largest start-goal distance of the slave", 1.0, 1e5);
+    v.Field("near_start", near_start, "conflict fraction range near the start [lo, hi]", 0.0, 1.0);
+    v.Field("middle", middle, "conflict fraction range in the middle [lo, hi]", 0.0, 1.0);
+    v.Field("near_goal", near_goal, "conflict fraction range near the goal [lo, hi]", 0.0, 1.0);
+    v.Field("slave_speed", slave_speed, "slave speed, cells per step", 1e-3, 100.0);
+    v.Field("master_speed", master_speed, "master speed, cells per step", 1e-3, 100.0);
+    v.Field("point_spacing", point_spacing, "spacing of the stored paths (cells)", 0.05, 10.0);
+    v.Field("max_attempts", max_attempts, "start samples per setup before it is replaced", 1, 1000000);
+  }
+  bool IsValid(std::string* why) const;
+
+  // Takes the city defaults, FM² and smoothing options from the other config sections.
+  ScenarioOptions& Use(const MapOptions& map, const Fm2Options& fm2_options, const SmootherOptions& smooth_options) {
+    city = map.city;
+    fm2 = fm2_options;
+    smooth = smooth_options;
+    return *this;
+  }
+  // A quick fixture for tests: the default map, a few scenarios of each place, no held-out maps.
+  static ScenarioOptions Small();
+  // The conflict fraction range of a place.
+  std::pair<double, double> Range(ConflictPlace place) const;
+};
+
+enum class ScenarioSet { kTrain, kHeldOut, kHeldOutMaps };
+
+class ScenarioLibrary {
+ public:
+  // Throws std::invalid_argument on invalid options (the message says which).
+  ScenarioLibrary(const ScenarioOptions& options, uint64_t seed);
+
+  // Generated on first use and kept; thread-safe. Throw ScenarioError if a map cannot hold the
+  // wanted scenarios (e.g. no free points in the flight band).
+  const std::vector<Scenario>& Train();
+  const std::vector<Scenario>& HeldOut();      // same maps and masters, disjoint starts
+  const std::vector<Scenario>& HeldOutMaps();  // other maps
+  const std::vector<Scenario>& Get(ScenarioSet set);
+
+  const ScenarioOptions& options() const { return options_; }
+  uint64_t seed() const { return seed_; }
+
+  // The set a start cell of a map belongs to (kTrain or kHeldOut): the disjointness rule.
+  ScenarioSet StartSet(const std::string& map_id, int64_t cell) const;
+
+ private:
+  std::vector<Scenario> Generate(ScenarioSet set);
+  ScenarioOptions options_;
+  uint64_t seed_;
+  std::mutex mutex_;
+  bool have_[3] = {false, false, false};
+  std::vector<Scenario> sets_[3];
+};
+
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Generates `count` scenarios of one place on one map (the building block of ScenarioLibrary).
+// `set` selects which start cells may be used (kTrain or kHeldOut, see StartSet); the setups
+// (masters, goals) depend only on (seed, map, place), so both sets share them.
+std::vector<Scenario> GenerateScenarios(const std::string& map_spec, ConflictPlace place, int count,
+                                        const ScenarioOptions& options, uint64_t seed,
+                                        ScenarioSet set = ScenarioSet::kTrain);
+
+}  // namespace wingman::planner
