@@ -16,10 +16,17 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "learner/nn/init.h"
 #include "learner/nn/layers.h"
 
 namespace wingman::learner::nn {
+
+// Storage aligned to Eigen's largest packet (64 bytes with AVX-512): Eigen's reductions peel
+// their loops by the data's alignment, so a fixed alignment makes every sum, and so the whole
+// training run, bit-reproducible from the seed whatever addresses the heap hands out.
+using AlignedFloats = std::vector<float, Eigen::aligned_allocator<float>>;
 
 enum class Head { kQ, kDueling };
 const char* ToString(Head head);          // "q" | "dueling"
@@ -101,15 +108,15 @@ class QNetwork {
   Eigen::Map<MatrixXf> Act(size_t layer, Eigen::Index cols);  // output of layer i [out_i, cols]
 
   NetworkSpec spec_;
-  std::vector<float> params_;  // [P]
-  std::vector<float> grads_;   // [P]
+  AlignedFloats params_;  // [P]
+  AlignedFloats grads_;   // [P]
   std::vector<Linear> layers_; // hidden layers, then the output layer
   Eigen::Index capacity_ = 0;  // columns the buffers can hold
   Eigen::Index last_batch_ = 0;
-  std::vector<float> input_;                 // [obs_dim, cap] copy of the last Forward's obs
-  std::vector<std::vector<float>> act_;      // per layer [out_i, cap]
-  std::vector<float> q_;                     // [A, cap] dueling output (q head: act_.back())
-  std::vector<float> delta_a_, delta_b_;     // backprop scratch [max width, cap]
+  AlignedFloats input_;                 // [obs_dim, cap] copy of the last Forward's obs
+  std::vector<AlignedFloats> act_;      // per layer [out_i, cap]
+  AlignedFloats q_;                     // [A, cap] dueling output (q head: act_.back())
+  AlignedFloats delta_a_, delta_b_;     // backprop scratch [max width, cap]
 };
 
 }  // namespace wingman::learner::nn

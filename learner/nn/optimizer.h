@@ -2,6 +2,8 @@
 // network.h), so a step is one vectorised pass and costs nothing to look up.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <span>
 #include <string>
@@ -37,8 +39,8 @@ class Optimizer {
   OptimizerOptions options_;
   bool adam_;
   int64_t t_ = 0;
-  std::vector<float> m_;  // Adam first moment [P]
-  std::vector<float> v_;  // second moment / mean square [P]
+  std::vector<float, Eigen::aligned_allocator<float>> m_;  // Adam first moment [P]
+  std::vector<float, Eigen::aligned_allocator<float>> v_;  // second moment / mean square [P]
 };
 
 }  // namespace wingman::learner::nn

@@ -1,0 +1,110 @@
+// The in-process trainer on the tiny corridor MDP (chain_env.h): each algorithm learns to walk to
+// the goal from held-out starts; the run is reproducible under a seed; metrics and hooks fire.
+#include <gtest/gtest.h>
+
+#include "learner/trainer.h"
+#include "tests/learner/chain_env.h"
+
+namespace wingman::learner {
+namespace {
+
+DqnTrainConfig ChainConfig(const std::string& algo) {
+  DqnTrainConfig c;
+  c.train.algo = algo;
+  c.train.budget = 30000;
+  c.train.envs = 8;
+  c.train.replay_ratio = 0.25;
+  c.train.learning_starts = 500;
+  c.train.metrics_every = 500;
+  c.replay.capacity = 20000;
+  c.dqn.gamma = 0.95;
+  c.dqn.tau = 0.01;
+  c.exploration.epsilon_decay = 0.01;
+  return c;
+}
+
+EvalResult TrainAndEvaluate(const DqnTrainConfig& c, uint64_t seed, int* metric_lines = nullptr) {
+  testing::ChainEnv env(c.train.envs, 12, /*held_out=*/false, seed);
+  TrainHooks hooks;
+  int lines = 0;
+  hooks.metrics = [&](const nlohmann::json& j) {
+    ++lines;
+    EXPECT_TRUE(j.contains("loss") && j.contains("q_taken") && j.contains("td_abs") &&
+                j.contains("grad_norm") && j.contains("epsilon") && j.contains("target"));
+  };
+  TrainResult r = Train(c, env, nullptr, seed, hooks);
+  if (metric_lines) *metric_lines = lines;
+  EXPECT_GE(r.progress.env_steps, c.train.budget);
+  EXPECT_GT(r.progress.updates, 0);
+  testing::ChainEnv held_out(10, 12, /*held_out=*/true, seed + 100);
+  return Evaluate(r.learner->online(), held_out, 200);
+}
+
+TEST(Trainer, DoubleDqnLearnsTheCorridorFromHeldOutStarts) {
+  int lines = 0;
+  const EvalResult r = TrainAndEvaluate(ChainConfig("ddqn"), 1, &lines);
+  EXPECT_EQ(r.episodes, 200);
+  EXPECT_GE(r.success_rate(), 0.95) << r.ToJson().dump();
+  EXPECT_GT(lines, 5);
+}
+
+TEST(Trainer, DqnLearnsTheCorridor) {
+  EXPECT_GE(TrainAndEvaluate(ChainConfig("dqn"), 2).success_rate(), 0.95);
+}
+
+TEST(Trainer, DuelingLearnsTheCorridor) {
+  EXPECT_GE(TrainAndEvaluate(ChainConfig("dueling"), 3).success_rate(), 0.95);
+}
+
+TEST(Trainer, PrioritizedNStepApexLearnsTheCorridor) {
+  DqnTrainConfig c = ChainConfig("ddqn");
+  c.replay.prioritized = true;
+  c.replay.n_step = 3;
+  c.exploration.schedule = "apex";
+  EXPECT_GE(TrainAndEvaluate(c, 4).success_rate(), 0.95);
+}
+
+TEST(Trainer, UntrainedPolicyDoesNotSolveIt) {
+  // The evaluation can fail: a random network rarely reaches the goal from every start.
+  DqnTrainConfig c = ChainConfig("ddqn");
+  c.train.budget = 8;
+  c.train.learning_starts = 1000000;
+  testing::ChainEnv env(8, 12, false, 5);
+  TrainResult r = Train(c, env, nullptr, 5);
+  EXPECT_EQ(r.progress.updates, 0);
+  testing::ChainEnv held_out(10, 12, true, 6);
+  EXPECT_LT(Evaluate(r.learner->online(), held_out, 200).success_rate(), 0.95);
+}
+
+TEST(Trainer, SameSeedSameWeights) {
+  DqnTrainConfig c = ChainConfig("ddqn");
+  c.train.budget = 4000;
+  testing::ChainEnv a(8, 12, false, 7), b(8, 12, false, 7);
+  TrainResult ra = Train(c, a, nullptr, 7), rb = Train(c, b, nullptr, 7);
+  ASSERT_GT(ra.progress.updates, 0);
+  EXPECT_EQ(ra.progress.updates, rb.progress.updates);
+  EXPECT_TRUE(std::equal(ra.learner->online().parameters().begin(),
+                         ra.learner->online().parameters().end(),
+                         rb.learner->online().parameters().begin()));
+}
+
+TEST(Evaluate, EachEnvPlaysItsShareAndJsonHasTheKeys) {
+  nn::QNetwork net(nn::NetworkSpec{2, 3, {8}, nn::Activation::kReLU, nn::Head::kQ});
+  net.Initialize(nn::Init::kHe, 1);
+  testing::ChainEnv env(7, 12, true, 8);
+  const EvalResult r = Evaluate(net, env, 50);
+  EXPECT_EQ(r.episodes, 50);
+  int64_t total = 0;
+  for (int k = 1; k < kNumOutcomes; ++k) total += r.outcomes[k];
+  EXPECT_EQ(total, 50);
+  const nlohmann::json j = r.ToJson();
+  for (const char* key : {"episodes", "goal", "collision_building", "collision_master",
+                          "out_of_map", "timeout", "success_rate", "mean_return"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  nn::QNetwork wrong(nn::NetworkSpec{3, 3, {8}, nn::Activation::kReLU, nn::Head::kQ});
+  EXPECT_THROW(Evaluate(wrong, env, 10), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace wingman::learner
