@@ -9,6 +9,8 @@
 #include "common/config.h"
 #include "planner/planner_options.h"
 #include "planner/scenario_generator.h"
+#include "worker/env_options.h"
+#include "learner/trainer.h"
 
 namespace wingman {
 
@@ -30,6 +32,13 @@ struct AppConfig {
   planner::MapOptions map;            // planner: the map (city, boxes, OctoMap, raw)
   planner::PlannerOptions planner;    // planner: FM² and Ceres smoothing
   planner::ScenarioOptions scenarios; // planner: training / held-out scenarios
+  worker::EnvOptions env;             // worker: the UAV avoidance environment
+  learner::nn::NetworkOptions network;      // learner: the Q-network (fig. 6.3 preset)
+  learner::DqnOptions dqn;                  // learner: DQN family (table 4.1)
+  learner::ReplayOptions replay;            // learner: experience replay
+  learner::ExplorationOptions explore;      // learner: epsilon-greedy schedule (eq. 6.8, Ape-X)
+  learner::TrainOptions train;              // learner: `wingman train` loop
+  learner::EvalOptions eval;                // learner: greedy evaluation (`wingman eval`)
 
   template <class V>
   void Visit(V& v) {
@@ -38,6 +47,13 @@ struct AppConfig {
     v.Section("map", map);
     v.Section("planner", planner);
     v.Section("scenarios", scenarios);
+    v.Section("env", env);
+    v.Section("network", network);
+    v.Section("dqn", dqn);
+    v.Section("replay", replay);
+    v.Section("explore", explore);
+    v.Section("train", train);
+    v.Section("eval", eval);
   }
 };
 
