@@ -28,3 +28,22 @@ add_test(NAME multihost_netns_secure_peers
           --probe $<TARGET_FILE:wingman_dds_probe>)
 set_tests_properties(multihost_netns_discovery_server multihost_netns_secure_peers PROPERTIES
   LABELS slow TIMEOUT 180 SKIP_RETURN_CODE 77)
+
+# The transport's own learner (transport/learner_dds.cpp) secured through site-profiles' XML.
+wingman_add_test(security_transport_tests
+  SOURCES transport_security_test.cpp
+  LIBS wingman_dds
+  LABELS dds
+  TIMEOUT 120)
+target_include_directories(security_transport_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(security_transport_tests PRIVATE
+  WINGMAN_MAKE_CREDENTIALS="${WINGMAN_MAKE_CREDENTIALS}"
+  WINGMAN_SITE_PROFILES="${PROJECT_SOURCE_DIR}/deploy/multihost/site-profiles"
+  WINGMAN_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/wingman.xml"
+  WINGMAN_SECURITY_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+# The systemd units of deploy/multihost parse cleanly (any warning fails; 77 = no systemd-analyze).
+add_test(NAME multihost_systemd_units
+  COMMAND bash -c "command -v systemd-analyze >/dev/null || exit 77; out=$(systemd-analyze verify --man=no \"$0\"/*.service 2>&1); echo \"$out\"; [ -z \"$out\" ]"
+          ${PROJECT_SOURCE_DIR}/deploy/multihost/systemd)
+set_tests_properties(multihost_systemd_units PROPERTIES LABELS unit TIMEOUT 60 SKIP_RETURN_CODE 77)

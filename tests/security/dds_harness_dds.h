@@ -38,6 +38,13 @@ namespace wingman::security_test {
 namespace fdds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
 
+// The Wingman topic names (those of transport/participant_dds.h and deploy/security/make-credentials).
+inline constexpr char kTransitionsTopic[] = "wingman/transitions";
+inline constexpr char kWeightsTopic[] = "wingman/weights";
+inline constexpr char kEpisodesTopic[] = "wingman/episodes";
+inline constexpr char kStatusTopic[] = "wingman/worker_status";
+inline constexpr char kMetricsTopic[] = "wingman/learner_metrics";
+
 struct ParticipantOptions {
   uint32_t domain_id = 0;
   std::string credentials;  // make-credentials folder; empty: an unsecured participant
@@ -219,10 +226,15 @@ class Reader : public fdds::DataReaderListener {
   using Callback = std::function<void(const T&)>;
   static std::unique_ptr<Reader> TryCreate(Participant& p, const std::string& topic,
                                            Callback on_sample = {}, int depth = 64) {
+    return TryCreateWithQos(p, topic, ReaderQos(depth), std::move(on_sample));
+  }
+  static std::unique_ptr<Reader> TryCreateWithQos(Participant& p, const std::string& topic,
+                                                  const fdds::DataReaderQos& qos,
+                                                  Callback on_sample = {}) {
     std::unique_ptr<Reader> r(new Reader(p, std::move(on_sample)));
     r->subscriber_ = p.get()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (r->subscriber_ == nullptr) return nullptr;
-    r->reader_ = r->subscriber_->create_datareader(p.topic<PubSubT>(topic), ReaderQos(depth), r.get());
+    r->reader_ = r->subscriber_->create_datareader(p.topic<PubSubT>(topic), qos, r.get());
     if (r->reader_ == nullptr) return nullptr;
     return r;
   }

@@ -120,16 +120,16 @@ int RunLearner(const Args& a) {
   std::mutex mutex;
   std::map<uint32_t, WorkerSeen> workers;
   auto status = Reader<WorkerStatus, WorkerStatusPubSubType>::Create(
-      participant, "wingman/status", [&](const WorkerStatus& s) {
+      participant, kStatusTopic, [&](const WorkerStatus& s) {
         std::lock_guard<std::mutex> lock(mutex);
         workers[s.worker_id()].last_heartbeat = Clock::now();
       });
   auto batches = Reader<TransitionBatch, TransitionBatchPubSubType>::Create(
-      participant, "wingman/transitions", [&](const TransitionBatch& b) {
+      participant, kTransitionsTopic, [&](const TransitionBatch& b) {
         std::lock_guard<std::mutex> lock(mutex);
         workers[b.worker_id()].transitions += b.count();
       });
-  auto weights = Writer<Weights, WeightsPubSubType>::Create(participant, "wingman/weights", 1);
+  auto weights = Writer<Weights, WeightsPubSubType>::Create(participant, kWeightsTopic, 1);
   std::map<uint32_t, bool> ever_alive;
   uint64_t version = 0;
   auto next_stats = Clock::now();
@@ -176,10 +176,10 @@ int RunWorker(const Args& a) {
   Participant participant(a.participant);
   std::atomic<uint64_t> newest{0};
   auto weights = Reader<Weights, WeightsPubSubType>::Create(
-      participant, "wingman/weights", [&](const Weights& w) { newest = w.version(); }, 1);
-  auto status = Writer<WorkerStatus, WorkerStatusPubSubType>::Create(participant, "wingman/status", 1);
+      participant, kWeightsTopic, [&](const Weights& w) { newest = w.version(); }, 1);
+  auto status = Writer<WorkerStatus, WorkerStatusPubSubType>::Create(participant, kStatusTopic, 1);
   auto batches = Writer<TransitionBatch, TransitionBatchPubSubType>::Create(
-      participant, "wingman/transitions", 64);
+      participant, kTransitionsTopic, 64);
   constexpr uint32_t kObsDim = 16, kCount = 64;
   TransitionBatch b;
   b.run_id("probe");

@@ -30,11 +30,10 @@ using idl::WorkerStatusPubSubType;
 using idl::LearnerMetrics;
 using idl::LearnerMetricsPubSubType;
 
-// The topic names that deploy/security/make-credentials grants.
-constexpr char kWeights[] = "wingman/weights";
-constexpr char kTransitions[] = "wingman/transitions";
-constexpr char kStatus[] = "wingman/status";
-constexpr char kMetrics[] = "wingman/metrics";
+constexpr const char* kWeights = kWeightsTopic;
+constexpr const char* kTransitions = kTransitionsTopic;
+constexpr const char* kStatus = kStatusTopic;
+constexpr const char* kMetrics = kMetricsTopic;
 
 constexpr uint32_t kIntruderId = 666;
 constexpr double kMatchTimeoutS = 15.0;
