@@ -1,0 +1,3 @@
+seed: 7
+run:
+  log_level: debug

@@ -1,0 +1,1 @@
+run: {dir: "x", name: !!binary "AAAA"}
