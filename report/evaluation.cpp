@@ -1,0 +1,280 @@
+#include "report/evaluation.h"
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "learner/nn/actor_critic.h"
+#include "learner/nn/checkpoint.h"
+#include "learner/nn/network.h"
+#include "learner/rollout.h"
+#include "common/run_dir.h"
+#include "planner/path.h"
+#include "planner/svg.h"
+#include "worker/env_batch.h"
+#include "worker/prepared_scenario.h"
+
+namespace wingman::report {
+namespace fs = std::filesystem;
+namespace nn = learner::nn;
+using planner::ConflictPlace;
+
+namespace {
+
+class QPolicy : public EvalPolicy {
+ public:
+  explicit QPolicy(nn::NetworkSpec spec) : net_(std::move(spec)) {}
+  nn::QNetwork& net() { return net_; }
+  int obs_dim() const override { return net_.spec().obs_dim; }
+  void Act(const float* obs, int num_envs, int32_t* actions) override {
+    net_.GreedyActions(Eigen::Map<const Eigen::MatrixXf>(obs, obs_dim(), num_envs),
+                       std::span<int32_t>(actions, num_envs));
+  }
+  std::string architecture() const override { return net_.spec().ToString(); }
+
+ private:
+  nn::QNetwork net_;
+};
+
+class ActorCriticPolicy : public EvalPolicy {
+ public:
+  ActorCriticPolicy(const nn::ActorCritic& net, int num_envs) : spec_(net.spec()), greedy_(net, num_envs) {}
+  int obs_dim() const override { return spec_.obs_dim; }
+  void Act(const float* obs, int, int32_t* actions) override { greedy_.Act(obs, actions); }
+  void EndEpisode(int env) override { greedy_.EndEpisode(env); }
+  std::string architecture() const override { return spec_.ToString(); }
+
+ private:
+  nn::ActorCriticSpec spec_;
+  learner::GreedyPolicy greedy_;
+};
+
+int PlaceIndex(ConflictPlace p) {
+  return p == ConflictPlace::kNearStart ? 0 : p == ConflictPlace::kMiddle ? 1 : 2;
+}
+
+nlohmann::json CountsJson(const worker::OutcomeCounts& c) {
+  nlohmann::json j = {{"episodes", c.episodes()}};
+  for (int k = 1; k < worker::kNumOutcomes; ++k) {
+    j[worker::ToString(static_cast<worker::Outcome>(k))] = c.n[k];
+  }
+  j["success_rate"] = c.episodes() ? double(c[worker::Outcome::kGoal]) / c.episodes() : 0.0;
+  return j;
+}
+
+nlohmann::json PathJson(const planner::Path& path) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& p : path) a.push_back({p.x(), p.y(), p.z()});
+  return a;
+}
+
+}  // namespace
+
+std::unique_ptr<EvalPolicy> LoadPolicy(const fs::path& checkpoint, int num_envs) {
+  const nn::Checkpoint ckpt = nn::ReadCheckpoint(checkpoint);
+  if (ckpt.architecture.rfind("mlp-", 0) == 0) {
+    auto policy = std::make_unique<QPolicy>(nn::NetworkSpec::Parse(ckpt.architecture));
+    policy->net().SetParameters(ckpt.params);
+    return policy;
+  }
+  if (ckpt.architecture.rfind("ac-", 0) == 0) {
+    nn::ActorCritic net(nn::ActorCriticSpec::Parse(ckpt.architecture));
+    net.SetParameters(ckpt.params);
+    return std::make_unique<ActorCriticPolicy>(net, num_envs);
+  }
+  throw std::invalid_argument(checkpoint.string() + ": unknown network architecture '" +
+                              ckpt.architecture + "'");
+}
+
+fs::path FindCheckpoint(const fs::path& run_dir) {
+  const fs::path dir = run_dir / "checkpoints";
+  if (!fs::is_directory(dir)) return {};
+  for (const char* name : {"final.wnet", "final.ckpt"}) {
+    if (fs::exists(dir / name)) return dir / name;
+  }
+  fs::path best;
+  fs::file_time_type newest{};
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".wnet" && e.path().extension() != ".ckpt") continue;
+    if (best.empty() || e.last_write_time() > newest) best = e.path(), newest = e.last_write_time();
+  }
+  return best;
+}
+
+std::vector<planner::Scenario> ScenariosOfSet(planner::ScenarioLibrary& library,
+                                              const std::string& set) {
+  if (set == "held-out") return library.HeldOut();
+  if (set == "unseen-maps") return library.HeldOutMaps();
+  ConflictPlace place;
+  if (!planner::ParseConflictPlace(set, &place)) {
+    throw std::invalid_argument("evaluation set '" + set +
+                                "' is not one of held-out, unseen-maps, near-start, middle, near-goal");
+  }
+  std::vector<planner::Scenario> out;
+  for (const auto& s : library.HeldOut()) {
+    if (s.place == place) out.push_back(s);
+  }
+  return out;
+}
+
+EvalReport EvaluateScenarios(EvalPolicy& policy, const std::vector<planner::Scenario>& scenarios,
+                             worker::EnvOptions env_options, int64_t episodes, int num_envs,
+                             uint64_t seed, const std::string& set_name) {
+  if (scenarios.empty()) throw std::invalid_argument("evaluation set '" + set_name + "' has no scenarios");
+  episodes = std::min<int64_t>(episodes, static_cast<int64_t>(scenarios.size()));
+  if (episodes < 1) throw std::invalid_argument("evaluation: episodes must be >= 1");
+  env_options.path_record_every = 1;  // the whole flown path, for its length
+  const int E = static_cast<int>(std::clamp<int64_t>(num_envs, 1, episodes));
+  auto prepared = worker::MakeEnvScenarios(scenarios, env_options);
+  worker::EnvBatch batch(prepared, E, seed, worker::ScenarioOrder::kCycle);
+  if (batch.obs_dim() != policy.obs_dim()) {
+    throw std::invalid_argument("evaluation: the environment's observation has " +
+                                std::to_string(batch.obs_dim()) + " values (env.observation = " +
+                                env_options.observation + "), the policy '" + policy.architecture() +
+                                "' expects " + std::to_string(policy.obs_dim()));
+  }
+  // Env e flies its first ceil((episodes - e) / E) scenarios: each of the first `episodes` once.
+  std::vector<int64_t> quota(E), done(E, 0);
+  for (int e = 0; e < E; ++e) quota[e] = (episodes - e + E - 1) / E;
+  std::vector<int32_t> actions(E);
+  EvalReport report;
+  report.set = set_name;
+  double return_sum = 0, sep_sum = 0, ratio_sum = 0;
+  int64_t ratio_n = 0;
+  batch.Reset();
+  while (report.episodes < episodes) {
+    policy.Act(batch.obs(), E, actions.data());
+    batch.Step(actions);
+    std::vector<worker::EpisodeRecord> finished = batch.TakeFinished();
+    size_t next = 0;
+    for (int e = 0; e < E && next < finished.size(); ++e) {
+      if (!(batch.terminal()[e] | batch.truncated()[e])) continue;
+      worker::EpisodeRecord& rec = finished[next++];  // EnvBatch appends in env order
+      policy.EndEpisode(e);
+      if (done[e] >= quota[e]) continue;
+      ++done[e];
+      ++report.episodes;
+      report.counts.Add(rec.outcome);
+      report.by_place[PlaceIndex(rec.place)].Add(rec.outcome);
+      return_sum += rec.episode_return;
+      sep_sum += rec.min_separation;
+      report.min_separation = report.min_separation < 0 ? rec.min_separation
+                                                        : std::min<double>(report.min_separation, rec.min_separation);
+      EpisodeTrace t;
+      t.scenario = rec.scenario_index;
+      t.outcome = rec.outcome;
+      t.episode_return = rec.episode_return;
+      t.length = rec.length;
+      t.min_separation = rec.min_separation;
+      for (size_t i = 0; i + 2 < rec.path.size(); i += 3) t.path.emplace_back(rec.path[i], rec.path[i + 1], rec.path[i + 2]);
+      t.flown_length = planner::Length(t.path);
+      t.planned_length = planner::Length(scenarios.at(t.scenario).slave_path);
+      if (t.outcome == worker::Outcome::kGoal && t.planned_length > 0) {
+        ratio_sum += t.flown_length / t.planned_length;
+        ++ratio_n;
+      }
+      report.episodes_flown.push_back(std::move(t));
+    }
+  }
+  report.mean_return = return_sum / report.episodes;
+  report.mean_min_separation = sep_sum / report.episodes;
+  if (ratio_n) report.path_length_ratio = ratio_sum / ratio_n;
+  return report;
+}
+
+nlohmann::json EvalReport::ToJson(const std::vector<planner::Scenario>& scenarios) const {
+  nlohmann::json j = CountsJson(counts);
+  j["set"] = set;
+  j["episodes"] = episodes;
+  j["mean_return"] = mean_return;
+  j["min_separation"] = min_separation;
+  j["mean_min_separation"] = mean_min_separation;
+  j["path_length_ratio"] = path_length_ratio >= 0 ? nlohmann::json(path_length_ratio) : nlohmann::json();
+  const char* places[3] = {"near-start", "middle", "near-goal"};
+  for (int p = 0; p < 3; ++p) {
+    if (by_place[p].episodes()) j["by_place"][places[p]] = CountsJson(by_place[p]);
+  }
+  nlohmann::json examples = nlohmann::json::array();
+  const auto picks = PickExamples(scenarios);
+  for (int p = 0; p < 3; ++p) {
+    const EpisodeTrace* pick = picks[p];
+    if (!pick) continue;
+    const planner::Scenario& s = scenarios.at(pick->scenario);
+    examples.push_back({{"place", places[p]},
+                        {"scenario", pick->scenario},
+                        {"map_id", s.map_id},
+                        {"outcome", worker::ToString(pick->outcome)},
+                        {"return", pick->episode_return},
+                        {"steps", pick->length},
+                        {"min_separation", pick->min_separation},
+                        {"flown_length", pick->flown_length},
+                        {"planned_length", pick->planned_length},
+                        {"flown", PathJson(pick->path)},
+                        {"master", PathJson(s.masters.at(0).path)},
+                        {"planned", PathJson(s.slave_path)}});
+  }
+  j["examples"] = examples;
+  return j;
+}
+
+std::array<const EpisodeTrace*, 3> EvalReport::PickExamples(
+    const std::vector<planner::Scenario>& scenarios) const {
+  std::array<const EpisodeTrace*, 3> picks{};
+  std::array<bool, 3> goal{};
+  for (const EpisodeTrace& t : episodes_flown) {
+    const int p = PlaceIndex(scenarios.at(t.scenario).place);
+    if (goal[p]) continue;
+    if (!picks[p] || t.outcome == worker::Outcome::kGoal) picks[p] = &t;
+    goal[p] = t.outcome == worker::Outcome::kGoal;
+  }
+  return picks;
+}
+
+nlohmann::json EvaluateCheckpoint(const EvalRequest& request, const fs::path& out_dir) {
+  planner::ScenarioLibrary library(request.scenarios, request.seed);
+  return EvaluateCheckpoint(request, library, out_dir);
+}
+
+nlohmann::json EvaluateCheckpoint(const EvalRequest& request, planner::ScenarioLibrary& library,
+                                  const fs::path& out_dir) {
+  const std::vector<planner::Scenario> scenarios = ScenariosOfSet(library, request.set);
+  auto policy = LoadPolicy(request.checkpoint, request.envs);
+  const EvalReport report = EvaluateScenarios(*policy, scenarios, request.env, request.episodes,
+                                              request.envs, request.seed + 7777, request.set);
+  nlohmann::json j = report.ToJson(scenarios);
+  j["checkpoint"] = request.checkpoint.string();
+  j["architecture"] = policy->architecture();
+  fs::create_directories(out_dir);
+  const char* places[3] = {"near-start", "middle", "near-goal"};
+  const auto picks = report.PickExamples(scenarios);
+  for (int p = 0; p < 3; ++p) {
+    if (!picks[p]) continue;
+    const std::string file = request.set + "-" + places[p] + ".svg";
+    const std::string title = std::string("conflict ") + places[p] + ": " +
+                              worker::ToString(picks[p]->outcome) + " (" + request.set + " scenario " +
+                              std::to_string(picks[p]->scenario) + ")";
+    WriteFileAtomic(out_dir / file, RenderExampleSvg(scenarios.at(picks[p]->scenario), *picks[p], title));
+    for (auto& example : j["examples"]) {
+      if (example["place"] == places[p]) example["svg"] = file;
+    }
+  }
+  WriteFileAtomic(out_dir / (request.set + ".json"), j.dump(2) + "\n");
+  return j;
+}
+
+std::string RenderExampleSvg(const planner::Scenario& scenario, const EpisodeTrace& trace,
+                             const std::string& title) {
+  std::vector<planner::SvgLayer> layers;
+  for (const auto& m : scenario.masters) layers.push_back({m.path, "#d62728", "master path", false, 1.5});
+  if (!scenario.slave_raw_path.empty())
+    layers.push_back({scenario.slave_raw_path, "#7f7f7f", "FM² path (raw)", true, 1.0});
+  layers.push_back({scenario.slave_path, "#1f77b4", "smoothed FM² path", true, 1.5});
+  layers.push_back({trace.path, "#2ca02c", std::string("flown (") + worker::ToString(trace.outcome) + ")", false, 2.0});
+  std::vector<planner::SvgMarker> markers = {{scenario.start, "#1f77b4", "start"},
+                                             {scenario.goal, "#2ca02c", "goal"},
+                                             {scenario.conflict_point, "#d62728", "conflict"}};
+  return planner::RenderSvg(*scenario.map, layers, markers, title);
+}
+
+}  // namespace wingman::report

@@ -1,0 +1,241 @@
+#include "report/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "common/run_dir.h"
+#include "report/figures.h"
+
+namespace wingman::report {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const std::vector<std::string> kOutcomes = {"goal", "collision_building", "collision_master",
+                                            "out_of_map", "timeout"};
+
+std::vector<double> OutcomeVector(const OutcomeTally& t) {
+  return {double(t.goal), double(t.collision_building), double(t.collision_master),
+          double(t.out_of_map), double(t.timeout)};
+}
+
+std::optional<double> Mean(const std::vector<double>& v) {
+  if (v.empty()) return std::nullopt;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / v.size();
+}
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(digits);
+  os << v;
+  return os.str();
+}
+
+
+
+
+
+
+
+struct Group {
+  std::string key;
+  std::vector<const RunData*> runs;
+};
+
+std::vector<Group> GroupRuns(const std::vector<RunData>& runs) {
+  std::vector<Group> groups;
+  for (const RunData& r : runs) {
+    const std::string key = GroupKey(r);
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) { return g.key == key; });
+    if (it == groups.end()) groups.push_back({key, {&r}});
+    else it->runs.push_back(&r);
+  }
+  return groups;
+}
+
+GroupRow MakeRow(const Group& g) {
+  GroupRow row;
+  row.key = g.key;
+  const RunData& first = *g.runs.front();
+  row.label = first.label;
+  row.algo = first.algo;
+  row.transport = first.transport;
+  row.preset = first.preset;
+  std::vector<double> rates, collisions, returns, seps, ratios, steps90, secs90, sps, ups, lags;
+  std::vector<std::vector<double>> outcomes;
+  int64_t goals = 0, episodes = 0;
+  for (const RunData* r : g.runs) {
+    row.runs.push_back(r->name);
+    if (r->held_out) {
+      const OutcomeTally& t = *r->held_out;
+      rates.push_back(t.success_rate);
+      collisions.push_back(double(t.collision_building + t.collision_master) / t.episodes);
+      returns.push_back(t.mean_return);
+      if (t.min_separation) seps.push_back(*t.min_separation);
+      if (t.path_length_ratio) ratios.push_back(*t.path_length_ratio);
+      outcomes.push_back(OutcomeVector(t));
+      goals += t.goal;
+      episodes += t.episodes;
+      row.episodes = t.episodes;
+    }
+    std::string src;
+    const SeriesXY by_steps = SuccessSeries(*r, false, &src);
+    const SeriesXY by_wall = SuccessSeries(*r, true, nullptr);
+    row.curve_source = src;
+    auto s90 = FirstReach(by_steps.x, by_steps.y, 0.9);
+    std::optional<double> t90 = FirstReach(by_wall.x, by_wall.y, 0.9);
+    if (r->summary.is_object() && r->summary.contains("time_to_success_s") &&
+        r->summary["time_to_success_s"].contains("0.9") && r->summary["time_to_success_s"]["0.9"].is_number()) {
+      t90 = r->summary["time_to_success_s"]["0.9"].get<double>();
+    }
+    if (s90) steps90.push_back(*s90);
+    if (t90) secs90.push_back(*t90);
+    if (s90 || t90) ++row.reached_90;
+    if (r->total_wall_s > 0) {
+      sps.push_back(r->total_env_steps / r->total_wall_s);
+      ups.push_back(r->total_updates / r->total_wall_s);
+    }
+    std::vector<double> run_lags;
+    for (const LearnerRow& l : r->learner) {
+      if (l.lag) run_lags.push_back(*l.lag);
+    }
+    if (auto m = Mean(run_lags)) {
+      lags.push_back(*m);
+      row.lag_note = "measured (mean over metrics windows)";
+    } else if (r->transport == "inproc" && r->sync_every) {
+      lags.push_back((*r->sync_every - 1) / 2.0);
+      row.lag_note = "in-process: weights copied every " + Fixed(*r->sync_every, 0) + " updates";
+    }
+  }
+  if (rates.size() == 1) {
+    row.success = WilsonInterval(goals, episodes);
+    row.interval_kind = "Wilson over " + std::to_string(episodes) + " episodes";
+  } else if (rates.size() > 1) {
+    row.success = MeanInterval(rates);
+    row.interval_kind = "t over " + std::to_string(rates.size()) + " seeds";
+  }
+  row.collision_rate = Mean(collisions);
+  row.mean_return = Mean(returns);
+  if (!seps.empty()) row.min_separation = *std::min_element(seps.begin(), seps.end());
+  row.path_length_ratio = Mean(ratios);
+  for (size_t k = 0; k < kOutcomes.size() && !outcomes.empty(); ++k) {
+    std::vector<double> v;
+    for (const auto& o : outcomes) v.push_back(o[k]);
+    const Interval m = MeanInterval(v);
+    row.outcome_mean.push_back(m.centre);
+    row.outcome_half.push_back(m.hi - m.centre);
+  }
+  row.steps_to_90 = Mean(steps90);
+  row.seconds_to_90 = Mean(secs90);
+  row.env_steps_per_s = Mean(sps);
+  row.updates_per_s = Mean(ups);
+  row.policy_lag = Mean(lags);
+  return row;
+}
+
+}  // namespace
+
+std::string FormatRate(double r) { return Fixed(r, 3); }
+
+std::string FormatInterval(const Interval& i) {
+  return FormatRate(i.centre) + " [" + FormatRate(i.lo) + ", " + FormatRate(i.hi) + "]";
+}
+
+json GroupRow::ToJson() const {
+  json j = {{"key", key}, {"label", label}, {"algo", algo}, {"transport", transport},
+            {"preset", preset}, {"runs", runs}, {"interval", interval_kind},
+            {"episodes", episodes}, {"reached_90", reached_90}, {"curve_source", curve_source},
+            {"lag_note", lag_note}};
+  auto put = [&](const char* k, const std::optional<double>& v) { j[k] = v ? json(*v) : json(); };
+  if (success) j["success"] = {{"centre", success->centre}, {"lo", success->lo}, {"hi", success->hi}, {"n", success->n}};
+  put("collision_rate", collision_rate);
+  put("mean_return", mean_return);
+  put("min_separation", min_separation);
+  put("path_length_ratio", path_length_ratio);
+  put("steps_to_90", steps_to_90);
+  put("seconds_to_90", seconds_to_90);
+  put("env_steps_per_s", env_steps_per_s);
+  put("updates_per_s", updates_per_s);
+  put("policy_lag", policy_lag);
+  j["outcome_mean"] = outcome_mean;
+  return j;
+}
+
+std::vector<GroupRow> BuildRows(const std::vector<RunData>& runs) {
+  std::vector<GroupRow> rows;
+  for (const Group& g : GroupRuns(runs)) rows.push_back(MakeRow(g));
+  std::stable_sort(rows.begin(), rows.end(), [](const GroupRow& a, const GroupRow& b) {
+    if (a.success.has_value() != b.success.has_value()) return a.success.has_value();
+    return a.success && a.success->centre > b.success->centre;
+  });
+  return rows;
+}
+
+std::string Reading(const std::vector<GroupRow>& rows) {
+  std::ostringstream os;
+  std::vector<const GroupRow*> rated;
+  for (const auto& r : rows) {
+    if (r.success) rated.push_back(&r);
+  }
+  if (rated.empty()) return "No run has a held-out evaluation, so no group can be ranked.\n";
+  const GroupRow& best = *rated[0];
+  const auto pts = [](double d) { return Fixed(100 * d, 1) + " points"; };
+  os << "**" << best.key << "** has the highest held-out success rate, " << FormatInterval(*best.success)
+     << " (" << best.interval_kind << ").";
+  if (rated.size() > 1) {
+    const GroupRow& second = *rated[1];
+    const bool overlap = best.success->lo <= second.success->hi;
+    os << " It leads **" << second.key << "** (" << FormatInterval(*second.success) << ") by "
+       << pts(best.success->centre - second.success->centre) << "; "
+       << (overlap ? "their 95 % intervals overlap, so this lead is not established by these runs."
+                   : "their 95 % intervals do not overlap.");
+    std::vector<std::string> overlapping;
+    for (size_t i = 2; i < rated.size(); ++i) {
+      if (rated[i]->success->hi >= best.success->lo) overlapping.push_back(rated[i]->key);
+    }
+    if (!overlapping.empty()) {
+      os << " The intervals of ";
+      for (size_t i = 0; i < overlapping.size(); ++i) os << (i ? ", " : "") << overlapping[i];
+      os << " also reach the best one's.";
+    }
+    const GroupRow& worst = *rated.back();
+    if (rated.size() > 2) {
+      os << " The lowest is " << worst.key << " at " << FormatRate(worst.success->centre) << ".";
+    }
+  }
+  os << "\n\nAgainst the thesis' 749 / 1000 (74.9 %): the best group is "
+     << (best.success->centre >= kThesisSuccess ? "above" : "below") << " it by "
+     << pts(std::abs(best.success->centre - kThesisSuccess)) << ", and its interval "
+     << (best.success->lo > kThesisSuccess ? "lies entirely above 0.749."
+         : best.success->hi < kThesisSuccess ? "lies entirely below 0.749." : "contains 0.749.");
+  const GroupRow* thesis = nullptr;
+  const GroupRow* same_algo = nullptr;
+  for (const GroupRow* r : rated) {
+    if (r->preset == "thesis" && !thesis) thesis = r;
+  }
+  if (thesis) {
+    for (const GroupRow* r : rated) {
+      if (r->preset != "thesis" && r->algo == thesis->algo && !same_algo) same_algo = r;
+    }
+    os << "\n\nThe thesis preset (" << thesis->key << ") reaches " << FormatInterval(*thesis->success);
+    if (same_algo) {
+      os << "; Wingman's defaults with the same algorithm (" << same_algo->key << ") reach "
+         << FormatInterval(*same_algo->success) << ", a difference of "
+         << pts(same_algo->success->centre - thesis->success->centre) << ".";
+    } else {
+      os << ".";
+    }
+  }
+  os << "\n";
+  return os.str();
+}
+
+}  // namespace wingman::report
