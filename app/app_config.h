@@ -10,6 +10,8 @@
 #include "planner/planner_options.h"
 #include "planner/scenario_generator.h"
 #include "worker/env_options.h"
+#include "learner/a3c.h"
+#include "learner/ppo.h"
 #include "learner/trainer.h"
 
 namespace wingman {
@@ -39,6 +41,8 @@ struct AppConfig {
   learner::ExplorationOptions explore;      // learner: epsilon-greedy schedule (eq. 6.8, Ape-X)
   learner::TrainOptions train;              // learner: `wingman train` loop
   learner::EvalOptions eval;                // learner: greedy evaluation (`wingman eval`)
+  learner::A3cOptions a3c;                  // learner: A3C / A2C (eq. 4.4)
+  learner::PpoOptions ppo;                  // learner: PPO (eq. 4.8)
 
   template <class V>
   void Visit(V& v) {
@@ -54,6 +58,8 @@ struct AppConfig {
     v.Section("explore", explore);
     v.Section("train", train);
     v.Section("eval", eval);
+    v.Section("a3c", a3c);
+    v.Section("ppo", ppo);
   }
 };
 

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "learner/double_dqn.h"
+#include "learner/ppo.h"
 #include "learner/replay.h"
 
 namespace wingman::learner {
@@ -95,6 +96,59 @@ void BM_GreedyActions(benchmark::State& state) {
       static_cast<double>(state.iterations()) * E, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_GreedyActions)->Arg(1)->Arg(64)->Arg(1024);
+
+// PPO update throughput (issue 6): one epoch over a batch of T = 128 steps of E = 16 envs (2048
+// samples) in 4 shuffled mini-batches of 512 -- per mini-batch: gather, forward, clipped loss
+// (eq. 4.8) + value loss + entropy, backward, gradient clip 0.5, Adam -- plus the batch
+// preparation (bootstrap values, GAE). Network: shared trunk obs -> 64 -> tanh -> 64 -> tanh ->
+// (5 logits, V), CleanRL's ppo.py; the same update as bench/peers/torch_ppo.py.
+// args: obs_dim, lstm units (0: feed-forward; recurrent mini-batches are 4 of 4 sequences).
+RolloutSegment RandomSegment(int obs_dim, int T, int E, int state_dim, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  std::uniform_int_distribution<int> a(0, 4);
+  RolloutSegment s;
+  s.obs_dim = obs_dim;
+  s.steps = T;
+  s.envs = E;
+  const size_t N = static_cast<size_t>(T) * E;
+  for (size_t i = 0; i < N * obs_dim; ++i) s.obs.push_back(n(rng));
+  for (size_t i = 0; i < N; ++i) {
+    s.actions.push_back(a(rng));
+    s.rewards.push_back(n(rng));
+    s.terminal.push_back(i % 97 == 0);
+    s.truncated.push_back(0);
+    s.behaviour_logp.push_back(-1.6f + 0.1f * n(rng));
+    s.values.push_back(n(rng));
+  }
+  for (int i = 0; i < E * obs_dim; ++i) s.bootstrap_obs.push_back(n(rng));
+  s.initial_state.assign(static_cast<size_t>(E) * state_dim, 0.0f);
+  return s;
+}
+
+void BM_PpoEpoch(benchmark::State& state) {
+  const int obs_dim = static_cast<int>(state.range(0)), lstm = static_cast<int>(state.range(1));
+  const int T = 128, E = 16;
+  PpoOptions o;  // clip 0.2, value 0.5, entropy 0.01, Adam 2.5e-4, grad clip 0.5, adv. norm.
+  o.epochs = 1;
+  o.minibatches = 4;
+  o.network.hidden = {64, 64};
+  o.network.memory = lstm > 0 ? "lstm" : "none";
+  o.network.lstm_size = lstm > 0 ? lstm : 64;
+  const auto spec = nn::ActorCriticSpec::From(o.network, obs_dim, 5);
+  PpoLearner ppo(o, spec, 1);
+  RolloutSegment seg = RandomSegment(obs_dim, T, E, spec.state_dim(), 2);
+  for (auto _ : state) {
+    seg.policy_version = ppo.version();
+    ppo.Add(seg);
+    auto m = ppo.Update();
+    benchmark::DoNotOptimize(m);
+  }
+  state.counters["samples_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * T * E, benchmark::Counter::kIsRate);
+  state.counters["params"] = static_cast<double>(spec.ParameterCount());
+}
+BENCHMARK(BM_PpoEpoch)->Args({14, 0})->Args({3, 0})->Args({3, 64})->MinTime(1.0);
 
 }  // namespace
 }  // namespace wingman::learner

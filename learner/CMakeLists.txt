@@ -13,6 +13,14 @@ set(WINGMAN_LEARNER_SOURCES
   q_learning.cpp
   dqn.cpp
   double_dqn.cpp
+  nn/lstm.cpp
+  nn/actor_critic.cpp
+  advantage.cpp
+  policy_loss.cpp
+  rollout.cpp
+  a3c.cpp
+  ppo.cpp
+  on_policy_trainer.cpp
 )
 foreach(extra trainer.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra})

@@ -27,27 +27,28 @@
 namespace wingman::learner {
 
 struct A3cOptions {
-  double gamma = 0.99;             // discount factor
-  int rollout_steps = 5;           // t_max of Mnih et al.: steps per segment
-  int actors = 4;                  // in-process: workers acting concurrently (1 = A2C)
-  int envs_per_actor = 8;          // environments per worker
-  double learning_rate = 7e-4;     // optimiser step size
+  double gamma = 0.99;          // discount factor
+  int rollout_steps = 5;        // t_max of Mnih et al.: steps per segment
+  int actors = 4;               // in-process a3c: workers acting concurrently (train.envs split)
+  double learning_rate = 7e-4;  // optimiser step size
   std::string optimizer = "rmsprop";  // rmsprop (paper) | adam
-  double rms_alpha = 0.99;         // RMSProp decay
-  double rms_eps = 1e-5;           // RMSProp epsilon
-  double entropy_coef = 0.01;      // beta of eq. 4.4
-  double value_coef = 0.5;         // weight of the value loss
-  double max_grad_norm = 0.5;      // gradient L2-norm clip (0: off)
-  std::string correction = "none"; // none: n-step returns | vtrace: V-trace for stale segments
-  double rho_bar = 1.0;            // V-trace: clip of the importance weight rho
-  double c_bar = 1.0;              // V-trace: clip of the trace coefficient c
+  double rms_alpha = 0.99;            // RMSProp decay
+  double rms_eps = 1e-5;              // RMSProp epsilon
+  double entropy_coef = 0.01;         // beta of eq. 4.4
+  double value_coef = 0.5;            // weight of the value loss
+  double max_grad_norm = 0.5;         // gradient L2-norm clip (0: off)
+  std::string correction = "none";    // none: n-step returns | vtrace: V-trace for stale segments
+  double rho_bar = 1.0;               // V-trace: clip of the importance weight rho
+  double c_bar = 1.0;                 // V-trace: clip of the trace coefficient c
+  int metrics_every = 100;            // updates per metrics line
   nn::ActorCriticOptions network;
   template <class V>
   void Visit(V& v) {
     v.Field("gamma", gamma, "discount factor", 0.0, 1.0);
     v.Field("rollout_steps", rollout_steps, "steps per segment (t_max)", 1, 100000);
-    v.Field("actors", actors, "workers acting concurrently in one process (1: A2C)", 1, 1024);
-    v.Field("envs_per_actor", envs_per_actor, "environments per worker", 1, 65536);
+    v.Field("actors", actors,
+            "algo a3c in one process: workers acting concurrently, train.envs split among them", 1,
+            1024);
     v.Field("learning_rate", learning_rate, "optimiser step size", 1e-8, 1.0);
     v.Choice("optimizer", optimizer, "optimiser", {"rmsprop", "adam"});
     v.Field("rms_alpha", rms_alpha, "RMSProp decay of the mean square", 0.0, 1.0);
@@ -60,6 +61,7 @@ struct A3cOptions {
              {"none", "vtrace"});
     v.Field("rho_bar", rho_bar, "V-trace: clip of the importance weight rho", 0.0, 1e6);
     v.Field("c_bar", c_bar, "V-trace: clip of the trace coefficient c", 0.0, 1e6);
+    v.Field("metrics_every", metrics_every, "updates per learner metrics line", 1, 1000000);
     v.Section("network", network);
   }
 };
@@ -67,11 +69,11 @@ struct A3cOptions {
 struct A3cMetrics {
   bool accepted = false;  // false: the segment was rejected (see rejected_reason)
   std::string rejected_reason;
-  uint64_t lag = 0;       // learner version - segment version
+  uint64_t lag = 0;  // learner version - segment version
   PolicyLossTerms loss;
   float explained_variance = 0;
   float grad_norm = 0;
-  float mean_rho = 1;     // mean pi / mu of the segment's actions (1 when on-policy)
+  float mean_rho = 1;  // mean pi / mu of the segment's actions (1 when on-policy)
 };
 
 class A3cLearner {

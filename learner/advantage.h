@@ -10,9 +10,11 @@
 //   n-step returns (A3C, Mnih et al. 2016, algorithm S3):
 //     R_t = r_t + gamma * R_{t+1},  R_T = V(s_T)                 advantage A_t = R_t - V(s_t)
 //   GAE(lambda) (Schulman et al. 2016, eq. 16):
-//     delta_t = r_t + gamma V(s_{t+1}) - V(s_t),  A_t = delta_t + gamma lambda A_{t+1},  R_t = A_t + V(s_t)
+//     delta_t = r_t + gamma V(s_{t+1}) - V(s_t),  A_t = delta_t + gamma lambda A_{t+1},  R_t = A_t
+//     + V(s_t)
 //   V-trace (Espeholt et al. 2018, eq. 1 and remark 1), with the importance ratios
-//   pi(a_t|s_t) / mu(a_t|s_t) = exp(log_rho_t), rho_t = min(rho_bar, .), c_t = lambda min(c_bar, .):
+//   pi(a_t|s_t) / mu(a_t|s_t) = exp(log_rho_t), rho_t = min(rho_bar, .), c_t = lambda min(c_bar,
+//   .):
 //     v_t = V(s_t) + rho_t delta_t + gamma c_t (v_{t+1} - V(s_{t+1})),   v_T = V(s_T)
 //     policy-gradient advantage  A_t = rho_t (r_t + gamma v_{t+1} - V(s_t))
 #pragma once
@@ -23,13 +25,13 @@
 namespace wingman::learner {
 
 struct SegmentView {
-  int steps = 0;  // T
-  int envs = 0;   // E
-  std::span<const float> rewards;       // [T, E]
-  std::span<const float> values;        // [T, E] V(s_t)
-  std::span<const float> bootstrap;     // [E] V(s_T)
-  std::span<const uint8_t> terminal;    // [T, E]
-  std::span<const uint8_t> truncated;   // [T, E]
+  int steps = 0;                             // T
+  int envs = 0;                              // E
+  std::span<const float> rewards;            // [T, E]
+  std::span<const float> values;             // [T, E] V(s_t)
+  std::span<const float> bootstrap;          // [E] V(s_T)
+  std::span<const uint8_t> terminal;         // [T, E]
+  std::span<const uint8_t> truncated;        // [T, E]
   std::span<const float> truncation_values;  // [T, E] or empty (cut = terminal)
 };
 

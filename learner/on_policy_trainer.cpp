@@ -1,176 +1,286 @@
 #include "learner/on_policy_trainer.h"
 
+#include <algorithm>
+#include <chrono>
+#include <deque>
 #include <stdexcept>
+#include <vector>
 
 namespace wingman::learner {
+namespace {
 
-struct OnPolicyTrainer::Actor {
-  std::unique_ptr<OnPolicyEnv> env;
+using Clock = std::chrono::steady_clock;
+
+struct Actor {
+  std::unique_ptr<VecEnv> env;
   std::unique_ptr<OnPolicyActor> actor;
-  std::vector<float> running_return;  // [E]
   RolloutSegment segment;
 };
 
 // Means of the learner metrics over the updates of one metrics row.
-struct OnPolicyTrainer::Window {
+struct Window {
   int n = 0;
   double pg = 0, vl = 0, ent = 0, kl = 0, clip = 0, ev = 0, grad = 0, lag = 0, rho = 0;
-  void Add(const PolicyLossTerms& t, float ev_, float grad_, double lag_, float rho_) {
+  void Add(const PolicyLossTerms& t, float explained, float grad_norm, double seg_lag,
+           float mean_rho) {
     ++n;
     pg += t.policy_loss;
     vl += t.value_loss;
     ent += t.entropy;
     kl += t.approx_kl;
     clip += t.clip_fraction;
-    ev += ev_;
-    grad += grad_;
-    lag += lag_;
-    rho += rho_;
+    ev += explained;
+    grad += grad_norm;
+    lag += seg_lag;
+    rho += mean_rho;
   }
 };
 
-OnPolicyTrainer::OnPolicyTrainer(const std::string& algo, const A3cOptions& a3c,
-                                 const PpoOptions& ppo, const OnPolicyEnvFactory& make_env,
-                                 uint64_t seed)
-    : algo_(algo), a3c_options_(a3c), ppo_options_(ppo) {
-  if (algo != "a2c" && algo != "a3c" && algo != "ppo") {
-    throw std::invalid_argument("on-policy trainer: unknown algorithm '" + algo +
-                                "' (allowed: a2c, a3c, ppo)");
+// Progress, episodes, checkpoints and evaluations: what both loops share.
+class Bookkeeping {
+ public:
+  Bookkeeping(const OnPolicyConfig& config, const OnPolicyHooks& hooks, VecEnv* eval_env,
+              OnPolicyResult* result)
+      : config_(config),
+        hooks_(hooks),
+        eval_env_(eval_env),
+        r_(*result),
+        start_(Clock::now()),
+        last_progress_(start_) {
+    next_checkpoint_ = config.train.checkpoint_every > 0 ? config.train.checkpoint_every : -1;
+    next_eval_ = config.train.eval_every > 0 ? config.train.eval_every : -1;
   }
-  const bool is_ppo = algo == "ppo";
-  const int actors = algo == "a3c" ? a3c.actors : 1;
-  const int envs = is_ppo ? ppo.num_envs : algo == "a2c" ? a3c.actors * a3c.envs_per_actor
-                                                          : a3c.envs_per_actor;
-  for (int k = 0; k < actors; ++k) {
-    auto a = std::make_unique<Actor>();
-    a->env = make_env(k, envs, seed + 1000 * (k + 1));
-    if (!a->env) throw std::invalid_argument("on-policy trainer: the env factory returned null");
-    actors_.push_back(std::move(a));
+  bool Done() const { return r_.progress.env_steps >= config_.train.budget; }
+  void Segment(const RolloutSegment& seg, std::vector<EpisodeEnd>* ended) {
+    r_.progress.env_steps += static_cast<int64_t>(seg.rewards.size());
+    ++r_.segments;
+    for (const EpisodeEnd& end : *ended) {
+      ++r_.progress.episodes;
+      ++r_.outcomes[end.outcome];
+      recent_.push_back(end.outcome);
+      recent_goals_ += end.outcome == kOutcomeGoal;
+      if (recent_.size() > 100) {
+        recent_goals_ -= recent_.front() == kOutcomeGoal;
+        recent_.pop_front();
+      }
+    }
+    ended->clear();
   }
-  const OnPolicyEnv& env0 = *actors_.front()->env;
-  spec_ = nn::ActorCriticSpec::From(is_ppo ? ppo.network : a3c.network, env0.obs_dim(),
-                                    env0.num_actions());
-  if (is_ppo) {
-    ppo_ = std::make_unique<PpoLearner>(ppo, spec_, seed);
-  } else {
-    a3c_ = std::make_unique<A3cLearner>(a3c, spec_, seed);
+  void Metrics(Window* w, const std::string& algo, nlohmann::json extra) {
+    if (!hooks_.metrics || w->n == 0) return;
+    Refresh();
+    const double inv = 1.0 / w->n;
+    const TrainProgress& p = r_.progress;
+    nlohmann::json row = {{"kind", "learner"},
+                          {"algo", algo},
+                          {"env_steps", p.env_steps},
+                          {"updates", p.updates},
+                          {"episodes", p.episodes},
+                          {"wall_s", p.wall_s},
+                          {"policy_loss", w->pg * inv},
+                          {"value_loss", w->vl * inv},
+                          {"entropy", w->ent * inv},
+                          {"approx_kl", w->kl * inv},
+                          {"clip_fraction", w->clip * inv},
+                          {"explained_variance", w->ev * inv},
+                          {"grad_norm", w->grad * inv},
+                          {"lag", w->lag * inv},
+                          {"stale_segments", r_.stale_segments},
+                          {"rejected_segments", r_.rejected_segments},
+                          {"success_rate", p.success_rate},
+                          {"steps_per_s", p.steps_per_s},
+                          {"updates_per_s", p.updates_per_s}};
+    row.update(extra);
+    hooks_.metrics(row);
+    *w = Window{};
   }
-  for (size_t k = 0; k < actors_.size(); ++k) {
-    Actor& a = *actors_[k];
-    a.actor = std::make_unique<OnPolicyActor>(spec_, a.env.get(), seed + 7919 * (k + 1),
-                                              static_cast<uint32_t>(k));
-    a.actor->SetWeights(policy().parameters(), 0);
-    a.running_return.assign(a.env->num_envs(), 0.0f);
-  }
-}
-
-OnPolicyTrainer::~OnPolicyTrainer() = default;
-
-const nn::ActorCritic& OnPolicyTrainer::policy() const {
-  return ppo_ ? ppo_->network() : a3c_->network();
-}
-
-void OnPolicyTrainer::CountEpisodes(const RolloutSegment& seg, Actor& a) {
-  const size_t E = seg.envs;
-  for (size_t i = 0; i < seg.rewards.size(); ++i) {
-    float& r = a.running_return[i % E];
-    r += seg.rewards[i];
-    if (seg.terminal[i] || seg.truncated[i]) {
-      return_sum_ += r;
-      ++returns_counted_;
-      ++summary_.episodes;
-      r = 0.0f;
+  // Checkpoints, evaluations and progress lines that are due.
+  void Due(const nn::ActorCritic& policy) {
+    const int64_t steps = r_.progress.env_steps;
+    if (next_checkpoint_ > 0 && steps >= next_checkpoint_) {
+      next_checkpoint_ += config_.train.checkpoint_every;
+      Refresh();
+      if (hooks_.checkpoint) hooks_.checkpoint(policy, r_.progress);
+    }
+    if (next_eval_ > 0 && steps >= next_eval_ && eval_env_ != nullptr) {
+      next_eval_ += config_.train.eval_every;
+      const EvalResult e = EvaluatePolicy(policy, *eval_env_, config_.eval.episodes);
+      Refresh();
+      if (hooks_.evaluated) hooks_.evaluated(e, r_.progress);
+    }
+    const double since = std::chrono::duration<double>(Clock::now() - last_progress_).count();
+    if (hooks_.progress && since >= config_.train.progress_every_s) {
+      last_progress_ = Clock::now();
+      Refresh();
+      hooks_.progress(r_.progress);
     }
   }
-  summary_.env_steps += seg.rewards.size();
-  ++summary_.segments;
+  void Refresh() {
+    TrainProgress& p = r_.progress;
+    p.wall_s = std::chrono::duration<double>(Clock::now() - start_).count();
+    p.steps_per_s = p.wall_s > 0 ? p.env_steps / p.wall_s : 0;
+    p.updates_per_s = p.wall_s > 0 ? p.updates / p.wall_s : 0;
+    p.epsilon = 0;
+    p.success_rate = recent_.empty() ? 0.0 : double(recent_goals_) / recent_.size();
+  }
+
+ private:
+  const OnPolicyConfig& config_;
+  const OnPolicyHooks& hooks_;
+  VecEnv* eval_env_;
+  OnPolicyResult& r_;
+  Clock::time_point start_, last_progress_;
+  int64_t next_checkpoint_, next_eval_;
+  std::deque<int> recent_;  // outcomes of the last 100 training episodes
+  int recent_goals_ = 0;
+};
+
+void TrainPpo(const OnPolicyConfig& config, Actor& a, const nn::ActorCriticSpec& spec,
+              uint64_t seed, Bookkeeping& book, OnPolicyResult* r) {
+  PpoLearner learner(config.ppo, spec, seed);
+  a.actor->SetWeights(learner.network().parameters(), learner.version());
+  std::vector<EpisodeEnd> ended;
+  Window w;
+  PpoMetrics last;
+  while (!book.Done()) {
+    a.actor->Collect(config.ppo.rollout_steps, &a.segment, &ended);
+    book.Segment(a.segment, &ended);
+    learner.Add(a.segment);
+    r->stale_segments = learner.stale();
+    r->rejected_segments = learner.rejected();
+    if (learner.Ready()) {
+      last = learner.Update();
+      ++r->progress.updates;
+      w.Add(last.loss, last.explained_variance, last.grad_norm, 0.0, 1.0f);
+      a.actor->SetWeights(learner.network().parameters(), learner.version());
+      if (w.n >= config.ppo.metrics_every) {
+        book.Metrics(&w, "ppo",
+                     {{"epochs_done", last.epochs_done},
+                      {"early_stopped", last.early_stopped},
+                      {"max_stale_lag", learner.max_stale_lag()}});
+      }
+    }
+    book.Due(learner.network());
+  }
+  book.Metrics(&w, "ppo", {{"epochs_done", last.epochs_done}});
+  r->policy = std::make_unique<nn::ActorCritic>(learner.network());
 }
 
-namespace {
-
-nlohmann::json Row(const std::string& algo, const OnPolicySummary& s, int n, double pg, double vl,
-                   double ent, double kl, double clip, double ev, double grad, double lag) {
-  const double inv = n > 0 ? 1.0 / n : 0.0;
-  return {{"kind", "learner"},   {"algo", algo},          {"updates", s.updates},
-          {"env_steps", s.env_steps}, {"episodes", s.episodes}, {"policy_loss", pg * inv},
-          {"value_loss", vl * inv},   {"entropy", ent * inv},  {"approx_kl", kl * inv},
-          {"clip_fraction", clip * inv}, {"explained_variance", ev * inv},
-          {"grad_norm", grad * inv},  {"lag", lag * inv},      {"stale_segments", s.stale},
-          {"rejected_segments", s.rejected}};
+void TrainA3c(const OnPolicyConfig& config, std::vector<Actor>& actors,
+              const nn::ActorCriticSpec& spec, uint64_t seed, Bookkeeping& book,
+              OnPolicyResult* r) {
+  A3cLearner learner(config.a3c, spec, seed);
+  std::vector<EpisodeEnd> ended;
+  Window w;
+  double lag_sum = 0;
+  uint64_t applied = 0;
+  while (!book.Done()) {
+    // A round: every actor acts with the weights of the round's start; then the segments
+    // arrive one by one and each is applied at once with the learner's newest weights.
+    for (Actor& a : actors) {
+      a.actor->SetWeights(learner.network().parameters(), learner.version());
+      a.actor->Collect(config.a3c.rollout_steps, &a.segment, &ended);
+    }
+    for (Actor& a : actors) {
+      book.Segment(a.segment, &ended);
+      const A3cMetrics m = learner.Update(a.segment);
+      r->rejected_segments = learner.rejected();
+      if (!m.accepted) continue;
+      ++r->progress.updates;
+      ++applied;
+      lag_sum += static_cast<double>(m.lag);
+      r->max_lag = std::max(r->max_lag, m.lag);
+      w.Add(m.loss, m.explained_variance, m.grad_norm, static_cast<double>(m.lag), m.mean_rho);
+    }
+    r->mean_lag = applied ? lag_sum / static_cast<double>(applied) : 0.0;
+    if (w.n >= config.a3c.metrics_every) {
+      book.Metrics(&w, config.algo, {{"mean_rho", w.rho / w.n}});
+    }
+    book.Due(learner.network());
+  }
+  if (w.n > 0) book.Metrics(&w, config.algo, {{"mean_rho", w.rho / w.n}});
+  r->policy = std::make_unique<nn::ActorCritic>(learner.network());
 }
 
 }  // namespace
 
-void OnPolicyTrainer::Train(uint64_t env_steps, int metrics_every,
-                            const std::function<void(const nlohmann::json&)>& on_metrics) {
-  const uint64_t until = summary_.env_steps + env_steps;
-  if (ppo_) {
-    TrainPpo(until, metrics_every, on_metrics);
+nn::ActorCriticSpec OnPolicySpec(const OnPolicyConfig& config, int obs_dim, int num_actions) {
+  return nn::ActorCriticSpec::From(config.algo == "ppo" ? config.ppo.network : config.a3c.network,
+                                   obs_dim, num_actions);
+}
+
+OnPolicyResult TrainOnPolicy(const OnPolicyConfig& config, const VecEnvFactory& make_env,
+                             VecEnv* eval_env, uint64_t seed, const OnPolicyHooks& hooks) {
+  const std::string& algo = config.algo;
+  if (algo != "a2c" && algo != "a3c" && algo != "ppo") {
+    throw std::invalid_argument("on-policy training: unknown algorithm '" + algo +
+                                "' (allowed: a2c, a3c, ppo)");
+  }
+  const int actors = algo == "a3c" ? config.a3c.actors : 1;
+  if (config.train.envs % actors != 0) {
+    throw std::invalid_argument("a3c: train.envs must be a multiple of a3c.actors, got envs = " +
+                                std::to_string(config.train.envs) +
+                                ", actors = " + std::to_string(actors));
+  }
+  std::vector<Actor> pool(actors);
+  for (int k = 0; k < actors; ++k) {
+    pool[k].env = make_env(k, config.train.envs / actors, seed + 1000 * (k + 1));
+    if (!pool[k].env) throw std::invalid_argument("on-policy training: no environment");
+  }
+  const nn::ActorCriticSpec spec =
+      OnPolicySpec(config, pool[0].env->obs_dim(), pool[0].env->num_actions());
+  for (int k = 0; k < actors; ++k) {
+    pool[k].actor =
+        std::make_unique<OnPolicyActor>(spec, pool[k].env.get(), seed + 7919 * (k + 1), k);
+  }
+  OnPolicyResult result;
+  Bookkeeping book(config, hooks, eval_env, &result);
+  if (algo == "ppo") {
+    TrainPpo(config, pool[0], spec, seed, book, &result);
   } else {
-    TrainA3c(until, metrics_every, on_metrics);
+    TrainA3c(config, pool, spec, seed, book, &result);
   }
+  book.Refresh();
+  return result;
 }
 
-void OnPolicyTrainer::TrainPpo(uint64_t until, int metrics_every,
-                               const std::function<void(const nlohmann::json&)>& on_metrics) {
-  Actor& a = *actors_.front();
-  Window w;
-  while (summary_.env_steps < until) {
-    a.actor->Collect(ppo_options_.rollout_steps, &a.segment);
-    CountEpisodes(a.segment, a);
-    ppo_->Add(a.segment);
-    summary_.stale = ppo_->stale();
-    summary_.rejected = ppo_->rejected();
-    if (!ppo_->Ready()) continue;
-    const PpoMetrics m = ppo_->Update();
-    ++summary_.updates;
-    w.Add(m.loss, m.explained_variance, m.grad_norm, 0.0, 1.0f);
-    a.actor->SetWeights(ppo_->network().parameters(), ppo_->version());
-    if (on_metrics && metrics_every > 0 && w.n >= metrics_every) {
-      nlohmann::json row = Row(algo_, summary_, w.n, w.pg, w.vl, w.ent, w.kl, w.clip, w.ev,
-                               w.grad, w.lag);
-      row["mean_return"] = returns_counted_ ? return_sum_ / returns_counted_ : 0.0;
-      row["epochs_done"] = m.epochs_done;
-      on_metrics(row);
-      w = Window{};
-      return_sum_ = 0;
-      returns_counted_ = 0;
+EvalResult EvaluatePolicy(const nn::ActorCritic& policy, VecEnv& env, int64_t episodes) {
+  if (env.obs_dim() != policy.spec().obs_dim || env.num_actions() != policy.spec().num_actions) {
+    throw std::invalid_argument("EvaluatePolicy: the environment has obs_dim " +
+                                std::to_string(env.obs_dim()) + " and " +
+                                std::to_string(env.num_actions()) + " actions, the network is '" +
+                                policy.spec().ToString() + "'");
+  }
+  const int E = env.num_envs();
+  GreedyPolicy greedy(policy, E);
+  std::vector<int64_t> quota(E), done(E, 0);
+  for (int e = 0; e < E; ++e) quota[e] = e < episodes ? (episodes - e + E - 1) / E : 0;
+  std::vector<int32_t> actions(E);
+  std::vector<EpisodeEnd> ended;
+  EvalResult result;
+  double return_sum = 0;
+  env.Reset();
+  while (result.episodes < episodes) {
+    greedy.Act(env.obs(), actions.data());
+    env.Step(actions);
+    ended.clear();
+    env.TakeEnded(&ended);
+    for (const EpisodeEnd& end : ended) {
+      greedy.EndEpisode(end.env);
+      if (done[end.env] >= quota[end.env]) continue;  // beyond this env's share
+      ++done[end.env];
+      ++result.episodes;
+      ++result.outcomes[end.outcome];
+      return_sum += end.episode_return;
+      if (end.min_separation >= 0) {
+        result.min_separation = result.min_separation < 0
+                                    ? end.min_separation
+                                    : std::min<double>(result.min_separation, end.min_separation);
+      }
     }
   }
-}
-
-void OnPolicyTrainer::TrainA3c(uint64_t until, int metrics_every,
-                               const std::function<void(const nlohmann::json&)>& on_metrics) {
-  Window w;
-  while (summary_.env_steps < until) {
-    // A round: every actor acts with the weights it holds (synchronised at the round's start),
-    // then the segments arrive one by one and each is applied with the learner's newest weights.
-    for (auto& a : actors_) {
-      a->actor->SetWeights(a3c_->network().parameters(), a3c_->version());
-      a->actor->Collect(a3c_options_.rollout_steps, &a->segment);
-    }
-    for (auto& a : actors_) {
-      CountEpisodes(a->segment, *a);
-      const A3cMetrics m = a3c_->Update(a->segment);
-      summary_.rejected = a3c_->rejected();
-      if (!m.accepted) continue;
-      ++summary_.updates;
-      lag_sum_ += static_cast<double>(m.lag);
-      summary_.max_lag = std::max(summary_.max_lag, m.lag);
-      summary_.mean_lag = lag_sum_ / static_cast<double>(summary_.updates);
-      w.Add(m.loss, m.explained_variance, m.grad_norm, static_cast<double>(m.lag), m.mean_rho);
-    }
-    if (on_metrics && metrics_every > 0 && w.n >= metrics_every) {
-      nlohmann::json row =
-          Row(algo_, summary_, w.n, w.pg, w.vl, w.ent, w.kl, w.clip, w.ev, w.grad, w.lag);
-      row["mean_return"] = returns_counted_ ? return_sum_ / returns_counted_ : 0.0;
-      row["mean_rho"] = w.rho / w.n;
-      on_metrics(row);
-      w = Window{};
-      return_sum_ = 0;
-      returns_counted_ = 0;
-    }
-  }
+  result.mean_return = return_sum / static_cast<double>(result.episodes);
+  return result;
 }
 
 }  // namespace wingman::learner

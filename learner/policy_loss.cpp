@@ -32,8 +32,7 @@ PolicyLossTerms PolicyLoss::Compute(const nn::ConstMatRef& logits, const nn::Con
     const int32_t a = batch.actions[j];
     if (a < 0 || a >= A) {
       throw std::invalid_argument("policy loss: action " + std::to_string(a) + " of sample " +
-                                  std::to_string(j) + " is outside [0, " + std::to_string(A) +
-                                  ")");
+                                  std::to_string(j) + " is outside [0, " + std::to_string(A) + ")");
     }
     const auto logp = log_prob_.col(j).array();  // [A]
     const auto p = logp.exp();

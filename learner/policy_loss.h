@@ -24,9 +24,9 @@ enum class PolicyObjective { kVanilla, kClipped };
 
 struct PolicyLossOptions {
   PolicyObjective objective = PolicyObjective::kVanilla;
-  float clip_eps = 0.2f;      // epsilon of eq. 4.8 (clipped objective)
-  float value_coef = 0.5f;    // c_1 of Schulman et al. 2017 eq. 9
-  float entropy_coef = 0.01f; // beta of eq. 4.4 (c_2 of eq. 9)
+  float clip_eps = 0.2f;       // epsilon of eq. 4.8 (clipped objective)
+  float value_coef = 0.5f;     // c_1 of Schulman et al. 2017 eq. 9
+  float entropy_coef = 0.01f;  // beta of eq. 4.4 (c_2 of eq. 9)
 };
 
 struct PolicyLossBatch {

@@ -148,9 +148,9 @@ float PpoLearner::MinibatchStep(std::span<const int> units, PolicyLossTerms* ter
   net_.Forward(mb_obs_, steps, recurrent ? mb_reset_.data() : nullptr, mb_state0_);
   Resize(dlogits_, net_.spec().num_actions, M);
   Resize(dvalues_, M, 1);
-  *terms = loss_.Compute(net_.logits(), net_.values(),
-                         PolicyLossBatch{mb_actions_, mb_logp_, mb_adv_, mb_ret_}, dlogits_,
-                         dvalues_);
+  *terms =
+      loss_.Compute(net_.logits(), net_.values(),
+                    PolicyLossBatch{mb_actions_, mb_logp_, mb_adv_, mb_ret_}, dlogits_, dvalues_);
   net_.Backward(dlogits_, dvalues_);
   const float norm = nn::ClipGradNorm(net_.gradients(), static_cast<float>(options_.max_grad_norm));
   if (std::isfinite(norm) && std::isfinite(terms->total)) {

@@ -29,27 +29,26 @@
 namespace wingman::learner {
 
 struct PpoOptions {
-  double gamma = 0.99;              // discount factor
-  double gae_lambda = 0.95;         // lambda of GAE
-  int num_envs = 16;                // in-process: environments acting together
-  int rollout_steps = 128;          // steps per segment
-  int segments_per_update = 1;      // segments in one update batch
-  int epochs = 4;                   // passes over the batch
-  int minibatches = 4;              // mini-batches per epoch
-  double learning_rate = 2.5e-4;    // Adam step size
-  double adam_eps = 1e-5;           // Adam epsilon
-  double clip_eps = 0.2;            // epsilon of eq. 4.8
-  double value_coef = 0.5;          // c_1: value loss weight
-  double entropy_coef = 0.01;       // c_2 (beta): entropy bonus
-  double max_grad_norm = 0.5;       // gradient L2-norm clip (0: off)
-  bool normalize_advantages = true; // per mini-batch
-  double target_kl = 0.0;           // early stop of the epochs when approx KL exceeds it (0: off)
+  double gamma = 0.99;               // discount factor
+  double gae_lambda = 0.95;          // lambda of GAE
+  int rollout_steps = 128;           // steps per segment
+  int segments_per_update = 1;       // segments in one update batch
+  int epochs = 4;                    // passes over the batch
+  int minibatches = 4;               // mini-batches per epoch
+  double learning_rate = 2.5e-4;     // Adam step size
+  double adam_eps = 1e-5;            // Adam epsilon
+  double clip_eps = 0.2;             // epsilon of eq. 4.8
+  double value_coef = 0.5;           // c_1: value loss weight
+  double entropy_coef = 0.01;        // c_2 (beta): entropy bonus
+  double max_grad_norm = 0.5;        // gradient L2-norm clip (0: off)
+  bool normalize_advantages = true;  // per mini-batch
+  double target_kl = 0.0;            // early stop of the epochs when approx KL exceeds it (0: off)
+  int metrics_every = 1;             // updates per metrics line
   nn::ActorCriticOptions network;
   template <class V>
   void Visit(V& v) {
     v.Field("gamma", gamma, "discount factor", 0.0, 1.0);
     v.Field("gae_lambda", gae_lambda, "GAE lambda", 0.0, 1.0);
-    v.Field("num_envs", num_envs, "environments acting together (in one process)", 1, 65536);
     v.Field("rollout_steps", rollout_steps, "steps per segment", 1, 100000);
     v.Field("segments_per_update", segments_per_update, "segments per update batch", 1, 100000);
     v.Field("epochs", epochs, "epochs over each batch", 1, 1000);
@@ -62,6 +61,7 @@ struct PpoOptions {
     v.Field("max_grad_norm", max_grad_norm, "gradient L2-norm clip (0: off)", 0.0, 1e9);
     v.Field("normalize_advantages", normalize_advantages, "normalise advantages per mini-batch");
     v.Field("target_kl", target_kl, "early stop when approx KL exceeds this (0: off)", 0.0, 100.0);
+    v.Field("metrics_every", metrics_every, "updates per learner metrics line", 1, 1000000);
     v.Section("network", network);
   }
 };
@@ -72,9 +72,9 @@ struct PpoMetrics {
   int minibatch_steps = 0;
   bool early_stopped = false;
   uint64_t samples = 0;
-  PolicyLossTerms loss;       // means over the mini-batch steps (approx_kl: of the last epoch)
+  PolicyLossTerms loss;  // means over the mini-batch steps (approx_kl: of the last epoch)
   float explained_variance = 0;
-  float grad_norm = 0;        // mean before clipping
+  float grad_norm = 0;  // mean before clipping
 };
 
 class PpoLearner {
@@ -109,10 +109,10 @@ class PpoLearner {
 
   // The batch in sequence-major order: sample g = q * T + t is step t of sequence q.
   int steps_ = 0, sequences_ = 0;
-  nn::MatrixXf obs_;                   // [obs_dim, Q*T]
-  nn::MatrixXf state0_;                // [S, Q]
-  std::vector<uint8_t> reset_;         // [Q*T]
-  std::vector<int32_t> actions_;       // [Q*T]
+  nn::MatrixXf obs_;                                                 // [obs_dim, Q*T]
+  nn::MatrixXf state0_;                                              // [S, Q]
+  std::vector<uint8_t> reset_;                                       // [Q*T]
+  std::vector<int32_t> actions_;                                     // [Q*T]
   std::vector<float> old_logp_, advantages_, returns_, old_values_;  // [Q*T]
   // Mini-batch buffers (time-major for sequences: column t * B + j).
   nn::MatrixXf mb_obs_, mb_state0_, dlogits_;

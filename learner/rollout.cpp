@@ -6,15 +6,14 @@
 
 namespace wingman::learner {
 
-OnPolicyActor::OnPolicyActor(const nn::ActorCriticSpec& spec, OnPolicyEnv* env, uint64_t seed,
+OnPolicyActor::OnPolicyActor(const nn::ActorCriticSpec& spec, VecEnv* env, uint64_t seed,
                              uint32_t worker_id)
     : net_(spec), env_(env), rng_(seed), worker_id_(worker_id) {
   if (env == nullptr) throw std::invalid_argument("on-policy actor: no environment");
   if (env->obs_dim() != spec.obs_dim || env->num_actions() != spec.num_actions) {
-    throw std::invalid_argument("on-policy actor: the environment has obs_dim " +
-                                std::to_string(env->obs_dim()) + " and " +
-                                std::to_string(env->num_actions()) + " actions, the network " +
-                                spec.ToString());
+    throw std::invalid_argument(
+        "on-policy actor: the environment has obs_dim " + std::to_string(env->obs_dim()) + " and " +
+        std::to_string(env->num_actions()) + " actions, the network " + spec.ToString());
   }
   state_ = nn::MatrixXf::Zero(spec.state_dim(), env->num_envs());
   actions_.resize(env->num_envs());
@@ -25,8 +24,9 @@ void OnPolicyActor::SetWeights(std::span<const float> params, uint64_t version) 
   version_ = version;
 }
 
-void OnPolicyActor::Collect(int steps, RolloutSegment* seg) {
-  if (steps < 1) throw std::invalid_argument("rollout steps must be >= 1, got " + std::to_string(steps));
+void OnPolicyActor::Collect(int steps, RolloutSegment* seg, std::vector<EpisodeEnd>* ended) {
+  if (steps < 1)
+    throw std::invalid_argument("rollout steps must be >= 1, got " + std::to_string(steps));
   const int E = env_->num_envs(), D = env_->obs_dim();
   if (!started_) {
     env_->Reset();
@@ -48,7 +48,8 @@ void OnPolicyActor::Collect(int steps, RolloutSegment* seg) {
   seg->truncated.resize(n);
   seg->behaviour_logp.resize(n);
   seg->values.resize(n);
-  seg->initial_state.assign(state_.data(), state_.data() + state_.size());  // [E, S] = [S, E] col-major
+  seg->initial_state.assign(state_.data(),
+                            state_.data() + state_.size());  // [E, S] = [S, E] col-major
   std::uniform_real_distribution<float> uniform(0.0f, 1.0f);
   for (int t = 0; t < steps; ++t) {
     const size_t at = static_cast<size_t>(t) * E;
@@ -64,11 +65,13 @@ void OnPolicyActor::Collect(int steps, RolloutSegment* seg) {
     }
     state_ = net_.final_state();
     env_->Step(actions_);
+    if (ended != nullptr) env_->TakeEnded(ended);
     for (int e = 0; e < E; ++e) {
       seg->rewards[at + e] = env_->reward()[e];
       seg->terminal[at + e] = env_->terminal()[e];
       seg->truncated[at + e] = env_->truncated()[e];
-      if (state_.rows() > 0 && (env_->terminal()[e] || env_->truncated()[e])) state_.col(e).setZero();
+      if (state_.rows() > 0 && (env_->terminal()[e] || env_->truncated()[e]))
+        state_.col(e).setZero();
     }
   }
   seg->bootstrap_obs.assign(env_->obs(), env_->obs() + static_cast<size_t>(E) * D);
@@ -78,8 +81,7 @@ GreedyPolicy::GreedyPolicy(const nn::ActorCritic& net, int num_envs)
     : net_(net), envs_(num_envs), state_(nn::MatrixXf::Zero(net.state_dim(), num_envs)) {}
 
 void GreedyPolicy::Act(const float* obs, int32_t* actions) {
-  net_.Forward(Eigen::Map<const nn::MatrixXf>(obs, net_.spec().obs_dim, envs_), 1, nullptr,
-               state_);
+  net_.Forward(Eigen::Map<const nn::MatrixXf>(obs, net_.spec().obs_dim, envs_), 1, nullptr, state_);
   state_ = net_.final_state();
   for (int e = 0; e < envs_; ++e) {
     Eigen::Index best = 0;
@@ -127,7 +129,8 @@ std::string CheckSegment(const RolloutSegment& s, const nn::ActorCriticSpec& spe
 }
 
 void MakeSegmentInputs(const RolloutSegment& s, int state_dim, SegmentInputs* in) {
-  const int T = static_cast<int>(s.steps), E = static_cast<int>(s.envs), D = static_cast<int>(s.obs_dim);
+  const int T = static_cast<int>(s.steps), E = static_cast<int>(s.envs),
+            D = static_cast<int>(s.obs_dim);
   in->steps = T;
   in->envs = E;
   in->obs.resize(D, static_cast<Eigen::Index>(T + 1) * E);

@@ -21,39 +21,25 @@
 
 #include "common/messages.h"
 #include "learner/nn/actor_critic.h"
+#include "learner/vec_env.h"
 
 namespace wingman::learner {
 
-// E environments stepped together, resetting themselves where an episode ended
-// (worker::EnvBatch's contract; the trainer adapts it).
-class OnPolicyEnv {
- public:
-  virtual ~OnPolicyEnv() = default;
-  virtual int num_envs() const = 0;
-  virtual int obs_dim() const = 0;
-  virtual int num_actions() const = 0;
-  virtual void Reset() = 0;
-  virtual void Step(std::span<const int32_t> actions) = 0;
-  virtual const float* obs() const = 0;          // [E, obs_dim], to act on next
-  virtual const float* reward() const = 0;       // [E] of the last step
-  virtual const uint8_t* terminal() const = 0;   // [E]
-  virtual const uint8_t* truncated() const = 0;  // [E]
-};
-
 class OnPolicyActor {
  public:
-  OnPolicyActor(const nn::ActorCriticSpec& spec, OnPolicyEnv* env, uint64_t seed,
+  OnPolicyActor(const nn::ActorCriticSpec& spec, VecEnv* env, uint64_t seed,
                 uint32_t worker_id = 0);
   // Throws std::invalid_argument on a size mismatch.
   void SetWeights(std::span<const float> params, uint64_t version);
-  // Acts `steps` steps and overwrites *segment. The first call resets the environments.
-  void Collect(int steps, RolloutSegment* segment);
+  // Acts `steps` steps and overwrites *segment; appends the episodes that ended to *ended (if
+  // not null). The first call resets the environments.
+  void Collect(int steps, RolloutSegment* segment, std::vector<EpisodeEnd>* ended = nullptr);
   uint64_t version() const { return version_; }
   const nn::ActorCritic& network() const { return net_; }
 
  private:
   nn::ActorCritic net_;
-  OnPolicyEnv* env_;
+  VecEnv* env_;
   std::mt19937_64 rng_;
   uint32_t worker_id_;
   uint64_t version_ = 0, sequence_ = 0;
@@ -80,8 +66,8 @@ class GreedyPolicy {
 // A segment as network inputs: T + 1 steps (the T acted ones, then the bootstrap observation),
 // so one Forward gives V(s_0..s_T) and carries the LSTM state through to s_T.
 struct SegmentInputs {
-  int steps = 0;  // T (the tensors hold T + 1)
-  int envs = 0;   // E
+  int steps = 0;               // T (the tensors hold T + 1)
+  int envs = 0;                // E
   nn::MatrixXf obs;            // [obs_dim, (T+1)*E]
   std::vector<uint8_t> reset;  // [(T+1)*E] reset[t*E+e] = episode of e ended at step t-1
   nn::MatrixXf state0;         // [S, E]

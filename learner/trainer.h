@@ -25,7 +25,7 @@
 namespace wingman::learner {
 
 struct TrainOptions {
-  std::string algo = "ddqn";       // dqn | ddqn | dueling
+  std::string algo = "ddqn";       // dqn | ddqn | dueling | a2c | a3c | ppo
   int64_t budget = 300000;         // environment steps
   int envs = 16;                   // environments stepped at once (E)
   double replay_ratio = 0.25;      // gradient updates per environment step
@@ -37,8 +37,10 @@ struct TrainOptions {
   double progress_every_s = 2.0;   // seconds between progress lines
   template <class V>
   void Visit(V& v) {
-    v.Choice("algo", algo, "dqn (alg. 4.1), ddqn (eq. 4.2), dueling (ddqn + eq. 4.3 head)",
-             {"dqn", "ddqn", "dueling"});
+    v.Choice("algo", algo,
+             "dqn (alg. 4.1), ddqn (eq. 4.2), dueling (ddqn + eq. 4.3 head); on-policy "
+             "(on_policy_trainer.h): a2c, a3c (eq. 4.4), ppo (eq. 4.8)",
+             {"dqn", "ddqn", "dueling", "a2c", "a3c", "ppo"});
     v.Field("budget", budget, "environment steps to train for", 1, 1e12);
     v.Field("envs", envs, "environments stepped at once in one process", 1, 65536);
     v.Field("replay_ratio", replay_ratio, "gradient updates per environment step", 1e-6, 64.0);

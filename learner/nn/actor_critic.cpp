@@ -66,7 +66,8 @@ ActorCriticSpec ActorCriticSpec::Parse(const std::string& text) {
   int seen = 0;
   while (is >> token) {
     const auto eq = token.find('=');
-    const std::string key = token.substr(0, eq), value = eq == std::string::npos ? "" : token.substr(eq + 1);
+    const std::string key = token.substr(0, eq),
+                      value = eq == std::string::npos ? "" : token.substr(eq + 1);
     try {
       if (key == "in") {
         spec.obs_dim = std::stoi(value);
@@ -204,15 +205,14 @@ void ActorCritic::Forward(const ConstMatRef& obs, int steps, const uint8_t* rese
                           const ConstMatRef& state0) {
   const Eigen::Index n = obs.cols();
   if (obs.rows() != spec_.obs_dim || steps < 1 || n % steps != 0) {
-    throw std::invalid_argument("actor-critic: observations [" + std::to_string(obs.rows()) +
-                                ", " + std::to_string(n) + "] are not " + std::to_string(steps) +
+    throw std::invalid_argument("actor-critic: observations [" + std::to_string(obs.rows()) + ", " +
+                                std::to_string(n) + "] are not " + std::to_string(steps) +
                                 " steps of obs_dim " + std::to_string(spec_.obs_dim));
   }
   const Eigen::Index batch = n / steps, H = spec_.lstm, S = spec_.state_dim();
   if (S > 0 && (state0.rows() != S || state0.cols() != batch)) {
-    throw std::invalid_argument("actor-critic: initial state is [" +
-                                std::to_string(state0.rows()) + ", " +
-                                std::to_string(state0.cols()) + "], expected [" +
+    throw std::invalid_argument("actor-critic: initial state is [" + std::to_string(state0.rows()) +
+                                ", " + std::to_string(state0.cols()) + "], expected [" +
                                 std::to_string(S) + ", " + std::to_string(batch) + "]");
   }
   input_ = obs;
@@ -256,11 +256,10 @@ void ActorCritic::BackwardTower(Tower& t, const ConstMatRef& dout) {
 void ActorCritic::Backward(const ConstMatRef& dlogits, const ConstVecRef& dvalues) {
   const Eigen::Index n = logits_.cols(), A = spec_.num_actions;
   if (dlogits.rows() != A || dlogits.cols() != n || dvalues.size() != n) {
-    throw std::invalid_argument("actor-critic backward: gradients of shape [" +
-                                std::to_string(dlogits.rows()) + ", " +
-                                std::to_string(dlogits.cols()) + "] and [" +
-                                std::to_string(dvalues.size()) + "] for a forward of " +
-                                std::to_string(n) + " samples");
+    throw std::invalid_argument(
+        "actor-critic backward: gradients of shape [" + std::to_string(dlogits.rows()) + ", " +
+        std::to_string(dlogits.cols()) + "] and [" + std::to_string(dvalues.size()) +
+        "] for a forward of " + std::to_string(n) + " samples");
   }
   Tower& pi = towers_[0];
   Resize(pi.dout, pi.head.out, n);

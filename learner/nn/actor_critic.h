@@ -80,8 +80,8 @@ class ActorCritic {
   // T steps of B sequences.  obs: [obs_dim, T*B]; reset: [T*B] or nullptr; state0: [S, B]
   // (ignored when S = 0). Results stay valid until the next Forward.
   void Forward(const ConstMatRef& obs, int steps, const uint8_t* reset, const ConstMatRef& state0);
-  const MatrixXf& logits() const { return logits_; }  // [A, T*B]
-  const VectorXf& values() const { return values_; }  // [T*B]
+  const MatrixXf& logits() const { return logits_; }      // [A, T*B]
+  const VectorXf& values() const { return values_; }      // [T*B]
   const MatrixXf& final_state() const { return state_; }  // [S, B] after the last step
   // Overwrites gradients() from dL/dlogits [A, T*B] and dL/dV [T*B] of the last Forward.
   void Backward(const ConstMatRef& dlogits, const ConstVecRef& dvalues);

@@ -71,9 +71,10 @@ uint32_t Crc32(const void* data, size_t size, uint32_t crc) {
   return ~crc;
 }
 
-std::string EncodeCheckpoint(const QNetwork& net, const std::string& metadata) {
-  const std::string arch = net.spec().ToString();
-  const auto params = net.parameters();
+namespace {
+
+std::string Encode(const std::string& arch, std::span<const float> params,
+                   const std::string& metadata) {
   std::string out;
   out.reserve(32 + arch.size() + metadata.size() + params.size() * sizeof(float));
   out.append(kMagic, sizeof(kMagic));
@@ -86,6 +87,38 @@ std::string EncodeCheckpoint(const QNetwork& net, const std::string& metadata) {
   out.append(reinterpret_cast<const char*>(params.data()), params.size() * sizeof(float));
   Put<uint32_t>(out, Crc32(out.data(), out.size()));
   return out;
+}
+
+// Parameter count of the architecture a checkpoint names: "ac-v1 ..." (actor-critic) or the
+// Q-network's "mlp-v1 ...". Throws std::invalid_argument for an unknown or malformed one.
+int64_t ParameterCountOf(const std::string& arch) {
+  if (arch.rfind("ac-", 0) == 0) return ActorCriticSpec::Parse(arch).ParameterCount();
+  return NetworkSpec::Parse(arch).ParameterCount();
+}
+
+}  // namespace
+
+std::string EncodeCheckpoint(const QNetwork& net, const std::string& metadata) {
+  return Encode(net.spec().ToString(), net.parameters(), metadata);
+}
+
+std::string EncodeCheckpoint(const ActorCritic& net, const std::string& metadata) {
+  return Encode(net.spec().ToString(), net.parameters(), metadata);
+}
+
+void SaveCheckpoint(const std::filesystem::path& path, const ActorCritic& net,
+                    const std::string& metadata) {
+  WriteFileAtomic(path, EncodeCheckpoint(net, metadata));
+}
+
+void LoadCheckpoint(const std::filesystem::path& path, ActorCritic* net) {
+  Checkpoint ckpt = ReadCheckpoint(path);
+  const std::string expected = net->spec().ToString();
+  if (ckpt.architecture != expected) {
+    throw CheckpointError("checkpoint '" + path.string() + "' is of architecture '" +
+                          ckpt.architecture + "', expected '" + expected + "'");
+  }
+  net->SetParameters(ckpt.params);
 }
 
 void SaveCheckpoint(const std::filesystem::path& path, const QNetwork& net,
@@ -123,16 +156,16 @@ Checkpoint DecodeCheckpoint(const std::string& bytes, const std::string& source)
   if (Crc32(bytes.data(), crc_at) != stored_crc) {
     throw CheckpointError("checkpoint '" + source + "' is corrupt: CRC-32 mismatch");
   }
-  NetworkSpec spec;
+  int64_t needed = 0;
   try {
-    spec = NetworkSpec::Parse(ckpt.architecture);
+    needed = ParameterCountOf(ckpt.architecture);
   } catch (const std::exception& e) {
     throw CheckpointError("checkpoint '" + source + "': " + e.what());
   }
-  if (static_cast<int64_t>(count) != spec.ParameterCount()) {
+  if (static_cast<int64_t>(count) != needed) {
     throw CheckpointError("checkpoint '" + source + "' holds " + std::to_string(count) +
                           " parameters, its architecture '" + ckpt.architecture + "' needs " +
-                          std::to_string(spec.ParameterCount()));
+                          std::to_string(needed));
   }
   ckpt.params.resize(count);
   std::memcpy(ckpt.params.data(), bytes.data() + params_at, count * sizeof(float));

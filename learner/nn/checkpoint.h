@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "learner/nn/actor_critic.h"
 #include "learner/nn/network.h"
 
 namespace wingman::learner::nn {
@@ -52,5 +53,12 @@ Checkpoint ReadCheckpoint(const std::filesystem::path& path);
 
 // Loads into an existing network; throws CheckpointError if the file is of another architecture.
 void LoadCheckpoint(const std::filesystem::path& path, QNetwork* net);
+
+// The actor-critic of A3C / PPO in the same format; its architecture is ActorCriticSpec::ToString
+// ("ac-v1 ..."), and decoding checks the parameter count against whichever kind the file names.
+std::string EncodeCheckpoint(const ActorCritic& net, const std::string& metadata);
+void SaveCheckpoint(const std::filesystem::path& path, const ActorCritic& net,
+                    const std::string& metadata);
+void LoadCheckpoint(const std::filesystem::path& path, ActorCritic* net);
 
 }  // namespace wingman::learner::nn

@@ -27,7 +27,9 @@ void Lstm::Bind(float* params, float* grads) {
   db_ = grads + gx + gh;
 }
 
-void Lstm::SetForgetBias(float forget_bias) { B().segment(hidden_, hidden_).setConstant(forget_bias); }
+void Lstm::SetForgetBias(float forget_bias) {
+  B().segment(hidden_, hidden_).setConstant(forget_bias);
+}
 
 void Lstm::Forward(const ConstMatRef& x, int steps, const uint8_t* reset, const ConstMatRef& h0,
                    const ConstMatRef& c0, MatRef h, MatRef h_last, MatRef c_last) {
@@ -72,9 +74,9 @@ void Lstm::Forward(const ConstMatRef& x, int steps, const uint8_t* reset, const 
     }
     auto z = gates_.middleCols(at, batch);  // [4H, B]
     z.noalias() += Wh() * hp;
-    SigmoidInPlace(z.topRows(2 * H));  // i, f
+    SigmoidInPlace(z.topRows(2 * H));                                         // i, f
     z.middleRows(2 * H, H) = z.middleRows(2 * H, H).array().tanh().matrix();  // g
-    SigmoidInPlace(z.bottomRows(H));                                           // o
+    SigmoidInPlace(z.bottomRows(H));                                          // o
     auto c = c_.middleCols(at, batch);
     auto tc = tanh_c_.middleCols(at, batch);
     c = (z.middleRows(H, H).array() * cp.array() +

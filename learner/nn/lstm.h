@@ -53,7 +53,6 @@ class Lstm {
   Eigen::Map<VectorXf> B() const { return {b_, 4 * hidden_}; }             // [4H]
 
  private:
-
   int in_ = 0, hidden_ = 0;
   int steps_ = 0;
   float *wx_ = nullptr, *wh_ = nullptr, *b_ = nullptr;
@@ -61,7 +60,7 @@ class Lstm {
   // Kept from Forward, each [*, T*B]: gates after their nonlinearity (i, f, g, o), the state
   // entering each step (after resets), the cell state and tanh of it.
   MatrixXf gates_, h_prev_, c_prev_, c_, tanh_c_;
-  MatrixXf dgates_;  // [4H, T*B] scratch of Backward
+  MatrixXf dgates_;             // [4H, T*B] scratch of Backward
   std::vector<uint8_t> reset_;  // [T*B] copy of the reset flags (empty: none)
 };
 

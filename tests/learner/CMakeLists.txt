@@ -2,3 +2,16 @@ wingman_add_test(learner_tests
   SOURCES gradient_test.cpp algorithm_test.cpp replay_test.cpp checkpoint_test.cpp trainer_test.cpp
   LIBS wingman_learner
   LABELS unit)
+
+# Learning core II (A3C/A2C, PPO, LSTM): unit tests, and learning tests on tiny tasks.
+wingman_add_test(learner_pg_tests
+  SOURCES lstm_test.cpp actor_critic_test.cpp advantage_test.cpp a3c_test.cpp ppo_test.cpp
+  LIBS wingman_learner
+  LABELS unit)
+target_include_directories(learner_pg_tests PRIVATE ${PROJECT_SOURCE_DIR})
+wingman_add_test(learner_pg_learning_tests
+  SOURCES ppo_learning_test.cpp
+  LIBS wingman_learner
+  LABELS integration
+  TIMEOUT 600)
+target_include_directories(learner_pg_learning_tests PRIVATE ${PROJECT_SOURCE_DIR})

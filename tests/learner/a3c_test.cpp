@@ -1,11 +1,12 @@
 // A3C: the lag of every segment is recorded, malformed segments are rejected without touching
 // the weights, V-trace sees the off-policy gap of a stale segment, and the loss it minimises is
 // eq. 4.4 (one step on a single segment raises log pi of an action with positive advantage).
+#include "learner/a3c.h"
+
 #include <gtest/gtest.h>
 
 #include <vector>
 
-#include "learner/a3c.h"
 #include "tests/learner/actor_critic_toy_envs.h"
 
 namespace wingman::learner {
@@ -37,7 +38,7 @@ TEST(A3c, RecordsTheLagOfEverySegment) {
   EXPECT_EQ(second.lag, 1u);
   EXPECT_EQ(learner.version(), 2u);
   EXPECT_NEAR(first.mean_rho, 1.0f, 1e-4);  // on-policy: pi = mu
-  EXPECT_NE(second.mean_rho, 1.0f);          // stale: the weights moved
+  EXPECT_NE(second.mean_rho, 1.0f);         // stale: the weights moved
 }
 
 TEST(A3c, RejectsAMalformedSegmentAndKeepsTheWeights) {

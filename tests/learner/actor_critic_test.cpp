@@ -2,14 +2,17 @@
 // the total loss (policy + value + entropy) for every architecture (shared / separate trunk,
 // feed-forward / LSTM) and both objectives; the clipped objective against eq. 4.8 on a hand-made
 // batch; the sign of the entropy gradient.
+#include "learner/nn/actor_critic.h"
+#include "learner/nn/checkpoint.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 #include <tuple>
 #include <vector>
 
-#include "learner/nn/actor_critic.h"
 #include "learner/policy_loss.h"
 
 namespace wingman::learner {
@@ -31,8 +34,15 @@ struct Batch {
 Batch MakeBatch(const ActorCriticSpec& spec, int steps, int envs, uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<float> normal(0.0f, 1.0f);
-  Batch b{steps, envs, MatrixXf(spec.obs_dim, steps * envs), MatrixXf(spec.state_dim(), envs),
-          std::vector<uint8_t>(steps * envs, 0), {}, {}, {}, {}};
+  Batch b{steps,
+          envs,
+          MatrixXf(spec.obs_dim, steps * envs),
+          MatrixXf(spec.state_dim(), envs),
+          std::vector<uint8_t>(steps * envs, 0),
+          {},
+          {},
+          {},
+          {}};
   for (Eigen::Index k = 0; k < b.obs.size(); ++k) b.obs.data()[k] = normal(rng);
   for (Eigen::Index k = 0; k < b.state0.size(); ++k) b.state0.data()[k] = 0.5f * normal(rng);
   if (steps > 2) b.reset[2 * envs] = 1;
@@ -53,8 +63,7 @@ double Loss(ActorCritic& net, PolicyLoss& loss, const Batch& b, MatrixXf* dlogit
   dvalues->resize(b.obs.cols());
   return loss
       .Compute(net.logits(), net.values(),
-               PolicyLossBatch{b.actions, b.old_logp, b.advantages, b.returns}, *dlogits,
-               *dvalues)
+               PolicyLossBatch{b.actions, b.old_logp, b.advantages, b.returns}, *dlogits, *dvalues)
       .total;
 }
 
@@ -105,10 +114,10 @@ TEST_P(ActorCriticGradient, TotalLossMatchesFiniteDifferences) {
   EXPECT_LT(worst, 2e-2) << spec.ToString() << " gradient scale " << scale;
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Architectures, ActorCriticGradient,
-    ::testing::Combine(::testing::Bool(), ::testing::Values(0, 4),
-                       ::testing::Values(PolicyObjective::kVanilla, PolicyObjective::kClipped)));
+INSTANTIATE_TEST_SUITE_P(Architectures, ActorCriticGradient,
+                         ::testing::Combine(::testing::Bool(), ::testing::Values(0, 4),
+                                            ::testing::Values(PolicyObjective::kVanilla,
+                                                              PolicyObjective::kClipped)));
 
 // Logits 0: pi = 1/5 for every action, log pi = -log 5. old log-probabilities set the ratios.
 TEST(PolicyLoss, ClippedObjectiveIsEq48ForBothSignsOfTheAdvantage) {
@@ -131,9 +140,8 @@ TEST(PolicyLoss, ClippedObjectiveIsEq48ForBothSignsOfTheAdvantage) {
   PolicyLoss loss(options);
   MatrixXf logits = MatrixXf::Zero(5, n), dlogits(5, n);
   VectorXf values = VectorXf::Zero(n), dvalues(n);
-  const PolicyLossTerms t =
-      loss.Compute(logits, values, PolicyLossBatch{actions, old_logp, adv, returns}, dlogits,
-                   dvalues);
+  const PolicyLossTerms t = loss.Compute(
+      logits, values, PolicyLossBatch{actions, old_logp, adv, returns}, dlogits, dvalues);
   double objective = 0;
   for (float e : expected) objective += e;
   EXPECT_NEAR(t.policy_loss, -objective / n, 1e-5);
@@ -160,16 +168,18 @@ TEST(PolicyLoss, VanillaObjectiveIsEq44) {
   PolicyLoss loss(options);
   MatrixXf dlogits(3, 2);
   VectorXf dvalues(2);
-  const auto t = loss.Compute(logits, values, PolicyLossBatch{actions, {}, adv, returns}, dlogits,
-                              dvalues);
+  const auto t =
+      loss.Compute(logits, values, PolicyLossBatch{actions, {}, adv, returns}, dlogits, dvalues);
   const double lse0 = std::log(std::exp(1.0) + std::exp(2.0) + std::exp(0.5));
   const double lp0 = 2.0 - lse0, lp1 = 0.0 - std::log(3.0);
   EXPECT_NEAR(t.policy_loss, -(lp0 * 1.5 + lp1 * -0.5) / 2, 1e-5);
   EXPECT_NEAR(t.value_loss, (0.5 * 0.25 + 0.5 * 1.0) / 2, 1e-6);
-  EXPECT_NEAR(t.entropy, (0.0 + std::log(3.0)) / 2 +
-                             -(std::exp(1.0 - lse0) * (1.0 - lse0) + std::exp(lp0) * lp0 +
-                               std::exp(0.5 - lse0) * (0.5 - lse0)) / 2,
-              1e-5);
+  EXPECT_NEAR(
+      t.entropy,
+      (0.0 + std::log(3.0)) / 2 + -(std::exp(1.0 - lse0) * (1.0 - lse0) + std::exp(lp0) * lp0 +
+                                    std::exp(0.5 - lse0) * (0.5 - lse0)) /
+                                      2,
+      1e-5);
   EXPECT_NEAR(dvalues[0], 0.5 * (0.5 - 1.0) / 2, 1e-6);
 }
 
@@ -184,15 +194,15 @@ TEST(PolicyLoss, EntropyGradientRaisesEntropyAndVanishesAtUniform) {
   const std::vector<float> zero = {0.0f};
   VectorXf values = VectorXf::Zero(1), dvalues(1);
   MatrixXf dlogits(5, 1);
-  const auto before = loss.Compute(logits, values, PolicyLossBatch{actions, {}, zero, zero},
-                                   dlogits, dvalues);
+  const auto before =
+      loss.Compute(logits, values, PolicyLossBatch{actions, {}, zero, zero}, dlogits, dvalues);
   // Gradient descent on L = -H moves towards higher entropy: the largest logit goes down,
   // the smallest up.
   EXPECT_GT(dlogits(0, 0), 0.0f);
   EXPECT_LT(dlogits(1, 0), 0.0f);
   const MatrixXf stepped = logits - 0.1f * dlogits;
-  const auto after = loss.Compute(stepped, values, PolicyLossBatch{actions, {}, zero, zero},
-                                  dlogits, dvalues);
+  const auto after =
+      loss.Compute(stepped, values, PolicyLossBatch{actions, {}, zero, zero}, dlogits, dvalues);
   EXPECT_GT(after.entropy, before.entropy);
   loss.Compute(MatrixXf::Constant(5, 1, 0.3f), values, PolicyLossBatch{actions, {}, zero, zero},
                dlogits, dvalues);
@@ -205,9 +215,9 @@ TEST(PolicyLoss, RejectsAnActionOutsideTheHead) {
   VectorXf values = VectorXf::Zero(1), dvalues(1);
   const std::vector<int32_t> actions = {5};
   const std::vector<float> zero = {0.0f};
-  EXPECT_THROW(loss.Compute(logits, values, PolicyLossBatch{actions, {}, zero, zero}, dlogits,
-                            dvalues),
-               std::invalid_argument);
+  EXPECT_THROW(
+      loss.Compute(logits, values, PolicyLossBatch{actions, {}, zero, zero}, dlogits, dvalues),
+      std::invalid_argument);
 }
 
 TEST(ActorCriticSpec, StringRoundTripsAndCountsParameters) {
@@ -234,6 +244,28 @@ TEST(SampleCategorical, InverseCdf) {
   EXPECT_EQ(nn::SampleCategorical(logits, 0.5f, &logp), 1);
   EXPECT_NEAR(logp, std::log(0.6f), 1e-6);
   EXPECT_EQ(nn::SampleCategorical(logits, 0.95f, &logp), 2);
+}
+
+TEST(ActorCriticCheckpoint, RoundTripsBitExactlyAndRejectsOtherArchitectures) {
+  nn::ActorCriticOptions o;
+  o.memory = "lstm";
+  o.lstm_size = 8;
+  ActorCritic net(ActorCriticSpec::From(o, 3, 5));
+  net.Initialize(nn::Init::kOrthogonal, 3);
+  const auto path = std::filesystem::temp_directory_path() / "wingman_ac_checkpoint_test.wnet";
+  nn::SaveCheckpoint(path, net, R"({"algo":"ppo"})");
+  ActorCritic loaded(net.spec());
+  nn::LoadCheckpoint(path, &loaded);
+  ASSERT_EQ(loaded.parameter_count(), net.parameter_count());
+  EXPECT_TRUE(std::equal(net.parameters().begin(), net.parameters().end(),
+                         loaded.parameters().begin()));
+  EXPECT_EQ(nn::ReadCheckpoint(path).metadata, R"({"algo":"ppo"})");
+  o.memory = "none";
+  ActorCritic other(ActorCriticSpec::From(o, 3, 5));
+  EXPECT_THROW(nn::LoadCheckpoint(path, &other), nn::CheckpointError);
+  nn::QNetwork q(nn::NetworkSpec{3, 5, {84, 32}, nn::Activation::kReLU, nn::Head::kQ});
+  EXPECT_THROW(nn::LoadCheckpoint(path, &q), nn::CheckpointError);
+  std::filesystem::remove(path);
 }
 
 }  // namespace

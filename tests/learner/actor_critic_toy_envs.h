@@ -8,6 +8,7 @@
 //   visible = false: only at step 0 -- a memoryless policy cannot beat 50 % correct answers.
 #pragma once
 
+#include <algorithm>
 #include <random>
 #include <span>
 #include <vector>
@@ -16,12 +17,20 @@
 
 namespace wingman::learner::testing {
 
-class CueEnv final : public OnPolicyEnv {
+class CueEnv final : public VecEnv {
  public:
   CueEnv(int num_envs, int length, bool visible, uint64_t seed)
-      : envs_(num_envs), length_(length), visible_(visible), rng_(seed),
-        obs_(3 * num_envs), reward_(num_envs), terminal_(num_envs), truncated_(num_envs),
-        cue_(num_envs), t_(num_envs) {}
+      : envs_(num_envs),
+        length_(length),
+        visible_(visible),
+        rng_(seed),
+        obs_(3 * num_envs),
+        reward_(num_envs),
+        terminal_(num_envs),
+        truncated_(num_envs),
+        next_(3 * num_envs),
+        cue_(num_envs),
+        t_(num_envs) {}
   int num_envs() const override { return envs_; }
   int obs_dim() const override { return 3; }
   int num_actions() const override { return 5; }
@@ -29,6 +38,7 @@ class CueEnv final : public OnPolicyEnv {
     for (int e = 0; e < envs_; ++e) Begin(e);
   }
   void Step(std::span<const int32_t> actions) override {
+    ended_.clear();
     for (int e = 0; e < envs_; ++e) {
       terminal_[e] = 0;
       truncated_[e] = 0;
@@ -40,14 +50,23 @@ class CueEnv final : public OnPolicyEnv {
         terminal_[e] = 1;
         ++episodes_;
         correct_ += right;
+        // outcome "goal" for a right answer, "out_of_map" for a wrong one
+        ended_.push_back(
+            {e, right ? kOutcomeGoal : 4, reward_[e], static_cast<uint32_t>(length_), -1.0f});
+        std::copy_n(obs_.begin() + 3 * e, 3, next_.begin() + 3 * e);
         Begin(e);
       } else {
         ++t_[e];
         Write(e);
+        std::copy_n(obs_.begin() + 3 * e, 3, next_.begin() + 3 * e);
       }
     }
   }
   const float* obs() const override { return obs_.data(); }
+  const float* next_obs(int e) const override { return next_.data() + 3 * e; }
+  void TakeEnded(std::vector<EpisodeEnd>* out) override {
+    out->insert(out->end(), ended_.begin(), ended_.end());
+  }
   const float* reward() const override { return reward_.data(); }
   const uint8_t* terminal() const override { return terminal_.data(); }
   const uint8_t* truncated() const override { return truncated_.data(); }
@@ -71,14 +90,15 @@ class CueEnv final : public OnPolicyEnv {
   std::mt19937_64 rng_;
   std::vector<float> obs_, reward_;
   std::vector<uint8_t> terminal_, truncated_;
-  std::vector<float> cue_;
+  std::vector<float> next_, cue_;
+  std::vector<EpisodeEnd> ended_;
   std::vector<int> t_;
   uint64_t episodes_ = 0, correct_ = 0;
 };
 
 // Share of correct answers of the greedy policy over `episodes` fresh episodes.
-inline double GreedyCueAccuracy(const nn::ActorCritic& net, int length, bool visible,
-                                int episodes, uint64_t seed) {
+inline double GreedyCueAccuracy(const nn::ActorCritic& net, int length, bool visible, int episodes,
+                                uint64_t seed) {
   const int E = 16;
   CueEnv env(E, length, visible, seed);
   GreedyPolicy policy(net, E);

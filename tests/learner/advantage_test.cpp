@@ -1,12 +1,12 @@
 // GAE, n-step returns and V-trace against sequences worked out by hand (values in the comments),
 // and the on-policy identity V-trace = n-step returns.
+#include "learner/advantage.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include "learner/advantage.h"
 
 namespace wingman::learner {
 namespace {
@@ -22,8 +22,10 @@ struct HandSegment {
   std::vector<uint8_t> truncated = {0, 1, 0, 0, 0, 0};
   std::vector<float> cut = {0, 4.0f, 0, 0, 0, 0};
   SegmentView View(bool with_cut) const {
-    return {3, 2, rewards, values, bootstrap, terminal, truncated,
-            with_cut ? std::span<const float>(cut) : std::span<const float>()};
+    return {3,         2,
+            rewards,   values,
+            bootstrap, terminal,
+            truncated, with_cut ? std::span<const float>(cut) : std::span<const float>()};
   }
 };
 

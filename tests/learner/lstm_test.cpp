@@ -1,12 +1,13 @@
 // The LSTM layer: finite-difference checks of its truncated-BPTT gradients (parameters and
 // inputs, across an episode reset), and the reset semantics.
+#include "learner/nn/lstm.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
 #include <vector>
 
 #include "learner/nn/init.h"
-#include "learner/nn/lstm.h"
 
 namespace wingman::learner::nn {
 namespace {
@@ -100,8 +101,8 @@ TEST(Lstm, GradientReachesEarlierStepsButNotAcrossAReset) {
   f.Objective();
   MatrixXf dx(LstmFixture::kIn, LstmFixture::kT * LstmFixture::kB);
   f.lstm.Backward(f.x, f.cot, dx);
-  EXPECT_GT(dx.col(0).norm(), 1e-6f);                 // step 0, sequence 0
-  EXPECT_EQ(dx.col(1).norm(), 0.0f);                  // step 0, sequence 1 (before its reset)
+  EXPECT_GT(dx.col(0).norm(), 1e-6f);                   // step 0, sequence 0
+  EXPECT_EQ(dx.col(1).norm(), 0.0f);                    // step 0, sequence 1 (before its reset)
   EXPECT_EQ(dx.col(LstmFixture::kB + 1).norm(), 0.0f);  // step 1, sequence 1
   EXPECT_GT(dx.col(2 * LstmFixture::kB + 1).norm(), 1e-6f);  // step 2, sequence 1 (after)
 }

@@ -1,9 +1,10 @@
 // PPO: on-policy version check (stale segments counted, not used), the update's bookkeeping
 // (epochs, mini-batches, KL early stop, version), and that the clipped updates stay near the
 // old policy while improving the objective on a fixed batch.
+#include "learner/ppo.h"
+
 #include <gtest/gtest.h>
 
-#include "learner/ppo.h"
 #include "tests/learner/actor_critic_toy_envs.h"
 
 namespace wingman::learner {
