@@ -14,8 +14,8 @@ UpdateMetrics DoubleDqn::Update(const Batch& batch) {
   for (int j = 0; j < B; ++j) {
     Eigen::Index a_star;
     q_next_online.col(j).maxCoeff(&a_star);                          // argmax_a Q(s'_j, a)
-    td_target_[j] = batch.rewards[j] + Discount(batch.nsteps[j]) * (1.0f - batch.terminal[j]) *
-                                           q_next_target(a_star, j);
+    td_target_[j] = reward_scale_ * batch.rewards[j] +
+                    Discount(batch.nsteps[j]) * (1.0f - batch.terminal[j]) * q_next_target(a_star, j);
   }
   return TdStep(batch, q, td_target_);
 }

@@ -11,7 +11,7 @@ UpdateMetrics Dqn::Update(const Batch& batch) {
   const auto q_next_target = target_.Forward(batch.next_obs());  // Q'(s'_j, .)   [A, B]
   for (int j = 0; j < B; ++j) {
     const float q_next = q_next_target.col(j).maxCoeff();       // max_a' Q'(s'_j, a')
-    td_target_[j] = batch.rewards[j] +
+    td_target_[j] = reward_scale_ * batch.rewards[j] +
                     Discount(batch.nsteps[j]) * (1.0f - batch.terminal[j]) * q_next;
   }
 

@@ -33,6 +33,11 @@ QLearner::QLearner(const DqnOptions& options, const nn::NetworkSpec& spec, nn::I
     throw std::invalid_argument("dqn.target_update must be soft or hard, got '" +
                                 options.target_update + "'");
   }
+  if (!(options.reward_scale > 0.0)) {
+    throw std::invalid_argument("dqn.reward_scale must be > 0, got " +
+                                std::to_string(options.reward_scale));
+  }
+  reward_scale_ = static_cast<float>(options.reward_scale);
   online_.Initialize(init, seed);
   target_.SetParameters(online_.parameters());  // theta' <- theta
   for (int n = 0; n <= 255; ++n) gamma_pow_.push_back(static_cast<float>(std::pow(options.gamma, n)));

@@ -1,8 +1,9 @@
 // What the DQN family shares (thesis section 4.2): the options of table 4.1, the online and target
 // networks, the TD step (loss on Q(s_j, a_j) - y_j, backpropagation, gradient clipping, optimiser)
 // and the target-network update. Each algorithm computes its own target y_j in its own file:
-//   dqn.h         y = r + gamma^n (1 - d) max_a Q'(s', a)                        (algorithm 4.1)
-//   double_dqn.h  y = r + gamma^n (1 - d) Q'(s', argmax_a Q(s', a))              (eq. 4.2)
+//   dqn.h         y = c r + gamma^n (1 - d) max_a Q'(s', a)                      (algorithm 4.1)
+//   double_dqn.h  y = c r + gamma^n (1 - d) Q'(s', argmax_a Q(s', a))            (eq. 4.2)
+// with c = reward_scale (1 in the thesis), so Q estimates c times the return.
 // Dueling DQN is Double DQN with the dueling head (network.head = dueling, eq. 4.3).
 #pragma once
 
@@ -20,6 +21,7 @@ namespace wingman::learner {
 
 struct DqnOptions {
   double gamma = 0.95;            // table 4.1: discount factor
+  double reward_scale = 1.0;      // r is multiplied by this in the TD target (Q is scaled alike)
   int batch_size = 32;            // table 4.1: mini-batch size
   double learning_rate = 1e-3;    // Adam / RMSProp step size
   std::string optimizer = "adam"; // adam | rmsprop
@@ -32,6 +34,9 @@ struct DqnOptions {
   template <class V>
   void Visit(V& v) {
     v.Field("gamma", gamma, "discount factor (table 4.1: 0.95)", 0.0, 1.0);
+    v.Field("reward_scale", reward_scale,
+            "rewards are multiplied by this in the TD target (the thesis' +150/-100 make Q ~ 100)",
+            1e-6, 1e6);
     v.Field("batch_size", batch_size, "mini-batch size (table 4.1: 32)", 1, 65536);
     v.Field("learning_rate", learning_rate, "optimiser step size", 1e-8, 1.0);
     v.Choice("optimizer", optimizer, "optimiser", {"adam", "rmsprop"});
@@ -104,6 +109,7 @@ class QLearner {
   Eigen::MatrixXf dq_;          // [A, B] dL/dQ(s_j, .)
   std::vector<float> td_abs_;   // [B]
   std::vector<float> gamma_pow_;
+  float reward_scale_ = 1.0f;
   uint64_t updates_ = 0, rejected_ = 0;
 };
 
