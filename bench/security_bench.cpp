@@ -3,7 +3,8 @@
 // of every wingman/* topic encrypted) on the transitions path: one worker-shaped writer, one
 // learner-shaped reader, TransitionBatch samples of 64 transitions, RELIABLE + KEEP_ALL with a
 // bounded history (the writer blocks rather than drops); no security vs three protection levels,
-// over the builtin transports (shared memory + UDP) and over UDP only (as across hosts).
+// over Wingman's wingman_shm participant profile (deploy/qos/wingman.xml: tuned shared memory + UDP,
+// one host) and over UDP only (as across hosts). Endpoint QoS is set here.
 //
 // Each iteration writes kBatches samples and waits until the reader has taken all of them, so the
 // rate counts delivered transitions; `lost` counts samples written but never received.
@@ -11,6 +12,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -34,9 +36,10 @@ constexpr uint32_t kCount = 64;    // transitions per sample (issue 7: ~64 per b
 constexpr int kBatches = 2000;     // samples per benchmark iteration
 constexpr int kHistory = 256;      // writer history bound (KEEP_ALL, blocking)
 
-// deploy/security/make-credentials, found from this file's place in the repository.
-const fs::path kMakeCredentials =
-    fs::path(__FILE__).parent_path().parent_path() / "deploy/security/make-credentials";
+// deploy/security/make-credentials and Wingman's QoS profiles, found from this file's place.
+const fs::path kRepository = fs::path(__FILE__).parent_path().parent_path();
+const fs::path kMakeCredentials = kRepository / "deploy/security/make-credentials";
+const fs::path kQosFile = kRepository / "deploy/qos/wingman.xml";
 
 // The protection levels compared: governance of the wingman/* topics (make-credentials options).
 struct Protection {
@@ -113,7 +116,13 @@ void BM_Transitions(benchmark::State& state) {
   state.SetLabel(kProtections[level].name);
   ParticipantOptions writer_o, reader_o;
   writer_o.domain_id = reader_o.domain_id = 220 + static_cast<uint32_t>(level * 2 + state.range(1));
-  writer_o.udp_only = reader_o.udp_only = udp;
+  // One host: Wingman's own wingman_shm profile (tuned shared memory + UDP). Across hosts: UDP only,
+  // set in code (the builtin UDPv4 descriptor, multicast discovery on loopback).
+  if (udp) {
+    writer_o.udp_only = reader_o.udp_only = true;
+  } else {
+    writer_o.profile = reader_o.profile = "wingman_shm";
+  }
   if (level > 0) {
     writer_o.credentials = reader_o.credentials = Credentials(level);
     writer_o.role = "worker";
@@ -179,6 +188,11 @@ int main(int argc, char** argv) {
   eprosima::fastrtps::LibrarySettingsAttributes library;
   library.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
   eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(kQosFile.string()) !=
+      ReturnCode_t::RETCODE_OK) {
+    std::fprintf(stderr, "cannot load %s\n", kQosFile.c_str());
+    return 2;
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   benchmark::RunSpecifiedBenchmarks();

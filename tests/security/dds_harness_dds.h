@@ -55,6 +55,7 @@ struct ParticipantOptions {
   // The server's GUID prefix: that of `fastdds discovery -i 0` by default (-i N: byte 2 is N).
   std::string discovery_server_prefix = "44.53.00.5f.45.50.52.4f.53.49.4d.41";
   double lease_s = 0;              // participant lease duration (0: Fast DDS default, 20 s)
+  std::string profile;             // start from this participant profile of the loaded XML files
 };
 
 // Polls `done` every 10 ms until it holds or `timeout_s` passes; returns the last value.
@@ -71,6 +72,11 @@ class Participant : public fdds::DomainParticipantListener {
  public:
   explicit Participant(const ParticipantOptions& o) {
     fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    if (!o.profile.empty() &&
+        factory->get_participant_qos_from_profile(o.profile, qos) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("no participant profile '" + o.profile + "' in the loaded XML");
+    }
     qos.name("wingman-" + (o.role.empty() ? std::string("plain") : o.role));
     if (!o.credentials.empty()) transport::EnableSecurity(qos, o.credentials, o.role);
     auto& builtin = qos.wire_protocol().builtin;
@@ -93,8 +99,7 @@ class Participant : public fdds::DomainParticipantListener {
     if (!o.discovery_server.empty()) {
       AddDiscoveryServer(qos, o.discovery_server, o.discovery_server_prefix);
     }
-    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
-        o.domain_id, qos, this, fdds::StatusMask::none());
+    participant_ = factory->create_participant(o.domain_id, qos, this, fdds::StatusMask::none());
     if (participant_ == nullptr) {
       throw std::runtime_error("create_participant failed (domain " + std::to_string(o.domain_id) +
                                ", role '" + o.role + "', credentials '" + o.credentials + "')");
