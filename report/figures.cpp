@@ -138,8 +138,10 @@ void DrawBarPlot(const BarPlot& plot, const fs::path& file) {
     parts.push_back("$bars using " + using_ + (c == 0 ? ":xtic(1)" : "") + " lc rgb '" + PaletteColour(c) +
                     "' title " + GnuplotQuote(plot.categories[c]));
   }
-  for (const auto& [y, label] : plot.hlines) {
-    parts.push_back(Num(y) + " with lines lw 2 dt 2 lc rgb '#333333' title " + GnuplotQuote(label));
+  const char* ref_colours[] = {"#333333", "#b22222"};
+  for (size_t i = 0; i < plot.hlines.size(); ++i) {
+    parts.push_back(Num(plot.hlines[i].first) + " with lines lw 2 dt 2 lc rgb '" + ref_colours[i % 2] +
+                    "' title " + GnuplotQuote(plot.hlines[i].second));
   }
   gp << "plot ";
   for (size_t i = 0; i < parts.size(); ++i) gp << (i ? ", \\\n     " : "") << parts[i];

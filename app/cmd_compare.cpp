@@ -1,0 +1,324 @@
+// `wingman compare --algos dqn,ddqn,dueling,a3c,ppo[,ppo-lstm] --seeds 3 --budget STEPS
+//                  --workers N --out report/ [--sweep key=v1,v2,...] [--preset FILE]...`
+// Runs every algorithm x seed (x sweep value), each a child process of this program: over DDS
+// (`wingman launch`) where that command exists and the algorithm runs on it, else in-process
+// (`wingman train --transport inproc`); the report says which. Resumes: a run whose
+// eval/held-out.json exists is skipped, one with a summary.json is only evaluated. Each run is
+// then evaluated on the held-out starts (report/evaluation.h) and the report is written
+// (report/report.h). A preset (a config file, e.g. deploy/presets/thesis.yaml) is an extra row:
+// its own algorithm and settings, labelled by the file's stem, with the same seeds and budget.
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "app/command.h"
+#include "common/run_dir.h"
+#include "report/evaluation.h"
+#include "report/report.h"
+
+namespace wingman::app {
+
+std::vector<report::RunData> LoadRunFolders(const std::vector<std::string>& dirs);  // cmd_report.cpp
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CompareArgs {
+  ConfigArgs config;
+  std::string algos, sweep, out, transport;
+  std::vector<std::string> presets;
+  int seeds = 0, workers = 0;
+  int64_t budget = 0;
+};
+
+struct Job {
+  std::string label, algo, preset_file, preset, sweep_key, sweep_value, transport;
+  std::vector<std::string> extra_sets;  // e.g. ppo-lstm's memory
+  uint64_t seed = 1;
+  std::string name;
+};
+
+std::string Quote(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
+std::vector<std::string> Split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, sep)) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+fs::path SelfExe() { return fs::read_symlink("/proc/self/exe"); }
+
+int RunChild(const std::vector<std::string>& argv, const fs::path& log) {
+  std::string cmd;
+  for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + Quote(a);
+  cmd += " > " + Quote(log.string()) + " 2>&1";
+  spdlog::debug("compare: {}", cmd);
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+// Does this build's `wingman <command> [args] --print-config` accept these arguments?
+bool Accepts(const std::vector<std::string>& args, const fs::path& scratch) {
+  std::vector<std::string> argv = {SelfExe().string()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  argv.push_back("--print-config");
+  return RunChild(argv, scratch) == 0;
+}
+
+// The full key of a sweep key: itself if it is a config key, else the unique key ending in it.
+std::string ResolveSweepKey(const std::string& key) {
+  AppConfig defaults;
+  const YAML::Node tree = EncodeConfig(defaults);
+  std::vector<std::string> matches;
+  std::function<void(const YAML::Node&, const std::string&)> walk = [&](const YAML::Node& n, const std::string& prefix) {
+    for (const auto& kv : n) {
+      const std::string k = prefix + kv.first.as<std::string>();
+      if (kv.second.IsMap()) walk(kv.second, k + ".");
+      else if (k == key || (k.size() > key.size() && k.compare(k.size() - key.size() - 1, std::string::npos, "." + key) == 0))
+        matches.push_back(k);
+    }
+  };
+  walk(tree, "");
+  if (std::find(matches.begin(), matches.end(), key) != matches.end()) return key;
+  if (matches.size() != 1) {
+    std::string all;
+    for (const auto& m : matches) all += " " + m;
+    throw ConfigError("--sweep key '" + key + "': " +
+                      (matches.empty() ? std::string("no such config key") : "ambiguous, it matches" + all));
+  }
+  return matches[0];
+}
+
+// The user's --config and --set go to every run (a preset's file replaces --config).
+std::vector<std::string> TrainArgsOf(const Job& job, const AppConfig& c, const ConfigArgs& user,
+                                     const fs::path& runs) {
+  const int64_t eval_every = c.compare.eval_every > 0 ? c.compare.eval_every : std::max<int64_t>(1, c.compare.budget / 8);
+  std::vector<std::string> a;
+  auto set = [&](const std::string& kv) { a.push_back("--set"); a.push_back(kv); };
+  if (job.transport == "dds") {
+    a = {"launch"};
+    const std::string file = job.preset_file.empty() ? user.file : job.preset_file;
+    if (!file.empty()) a.insert(a.end(), {"--config", file});
+    set("launch.algo=" + job.algo);
+    set("launch.workers=" + std::to_string(c.compare.workers));
+    set("launch.max_env_steps=" + std::to_string(c.compare.budget));
+    set("launch.max_seconds=0");
+    set("launch.target_success=0");
+  } else {
+    a = {"train", "--transport", "inproc"};
+    const std::string file = job.preset_file.empty() ? user.file : job.preset_file;
+    if (!file.empty()) a.insert(a.end(), {"--config", file});
+    a.insert(a.end(), {"--algo", job.algo, "--budget", std::to_string(c.compare.budget)});
+    set("train.eval_every=" + std::to_string(eval_every));
+  }
+  set("eval.episodes=" + std::to_string(c.compare.periodic_episodes));
+  set("seed=" + std::to_string(job.seed));
+  set("run.dir=" + runs.string());
+  set("run.name=" + job.name);
+  for (const auto& s : user.sets) set(s);
+  if (!job.sweep_key.empty()) set(job.sweep_key + "=" + job.sweep_value);
+  for (const auto& s : job.extra_sets) set(s);
+  return a;
+}
+
+std::vector<Job> PlanJobs(const AppConfig& c, bool have_launch, const fs::path& scratch,
+                          std::vector<std::string>* absent) {
+  std::vector<std::string> sweep_values = {""};
+  std::string sweep_key, sweep_short;
+  if (!c.compare.sweep.empty()) {
+    const auto eq = c.compare.sweep.find('=');
+    if (eq == std::string::npos || eq == 0) throw ConfigError("--sweep '" + c.compare.sweep + "': use key=v1,v2,...");
+    sweep_short = c.compare.sweep.substr(0, eq);
+    sweep_key = ResolveSweepKey(sweep_short);
+    sweep_values = Split(c.compare.sweep.substr(eq + 1), ',');
+    if (sweep_values.empty()) throw ConfigError("--sweep '" + c.compare.sweep + "': no values");
+  }
+  struct Row { std::string label, algo, preset_file, preset; std::vector<std::string> extra; };
+  std::vector<Row> rows;
+  for (const std::string& a : c.compare.algos) {
+    if (a == "ppo-lstm") rows.push_back({a, "ppo", "", "", {"ppo.network.memory=lstm"}});
+    else rows.push_back({a, a, "", "", {}});
+  }
+  for (const std::string& p : c.compare.presets) {
+    if (!fs::is_regular_file(p)) throw ConfigError("--preset '" + p + "': no such file");
+    const AppConfig preset = ResolveConfig<AppConfig>(p, {});
+    rows.push_back({fs::path(p).stem().string(), preset.train.algo, p, fs::path(p).stem().string(), {}});
+  }
+  std::vector<Job> jobs;
+  for (const Row& r : rows) {
+    std::vector<std::string> probe = {"train", "--algo", r.algo};
+    for (const auto& s : r.extra) probe.insert(probe.end(), {"--set", s});
+    const bool dqn_family = r.algo == "dqn" || r.algo == "ddqn" || r.algo == "dueling";
+    const bool inproc_ok = Accepts(probe, scratch);
+    const bool dds_ok = have_launch && dqn_family;
+    std::string transport = c.compare.transport;
+    if (transport == "auto") transport = dds_ok ? "dds" : "inproc";
+    if ((transport == "dds" && !dds_ok) || (transport == "inproc" && !inproc_ok)) {
+      absent->push_back(r.label + " (`wingman " + (transport == "dds" ? "launch" : "train --algo " + r.algo) +
+                        "` is not available in this build)");
+      continue;
+    }
+    for (const std::string& v : sweep_values) {
+      for (int s = 1; s <= c.compare.seeds; ++s) {
+        Job j{r.label, r.algo, r.preset_file, r.preset, sweep_key, v, transport, r.extra, uint64_t(s), ""};
+        j.name = r.label + (v.empty() ? "" : "-" + sweep_short + "=" + v) + "-seed" + std::to_string(s);
+        jobs.push_back(j);
+      }
+    }
+  }
+  return jobs;
+}
+
+// Trains (unless done) and evaluates (unless done) one job; writes compare.json.
+void RunJob(const Job& job, const AppConfig& c, const ConfigArgs& user, const fs::path& runs,
+            std::map<std::string, std::unique_ptr<planner::ScenarioLibrary>>* libraries) {
+  const fs::path dir = runs / job.name;
+  if (fs::exists(dir / "eval" / "held-out.json")) {
+    spdlog::info("compare: {} already evaluated, skipped", job.name);
+    return;
+  }
+  if (!fs::exists(dir / "summary.json")) {
+    std::vector<std::string> argv = {SelfExe().string()};
+    for (const auto& a : TrainArgsOf(job, c, user, runs)) argv.push_back(a);
+    spdlog::info("compare: training {} ({}, {} env steps)", job.name, job.transport, c.compare.budget);
+    const int rc = RunChild(argv, runs / (job.name + ".log"));
+    if (rc != 0 || !fs::exists(dir / "summary.json")) {
+      throw std::runtime_error("compare: run " + job.name + " failed (exit " + std::to_string(rc) + "), see " +
+                               (runs / (job.name + ".log")).string());
+    }
+  }
+  const fs::path ckpt = report::FindCheckpoint(dir);
+  if (ckpt.empty()) throw std::runtime_error("compare: run " + job.name + " wrote no checkpoint");
+  AppConfig rc = ResolveConfig<AppConfig>((dir / "config.yaml").string(), {});
+  report::EvalRequest req;
+  req.checkpoint = ckpt;
+  req.episodes = c.compare.eval_episodes;
+  req.envs = c.compare.eval_envs;
+  req.seed = rc.seed;
+  req.scenarios = ScenarioOptionsOf(rc);
+  req.env = rc.env;
+  const std::string key = YAML::Dump(EncodeConfig(req.scenarios)) + YAML::Dump(EncodeConfig(rc.map)) +
+                          YAML::Dump(EncodeConfig(rc.planner)) + std::to_string(rc.seed);
+  auto& lib = (*libraries)[key];
+  if (!lib) lib = std::make_unique<planner::ScenarioLibrary>(req.scenarios, req.seed);
+  const nlohmann::json e = report::EvaluateCheckpoint(req, *lib, dir / "eval");
+  spdlog::info("compare: {} held-out success {:.3f} ({} episodes)", job.name, e["success_rate"].get<double>(),
+               e["episodes"].get<int64_t>());
+  nlohmann::json meta = {{"label", job.label}, {"algo", job.algo}, {"seed", job.seed},
+                         {"transport", job.transport}, {"preset", job.preset}};
+  if (!job.sweep_key.empty()) meta["sweep"] = {{job.sweep_key.substr(job.sweep_key.rfind('.') + 1), job.sweep_value}};
+  WriteFileAtomic(dir / "compare.json", meta.dump(2) + "\n");
+}
+
+int RunCompare(const CompareArgs& args, const std::string& command_line) {
+  std::vector<std::string> extra;
+  if (!args.algos.empty()) {
+    std::string list;
+    for (const auto& a : Split(args.algos, ',')) list += (list.empty() ? "" : ",") + a;
+    extra.push_back("compare.algos=[" + list + "]");
+  }
+  if (args.seeds > 0) extra.push_back("compare.seeds=" + std::to_string(args.seeds));
+  if (args.budget > 0) extra.push_back("compare.budget=" + std::to_string(args.budget));
+  if (args.workers > 0) extra.push_back("compare.workers=" + std::to_string(args.workers));
+  if (!args.transport.empty()) extra.push_back("compare.transport=" + args.transport);
+  if (!args.sweep.empty()) extra.push_back("compare.sweep=\"" + args.sweep + "\"");
+  if (!args.presets.empty()) {
+    std::string list;
+    for (const auto& p : args.presets) list += (list.empty() ? "\"" : ",\"") + p + "\"";
+    extra.push_back("compare.presets=[" + list + "]");
+  }
+  if (!args.out.empty()) extra.push_back("report.out=" + args.out);
+  AppConfig c = ResolveAppConfig(args.config, extra);
+  if (MaybePrintConfig(args.config, c)) return kExitOk;
+  for (const auto& a : c.compare.algos) {
+    static const std::vector<std::string> known = {"dqn", "ddqn", "dueling", "a3c", "a2c", "ppo", "ppo-lstm"};
+    if (std::find(known.begin(), known.end(), a) == known.end())
+      throw ConfigError("--algos: unknown algorithm '" + a + "' (dqn, ddqn, dueling, a3c, a2c, ppo, ppo-lstm)");
+  }
+  if (!args.config.file.empty() && !c.compare.presets.empty()) {
+    throw ConfigError("wingman compare: --config and --preset both give a run's config file; "
+                      "put the --config settings into the preset or use --set");
+  }
+  const fs::path out = c.report.out, runs = out / "runs";
+  fs::create_directories(runs);
+  const fs::path scratch = runs / ".probe.log";
+  const bool have_launch = Accepts({"launch"}, scratch);
+  std::vector<std::string> absent;
+  const std::vector<Job> jobs = PlanJobs(c, have_launch, scratch, &absent);
+  fs::remove(scratch);
+  for (const auto& a : absent) spdlog::warn("compare: not run: {}", a);
+  if (jobs.empty()) throw ConfigError("wingman compare: none of the requested algorithms can run in this build");
+  std::map<std::string, std::unique_ptr<planner::ScenarioLibrary>> libraries;
+  std::vector<std::string> dirs;
+  std::map<std::string, int> by_transport;
+  for (const Job& j : jobs) {
+    RunJob(j, c, args.config, runs, &libraries);
+    dirs.push_back((runs / j.name).string());
+    ++by_transport[j.transport];
+  }
+  report::ReportOptions options;
+  options.out_dir = out;
+  options.title = c.report.title;
+  options.command = command_line;
+  std::ostringstream notes;
+  notes << jobs.size() << " runs of " << c.compare.budget << " environment steps each (" << c.compare.seeds
+        << " seeds); transport:";
+  for (const auto& [t, n] : by_transport)
+    notes << " " << n << " " << (t == "dds" ? "over DDS (wingman launch, " + std::to_string(c.compare.workers) + " workers)" : "in-process (wingman train --transport inproc)");
+  notes << ". Final evaluation: " << c.compare.eval_episodes << " held-out episodes per run (eval/held-out.json).";
+  if (!absent.empty()) {
+    notes << " Not run:";
+    for (const auto& a : absent) notes << " " << a << ";";
+  }
+  options.notes = notes.str();
+  const report::ReportResult r = report::WriteReport(LoadRunFolders(dirs), options);
+  std::cout << (out / "index.html").string() << ": " << r.rows.size() << " groups, " << r.figures.size()
+            << " figures\n" << r.reading;
+  return kExitOk;
+}
+
+CommandRun Setup(CLI::App& cmd) {
+  auto args = std::make_shared<CompareArgs>();
+  AddConfigOptions(cmd, args->config);
+  cmd.add_option("--algos", args->algos, "comma-separated: dqn,ddqn,dueling,a3c,ppo,ppo-lstm (compare.algos)");
+  cmd.add_option("--seeds", args->seeds, "seeds per algorithm (compare.seeds)");
+  cmd.add_option("--budget", args->budget, "environment steps per run (compare.budget)");
+  cmd.add_option("--workers", args->workers, "worker processes of a DDS run (compare.workers)");
+  cmd.add_option("--transport", args->transport, "auto | inproc | dds (compare.transport)");
+  cmd.add_option("--sweep", args->sweep, "key=v1,v2,...: every run for each value (compare.sweep)");
+  cmd.add_option("--preset", args->presets, "config file run as an extra row, e.g. deploy/presets/thesis.yaml");
+  cmd.add_option("--out", args->out, "report folder; runs go to OUT/runs (report.out)");
+  return [args] {
+    std::string line = "wingman compare";
+    if (!args->algos.empty()) line += " --algos " + args->algos;
+    if (args->seeds) line += " --seeds " + std::to_string(args->seeds);
+    if (args->budget) line += " --budget " + std::to_string(args->budget);
+    if (args->workers) line += " --workers " + std::to_string(args->workers);
+    if (!args->transport.empty()) line += " --transport " + args->transport;
+    if (!args->sweep.empty()) line += " --sweep " + args->sweep;
+    for (const auto& p : args->presets) line += " --preset " + p;
+    if (!args->out.empty()) line += " --out " + args->out;
+    return RunCompare(*args, line);
+  };
+}
+
+}  // namespace
+
+WINGMAN_COMMAND(compare, "compare", "train and evaluate algorithms x seeds, then write the comparison report",
+                91, Setup);
+
+}  // namespace wingman::app

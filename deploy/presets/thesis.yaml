@@ -1,0 +1,33 @@
+# The thesis' own set-up, as Wingman config keys (issue 9). Run it beside Wingman's defaults:
+#   wingman compare ... --preset deploy/presets/thesis.yaml      (its row is labelled "thesis")
+#   wingman train --config deploy/presets/thesis.yaml            (a single run)
+# Every key below exists in `wingman train --print-config`; keys not listed keep the defaults.
+env:
+  observation: thesis      # eq. 6.1: the slave's position relative to the goal (3 values)
+  collision: path          # the static tube: keep master_separation from every point of the master's path
+  master_separation: 2.0   # thesis: 2 cells
+network:
+  preset: thesis           # fig. 6.3: 84 then 32 ReLU units, one Q output per action
+  head: q
+dqn:                       # table 4.1
+  gamma: 0.95              # discount factor
+  batch_size: 32           # mini-batch size
+  loss: mse                # eq. 4.1: the squared TD error
+  target_update: soft
+  tau: 0.001               # target smooth factor
+  target_update_every: 1   # target update frequency
+replay:                    # table 4.1: one uniform buffer of 1,000,000 transitions
+  capacity: 1000000
+  n_step: 1
+  prioritized: false
+explore:                   # eq. 6.8: eps <- max(0.05, eps (1 - beta)) after every episode
+  schedule: episode_decay
+  epsilon_start: 1.0
+  epsilon_decay: 0.0055    # the thesis tried 0.0050, 0.0055, 0.0057
+  epsilon_min: 0.05
+train:
+  algo: ddqn               # the thesis compared DQN and Double DQN; its 749 / 251 result is taken here as Double DQN's
+  # The thesis trained 3000 episodes; the trainer's budget is in environment steps. Episodes
+  # here last about 50 steps on average over training (paths of 35-70 cells at one cell per step,
+  # early episodes ending sooner in collisions), so 3000 episodes are about 150,000 steps.
+  budget: 150000
