@@ -3,6 +3,16 @@ wingman_add_test(learner_tests
   LIBS wingman_learner
   LABELS unit)
 
+
+# The learning test on the UAV environment (issue 5): DDQN in one process, >= 90% held-out goal.
+if(TARGET wingman_worker)
+  wingman_add_test(learner_uav_learning_test
+    SOURCES uav_learning_test.cpp
+    LIBS wingman_learner wingman_worker
+    LABELS integration
+    TIMEOUT 600)
+endif()
+
 # Learning core II (A3C/A2C, PPO, LSTM): unit tests, and learning tests on tiny tasks.
 wingman_add_test(learner_pg_tests
   SOURCES lstm_test.cpp actor_critic_test.cpp advantage_test.cpp a3c_test.cpp ppo_test.cpp
