@@ -13,6 +13,7 @@ set(WINGMAN_LEARNER_SOURCES
   q_learning.cpp
   dqn.cpp
   double_dqn.cpp
+  trainer.cpp
   nn/lstm.cpp
   nn/actor_critic.cpp
   advantage.cpp
@@ -22,11 +23,6 @@ set(WINGMAN_LEARNER_SOURCES
   ppo.cpp
   on_policy_trainer.cpp
 )
-foreach(extra trainer.cpp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra})
-    list(APPEND WINGMAN_LEARNER_SOURCES ${extra})
-  endif()
-endforeach()
 add_library(wingman_learner STATIC ${WINGMAN_LEARNER_SOURCES})
 target_link_libraries(wingman_learner PUBLIC wingman_common Eigen3::Eigen)
 # GCC 12 reports -Wmaybe-uninitialized inside its own avx512fintrin.h when Eigen's AVX-512 kernels
