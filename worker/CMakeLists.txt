@@ -1,9 +1,5 @@
 # wingman_worker: the UAV avoidance environment (thesis section 6.2), EnvBatch, baselines. No DDS:
-# the worker's transport files add themselves to WINGMAN_WORKER_SOURCES below.
-if(NOT TARGET wingman_planner)  # the environment flies the planner's scenarios
-  message(STATUS "wingman_worker: not built (no wingman_planner target)")
-  return()
-endif()
+# the transport helper appends its non-DDS worker files (worker_loop.*) to WINGMAN_WORKER_SOURCES.
 set(WINGMAN_WORKER_SOURCES
   prepared_scenario.cpp
   uav_env.cpp

@@ -56,34 +56,46 @@ int AvoiderAction(const UavEnv& env, const AvoiderOptions& o) {
   const float safe = static_cast<float>(eo.master_separation) + o.margin;
   const float v = static_cast<float>(eo.speed);
   const float h = env.offset();
-  if (Threat(env, h, o.lookahead) < safe) {
-    // Escape up or down, whichever leaves more room and stays clear of buildings and the map.
-    const float up = h + o.escape, down = h - o.escape;
-    const float ninf = -std::numeric_limits<float>::infinity();
-    const float up_score = Clear(env, up, o.lookahead) ? Threat(env, up, o.lookahead) : ninf;
-    const float down_score = Clear(env, down, o.lookahead) ? Threat(env, down, o.lookahead) : ninf;
-    return up_score >= down_score ? kUp45 : kDown45;
+  const int k = o.lookahead;
+  if (Threat(env, h, k) < safe) {
+    // Escape to the nearest offset (up first on a tie) from which flying on level is safe and
+    // clear of buildings and the map's bounds; if there is none, to the one with the most room.
+    float target = h, most_room = -std::numeric_limits<float>::infinity();
+    bool found = false;
+    for (float d = o.escape_step; d <= o.escape_max + 1e-3f && !found; d += o.escape_step) {
+      for (float cand : {h + d, h - d}) {
+        if (!Clear(env, cand, k)) continue;
+        const float room = Threat(env, cand, k);
+        if (room >= safe) {
+          target = cand;
+          found = true;
+          break;
+        }
+        if (room > most_room) {
+          most_room = room;
+          target = cand;
+        }
+      }
+    }
+    return target >= h ? kUp45 : kDown45;
   }
-  // No threat: return towards the path's height with the step that lands closest to it.
-  const float sin25 = v * std::sin(25.0f * 3.14159265f / 180.0f);
-  const float sin45 = v * std::sin(45.0f * 3.14159265f / 180.0f);
-  if (std::abs(h) < 0.5f * sin25) return kActionLevel;
+  // No threat: step back towards the path's height (the step that lands closest to it), if
+  // flying on at that height stays safe; else hold.
+  const float sign = h > 0 ? -1.0f : 1.0f;
+  const float moves[2] = {v * std::sin(45.0f * 3.14159265f / 180.0f),
+                          v * std::sin(25.0f * 3.14159265f / 180.0f)};
+  const int actions[2] = {h > 0 ? kDown45 : kUp45, h > 0 ? kDown25 : kUp25};
   int best = kActionLevel;
-  float best_gap = std::abs(h);
-  const int candidates[2] = {h > 0 ? kDown45 : kUp45, h > 0 ? kDown25 : kUp25};
-  const float moves[2] = {h > 0 ? -sin45 : sin45, h > 0 ? -sin25 : sin25};
+  float best_h = h;
   for (int c = 0; c < 2; ++c) {
-    const float gap = std::abs(h + moves[c]);
-    if (gap < best_gap) {
-      best_gap = gap;
-      best = candidates[c];
+    const float next = h + sign * moves[c];
+    if (std::abs(next) < std::abs(best_h)) {
+      best_h = next;
+      best = actions[c];
     }
   }
-  const float next_h =
-      h + (best == kDown45 || best == kUp45 ? (h > 0 ? -sin45 : sin45) : (h > 0 ? -sin25 : sin25));
-  if (best != kActionLevel &&
-      (Threat(env, next_h, o.lookahead) < safe || !Clear(env, next_h, o.lookahead))) {
-    return kActionLevel;  // not yet safe to return: hold the height
+  if (best != kActionLevel && (Threat(env, best_h, k) < safe || !Clear(env, best_h, k))) {
+    return kActionLevel;
   }
   return best;
 }

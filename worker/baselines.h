@@ -1,8 +1,8 @@
 // Scripted baselines that bound the task from both sides (issue 4): `straight` flies the global
 // path without avoiding (theta = 0 always) and must collide in most conflict scenarios;
-// `avoider` climbs away when a master comes near and then returns to the path's height, and
-// must reach the goal in most. `random` picks uniformly with each env's own RNG.
-// The avoider is privileged: it reads the environment's state (the masters' future positions),
+// `avoider` climbs or dives to the nearest safe offset when a master comes near, then returns to
+// the path's height, and must reach the goal in most. `random` picks uniformly with each env's own
+// RNG. The avoider is privileged: it reads the environment's state (the masters' future positions),
 // not the observation; it is a yardstick, not a policy to learn from.
 #pragma once
 
@@ -20,9 +20,10 @@ enum class Baseline { kRandom, kStraight, kAvoider };
 bool ParseBaseline(const std::string& text, Baseline* baseline);
 
 struct AvoiderOptions {
-  int lookahead = 12;   // steps predicted ahead, flying level at the current offset
-  float margin = 1.0f;  // cells of margin on top of master_separation
-  float escape = 3.0f;  // cells above/below the current offset tried as escape heights
+  int lookahead = 12;        // steps predicted ahead, flying level at the current offset
+  float margin = 1.0f;       // cells of margin on top of master_separation
+  float escape_step = 0.5f;  // escape offsets tried: h +- escape_step, h +- 2 escape_step, ...
+  float escape_max = 6.0f;   // ... up to h +- escape_max (cells)
 };
 
 int StraightAction();

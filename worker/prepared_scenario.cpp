@@ -100,6 +100,9 @@ ArcTable::ArcTable(const planner::Path& path, bool horizontal, double max_ds) {
 
 VerticalClearance::VerticalClearance(const planner::VoxelMap& map)
     : nx_(map.nx()), ny_(map.ny()), nz_(map.nz()) {
+  if (nz_ > 32000) {
+    throw std::invalid_argument("VerticalClearance: nz = " + std::to_string(nz_) + " > 32000");
+  }
   ceiling_.resize(map.cells());
   floor_.resize(map.cells());
   for (int j = 0; j < ny_; ++j) {
@@ -107,12 +110,12 @@ VerticalClearance::VerticalClearance(const planner::VoxelMap& map)
       int next = nz_;  // first occupied cell at or above k
       for (int k = nz_ - 1; k >= 0; --k) {
         if (map.Occupied(i, j, k)) next = k;
-        ceiling_[map.Index(i, j, k)] = static_cast<float>(next) - 0.5f;
+        ceiling_[map.Index(i, j, k)] = static_cast<int16_t>(next);
       }
       int prev = -1;  // last occupied cell at or below k
       for (int k = 0; k < nz_; ++k) {
         if (map.Occupied(i, j, k)) prev = k;
-        floor_[map.Index(i, j, k)] = static_cast<float>(prev) + 0.5f;
+        floor_[map.Index(i, j, k)] = static_cast<int16_t>(prev);
       }
     }
   }

@@ -55,8 +55,12 @@ class ArcTable {
 class VerticalClearance {
  public:
   explicit VerticalClearance(const planner::VoxelMap& map);
-  float Above(const Eigen::Vector3f& p) const { return ceiling_[Cell(p)] - p.z(); }
-  float Below(const Eigen::Vector3f& p) const { return p.z() - floor_[Cell(p)]; }
+  float Above(const Eigen::Vector3f& p) const {
+    return static_cast<float>(ceiling_[Cell(p)]) - 0.5f - p.z();
+  }
+  float Below(const Eigen::Vector3f& p) const {
+    return p.z() - static_cast<float>(floor_[Cell(p)]) - 0.5f;
+  }
 
  private:
   int64_t Cell(const Eigen::Vector3f& p) const {
@@ -64,8 +68,9 @@ class VerticalClearance {
     return c.x() + static_cast<int64_t>(nx_) * (c.y() + static_cast<int64_t>(ny_) * c.z());
   }
   int nx_, ny_, nz_;
-  std::vector<float> ceiling_;  // z of the lower face of the first occupied cell above, or nz-0.5
-  std::vector<float> floor_;    // z of the upper face of the first occupied cell below, or -0.5
+  // Cell indices (int16: half the memory of floats, the table is read every step):
+  std::vector<int16_t> ceiling_;  // first occupied cell at or above, or nz (its face: - 0.5)
+  std::vector<int16_t> floor_;    // last occupied cell at or below, or -1 (its face: + 0.5)
 };
 
 // The static master tube (path mode): the distance from a point to the nearest master path

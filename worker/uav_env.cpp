@@ -96,6 +96,7 @@ UavEnv::UavEnv(std::shared_ptr<const EnvScenarios> scenarios, uint64_t seed, int
   sensing_ = set_->sensing();
   scales_.inv_range = static_cast<float>(1.0 / o.sensing_range);
   scales_.inv_2v = static_cast<float>(1.0 / (2.0 * o.speed));
+  master_pos_.resize(o.masters);
 }
 
 void UavEnv::SetScenarioCycle(size_t first, size_t stride) {

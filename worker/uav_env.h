@@ -24,6 +24,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "planner/random.h"
 #include "worker/episode.h"
@@ -119,7 +120,7 @@ class UavEnv {
   float s_ = 0.0f, h_ = 0.0f;
   Eigen::Vector3f pos_ = Eigen::Vector3f::Zero(), vel_ = Eigen::Vector3f::Zero();
   float return_ = 0.0f, min_sep_ = 0.0f;
-  std::array<Eigen::Vector3f, kMaxMasters> master_pos_{};  // at step t_
+  std::vector<Eigen::Vector3f> master_pos_;  // [masters] at step t_
   EpisodeRecord record_;
 };
 
