@@ -13,7 +13,7 @@
 #include "learner/a3c.h"
 #include "learner/ppo.h"
 #include "learner/trainer.h"
-#include "report/report_options.h"
+#include "dashboard/dashboard_options.h"
 
 namespace wingman {
 
@@ -44,8 +44,7 @@ struct AppConfig {
   learner::EvalOptions eval;                // learner: greedy evaluation (`wingman eval`)
   learner::A3cOptions a3c;                  // learner: A3C / A2C (eq. 4.4)
   learner::PpoOptions ppo;                  // learner: PPO (eq. 4.8)
-  report::ReportConfig report;            // `wingman report`: output folder, title
-  report::CompareOptions compare;         // `wingman compare`: algorithms x seeds x sweep
+  dashboard::DashboardOptions dashboard;    // `wingman dashboard`: HTTP server, liveness, curves
 
   template <class V>
   void Visit(V& v) {
@@ -63,8 +62,7 @@ struct AppConfig {
     v.Section("eval", eval);
     v.Section("a3c", a3c);
     v.Section("ppo", ppo);
-    v.Section("report", report);
-    v.Section("compare", compare);
+    v.Section("dashboard", dashboard);
   }
 };
 

@@ -1,0 +1,178 @@
+#include "dashboard/run_folder.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+namespace wingman::dashboard {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = fs::temp_directory_path() / ("wingman-dash-" + std::to_string(rd()));
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+void Append(const fs::path& file, const std::string& text) {
+  std::ofstream(file, std::ios::app) << text;
+}
+
+Hub MakeHub() { return Hub(ModelOptions{}, [] { return 1.0; }, [] { return 5.0; }); }
+
+TEST(RunFolder, ReplaysAFinishedRunFromItsFolder) {
+  Hub hub = MakeHub();
+  RunFolderTail tail(WINGMAN_DASHBOARD_FIXTURE, "fixture");
+  EXPECT_EQ(tail.Poll(hub), 11u);  // 4 metrics + 4 episodes + 2 statuses + world.json
+  EXPECT_EQ(tail.bad_lines(), 0u) << tail.last_error();
+  EXPECT_EQ(tail.Poll(hub), 0u);  // nothing new
+
+  const json snap = hub.Snapshot(nullptr);
+  ASSERT_EQ(snap["runs"].size(), 1u);
+  const json& run = snap["runs"][0];
+  EXPECT_EQ(run["id"], "fixture");
+  EXPECT_EQ(run["live"], false);
+  EXPECT_EQ(run["episodes"], 4);
+  EXPECT_EQ(run["learner_version"], 5);
+  EXPECT_EQ(run["world"]["buildings"].size(), 2u);
+  EXPECT_EQ(run["world"]["master_paths"][0].size(), 6u);
+  ASSERT_EQ(run["workers"].size(), 2u);
+  EXPECT_EQ(run["workers"][0]["state"], "ended");  // a finished run shows no lost workers
+  EXPECT_EQ(run["workers"][0]["samples_lost"], 0.0);
+  EXPECT_EQ(run["workers"][0]["samples_rejected"], 0.0);
+  EXPECT_EQ(run["workers"][1]["env_steps_per_s"], 550.0);
+  EXPECT_EQ(run["recent"][0]["path"].size(), 9u);  // [[x,y,z],...] flattened to [n, 3]
+  EXPECT_EQ(run["recent"][1]["class"], "goal");
+
+  std::map<std::string, json> series;
+  for (const auto& s : run["series"]) {
+    std::string key = s["name"].get<std::string>();
+    key.append("/").append(std::to_string(s["worker"].get<int>()));
+    series[key] = s;
+  }
+  EXPECT_EQ(series.at("loss/-1")["v"], json({1.5, 1.0, 0.5}));
+  EXPECT_EQ(series.at("loss/-1")["x"], json({1000.0, 2000.0, 3000.0}));
+  // The learner sends updates/s itself: nothing derived (the eval record must not add points).
+  EXPECT_EQ(series.at("updates_per_s/-1")["v"], json({10.0, 10.0, 10.0}));
+  EXPECT_EQ(series.at("eval.success_rate/-1")["v"], json({0.25}));
+  EXPECT_EQ(series.at("inbox.rejected.bad_shape/-1")["v"], json({0.0, 2.0, 2.0}));
+  EXPECT_EQ(series.at("rejected/1")["v"], json({2.0, 2.0, 2.0}));
+  EXPECT_EQ(series.count("pid/1"), 0u);  // per-worker learner figures other than losses: table only
+  EXPECT_EQ(run["workers"][1]["samples_lost"], 1.0);
+  EXPECT_EQ(run["workers"][1]["samples_rejected"], 2.0);
+  // "wall_s" (seconds since the start) is anchored at the run's start (config.yaml's time).
+  const double start = series.at("loss/-1")["t"][0].get<double>() - 1.0;
+  EXPECT_GT(start, 1.6e9);
+  EXPECT_DOUBLE_EQ(series.at("loss/-1")["t"][2].get<double>(), start + 5.0);
+  // Rolling mean over the episodes -1, 1, 2, 0 and the final outcome rates.
+  EXPECT_EQ(series.at("return_mean/-1")["v"], json({-1.0, 0.0, 2.0 / 3.0, 0.5}));
+  EXPECT_EQ(series.at("rate_goal/-1")["v"].back(), 0.5);
+  EXPECT_EQ(series.at("rate_collision/-1")["v"].back(), 0.25);
+  EXPECT_EQ(series.at("rate_timeout/-1")["v"].back(), 0.25);
+  // Episodes are placed at the sum of the workers' env steps, even though a replay has already
+  // read the learner's later records.
+  EXPECT_EQ(series.at("return_mean/-1")["x"], json({400.0, 900.0, 1400.0, 2000.0}));
+  // Episodes keep the wall time of their line.
+  EXPECT_EQ(series.at("return_mean/-1")["t"][0], 1700000001.0);
+}
+
+TEST(RunFolder, LiveTailWaitsForWholeLinesAndSeesTheRunFinish) {
+  TempDir dir;
+  Hub hub = MakeHub();
+  RunFolderTail tail(dir.path(), "live");
+  EXPECT_EQ(tail.Poll(hub), 0u);
+  const std::string line =
+      R"({"kind":"episode","worker_id":2,"outcome":"goal","return":3.5,"env_steps":10})";
+  Append(dir.path() / "episodes.jsonl", line.substr(0, 20));
+  EXPECT_EQ(tail.Poll(hub), 0u);  // half a line: not yet
+  Append(dir.path() / "episodes.jsonl", line.substr(20) + "\n");
+  EXPECT_EQ(tail.Poll(hub), 1u);
+  json run = hub.Snapshot(nullptr)["runs"][0];
+  EXPECT_EQ(run["live"], true);
+  EXPECT_EQ(run["episodes"], 1);
+  EXPECT_EQ(run["recent"][0]["wall_time"], 5.0);  // no wall_time in the line: the wall clock
+
+  Append(dir.path() / "metrics.jsonl", R"({"env_steps":20,"wall_time":3,"loss":0.5})" "\n");
+  Append(dir.path() / "summary.json", "{}");
+  EXPECT_EQ(tail.Poll(hub), 1u);
+  run = hub.Snapshot(nullptr)["runs"][0];
+  EXPECT_EQ(run["live"], false);
+}
+
+TEST(RunFolder, BadLinesAreCountedAndSkipped) {
+  TempDir dir;
+  Append(dir.path() / "metrics.jsonl",
+         "not json\n"
+         R"({"kind":"episode","return":1})" "\n"  // no outcome
+         R"({"kind":"episode","outcome":"goal","path":[[1,2]]})" "\n"  // bad point
+         R"({"env_steps":5,"loss":2})" "\n"
+         "[1,2]\n");
+  Hub hub = MakeHub();
+  RunFolderTail tail(dir.path(), "bad");
+  EXPECT_EQ(tail.Poll(hub), 1u);
+  EXPECT_EQ(tail.bad_lines(), 4u);
+  EXPECT_NE(tail.last_error().find("metrics.jsonl"), std::string::npos);
+}
+
+TEST(RunFolder, ConvertsLinesToMessages) {
+  const auto e = EpisodeFromJson(json::parse(R"({"worker":3,"outcome":"timeout","return":-2,
+      "length":7,"min_separation":1.5,"path":[0,0,0,1,1,1]})"), "r");
+  EXPECT_EQ(e.worker_id, 3u);
+  EXPECT_EQ(e.length, 7u);
+  EXPECT_FLOAT_EQ(e.episode_return, -2.0f);
+  EXPECT_EQ(e.path.size(), 6u);
+  // ToJson and EpisodeFromJson agree.
+  const auto back = EpisodeFromJson(ToJson(e, 12.0), "r");
+  EXPECT_EQ(back.outcome, "timeout");
+  EXPECT_EQ(back.path, e.path);
+  EXPECT_THROW(EpisodeFromJson(json::parse(R"({"outcome":"goal","length":"long"})"), "r"),
+               std::invalid_argument);
+  EXPECT_THROW(WorkerStatusFromJson(json::parse(R"({"env_steps":1})"), "r"), std::invalid_argument);
+  EXPECT_FALSE(LearnerMetricsFromJson(json::parse(R"({"env_steps":1,"note":"x"})"), "r"));
+  const auto m = LearnerMetricsFromJson(json::parse(R"({"env_steps":1,"a":{"b":2},"ok":true})"), "r");
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->names, (std::vector<std::string>{"a.b", "ok"}));
+}
+
+TEST(RunFolder, FindsRunFoldersUnderAParent) {
+  TempDir dir;
+  fs::create_directories(dir.path() / "b");
+  fs::create_directories(dir.path() / "a");
+  fs::create_directories(dir.path() / "not-a-run");
+  Append(dir.path() / "b" / "metrics.jsonl", "");
+  Append(dir.path() / "a" / "config.yaml", "seed: 1\n");
+  const auto found = FindRunFolders(dir.path());
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(found[0].filename(), "a");
+  EXPECT_EQ(FindRunFolders(dir.path() / "a").size(), 1u);
+  EXPECT_THROW(FindRunFolders(dir.path() / "missing"), std::invalid_argument);
+}
+
+TEST(RunFolder, WatcherPicksUpNewRunsAndOverlaysThem) {
+  TempDir dir;
+  Hub hub = MakeHub();
+  RunFolderWatcher watcher({dir.path()}, hub, 3600.0);  // polled by hand below
+  EXPECT_EQ(watcher.runs(), 0u);
+  for (const char* name : {"run-1", "run-2"}) {
+    fs::create_directories(dir.path() / name);
+    Append(dir.path() / name / "metrics.jsonl", R"({"env_steps":5,"loss":2})" "\n");
+  }
+  watcher.PollOnce();
+  EXPECT_EQ(watcher.runs(), 2u);
+  EXPECT_EQ(hub.RunIds(), (std::vector<std::string>{"run-1", "run-2"}));
+}
+
+}  // namespace
+}  // namespace wingman::dashboard

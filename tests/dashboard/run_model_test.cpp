@@ -1,0 +1,239 @@
+#include "dashboard/run_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dashboard/hub.h"
+
+namespace wingman::dashboard {
+namespace {
+
+const std::string kRun = "r";
+
+EpisodeSummaryMessage Episode(uint32_t worker, const std::string& outcome, float ret,
+                              uint64_t env_steps) {
+  EpisodeSummaryMessage e;
+  e.run_id = kRun;
+  e.worker_id = worker;
+  e.outcome = outcome;
+  e.episode_return = ret;
+  e.env_steps = env_steps;
+  e.length = 10;
+  e.path = {0, 0, 0, 1, 1, 1};
+  return e;
+}
+
+WorkerStatusMessage Status(uint32_t worker, uint64_t policy_version, uint64_t env_steps) {
+  WorkerStatusMessage s;
+  s.run_id = kRun;
+  s.worker_id = worker;
+  s.pid = 1000 + worker;
+  s.policy_version = policy_version;
+  s.env_steps = env_steps;
+  s.env_steps_per_s = 100.0 * (worker + 1);
+  return s;
+}
+
+TEST(RunModel, RollingMeanStdAndRatesCoverTheLastWindowOnly) {
+  ModelOptions o;
+  o.window = 4;
+  RunModel m("r", o);
+  // Returns 10, 20 (dropped by the window), then 1, 2, 3, 4.
+  m.OnEpisode(Episode(0, "collision_building", 10, 1), 0);
+  m.OnEpisode(Episode(0, "collision_master", 20, 2), 0);
+  m.OnEpisode(Episode(0, "goal", 1, 3), 0);
+  m.OnEpisode(Episode(0, "goal", 2, 4), 0);
+  m.OnEpisode(Episode(0, "timeout", 3, 5), 0);
+  m.OnEpisode(Episode(0, "collision_master", 4, 6), 0);
+  EXPECT_DOUBLE_EQ(m.return_mean(), 2.5);
+  // Population std of {1, 2, 3, 4} = sqrt(1.25).
+  EXPECT_NEAR(m.return_std(), std::sqrt(1.25), 1e-9);
+  EXPECT_DOUBLE_EQ(m.rate("goal"), 0.5);
+  EXPECT_DOUBLE_EQ(m.rate("collision"), 0.25);  // both collision kinds count as one class
+  EXPECT_DOUBLE_EQ(m.rate("timeout"), 0.25);
+  EXPECT_DOUBLE_EQ(m.rate("out_of_map"), 0.0);
+  EXPECT_EQ(m.episodes(), 6u);
+  EXPECT_EQ(m.outcome_counts().at("collision_master"), 2u);
+  // The curve of the rolling mean got one point per episode; its last point is the mean.
+  const auto& mean = m.series().at({"return_mean", kNoWorker});
+  ASSERT_EQ(mean.size(), 6u);
+  EXPECT_DOUBLE_EQ(mean.back().value, 2.5);
+  EXPECT_DOUBLE_EQ(mean[0].value, 10.0);
+  EXPECT_DOUBLE_EQ(m.series().at({"rate_goal", kNoWorker}).back().value, 0.5);
+}
+
+TEST(RunModel, RecentEpisodesKeepTheNewestPaths) {
+  ModelOptions o;
+  o.recent_episodes = 2;
+  RunModel m("r", o);
+  for (int i = 0; i < 5; ++i) m.OnEpisode(Episode(0, "goal", static_cast<float>(i), i), i);
+  ASSERT_EQ(m.recent().size(), 2u);
+  EXPECT_FLOAT_EQ(m.recent().front().episode.episode_return, 3.0f);
+  EXPECT_FLOAT_EQ(m.recent().back().episode.episode_return, 4.0f);
+  EXPECT_EQ(m.recent_version(), 5u);
+  EXPECT_EQ(m.RecentJson()[1]["path"].size(), 6u);
+}
+
+TEST(RunModel, WorkerTurnsLostAfterSilenceAndBackOnAHeartbeat) {
+  ModelOptions o;
+  o.lost_after_s = 3.0;
+  RunModel m("r", o);
+  m.OnWorkerStatus(Status(0, 1, 100), /*now=*/10.0);
+  m.OnWorkerStatus(Status(1, 1, 100), /*now=*/10.0);
+  EXPECT_FALSE(m.UpdateLiveness(12.9));
+  EXPECT_FALSE(m.workers().at(0).lost);
+  m.OnWorkerStatus(Status(1, 2, 200), /*now=*/12.0);  // worker 1 keeps beating
+  EXPECT_TRUE(m.UpdateLiveness(13.5));              // worker 0 silent for 3.5 s
+  EXPECT_TRUE(m.workers().at(0).lost);
+  EXPECT_FALSE(m.workers().at(1).lost);
+  EXPECT_EQ(m.workers().at(0).times_lost, 1u);
+  EXPECT_EQ(m.WorkersJson(13.5)[0]["state"], "lost");
+  EXPECT_EQ(m.WorkersJson(13.5)[1]["state"], "alive");
+  EXPECT_FALSE(m.UpdateLiveness(14.0));  // no new transition
+  m.OnWorkerStatus(Status(0, 2, 300), /*now=*/20.0);
+  EXPECT_FALSE(m.workers().at(0).lost);
+  EXPECT_EQ(m.WorkersJson(20.0)[0]["state"], "alive");
+  // A finished run has no liveness.
+  m.set_live(false);
+  EXPECT_FALSE(m.UpdateLiveness(1000.0));
+  EXPECT_EQ(m.WorkersJson(1000.0)[0]["state"], "ended");
+}
+
+TEST(RunModel, HubUsesItsInjectedClockForLiveness) {
+  double now = 100.0;
+  Hub hub(ModelOptions{}, [&] { return now; }, [] { return 0.0; });
+  hub.OnWorkerStatus(Status(3, 0, 0));
+  std::map<std::string, uint64_t> sent;
+  EXPECT_EQ(hub.Tick(&sent)["r"]["workers"][0]["state"], "alive");
+  now += 3.5;
+  const auto tick = hub.Tick(&sent);
+  EXPECT_EQ(tick["r"]["workers"][0]["state"], "lost");
+  EXPECT_NEAR(tick["r"]["workers"][0]["heartbeat_age_s"].get<double>(), 3.5, 1e-9);
+}
+
+TEST(RunModel, PolicyLagAndLearnerMetrics) {
+  RunModel m("r", ModelOptions{});
+  LearnerMetricsMessage lm;
+  lm.run_id = "r";
+  lm.version = 7;
+  lm.updates = 100;
+  lm.env_steps = 5000;
+  lm.wall_time = 10.0;
+  lm.names = {"loss", "epsilon", "worker.2.lost_batches", "worker.2.rejected"};
+  lm.values = {0.5, 0.1, 3, 1};
+  m.OnLearnerMetrics(lm);
+  lm.updates = 300;
+  lm.wall_time = 12.0;
+  lm.env_steps = 6000;
+  lm.values = {0.25, 0.05, 4, 1};
+  m.OnLearnerMetrics(lm);
+  EXPECT_DOUBLE_EQ(m.learner_latest().at("loss"), 0.25);
+  EXPECT_DOUBLE_EQ(m.learner_latest().at("updates_per_s"), 100.0);  // (300 - 100) / (12 - 10)
+  EXPECT_EQ(m.series().at({"loss", kNoWorker}).size(), 2u);
+  EXPECT_DOUBLE_EQ(m.series().at({"loss", kNoWorker}).back().env_steps, 6000.0);
+  EXPECT_DOUBLE_EQ(*m.workers().at(2).samples_lost, 4.0);
+  EXPECT_DOUBLE_EQ(*m.workers().at(2).samples_rejected, 1.0);
+  EXPECT_EQ(m.series().count({"lost_batches", 2}), 1u);
+
+  m.OnWorkerStatus(Status(2, 4, 1000), 1.0);
+  EXPECT_EQ(m.workers().at(2).policy_lag, 3u);  // learner at 7, worker acting with 4
+  EXPECT_DOUBLE_EQ(m.series().at({"policy_lag", 2}).back().value, 3.0);
+  EXPECT_DOUBLE_EQ(m.series().at({"env_steps_per_s", 2}).back().value, 300.0);
+}
+
+TEST(RunModel, EpisodeStepsAddUpOverWorkers) {
+  RunModel m("r", ModelOptions{});
+  m.OnEpisode(Episode(0, "goal", 1, 100), 0);
+  m.OnEpisode(Episode(1, "goal", 1, 50), 0);
+  m.OnEpisode(Episode(0, "goal", 1, 200), 0);
+  EXPECT_DOUBLE_EQ(m.env_steps(), 250.0);
+  EXPECT_DOUBLE_EQ(m.series().at({"return_mean", kNoWorker}).back().env_steps, 250.0);
+}
+
+TEST(RunModel, LongSeriesAreThinnedKeepingTheNewestPoint) {
+  ModelOptions o;
+  o.max_points = 100;
+  RunModel m("r", o);
+  LearnerMetricsMessage lm;
+  lm.run_id = "r";
+  lm.names = {"loss", "updates_per_s"};
+  for (int i = 0; i < 1000; ++i) {
+    lm.env_steps = static_cast<uint64_t>(i);
+    lm.values = {static_cast<double>(i), 1.0};
+    m.OnLearnerMetrics(lm);
+  }
+  const auto& loss = m.series().at({"loss", kNoWorker});
+  EXPECT_LE(loss.size(), 100u);
+  EXPECT_GE(loss.size(), 50u);
+  EXPECT_DOUBLE_EQ(loss.front().value, 0.0);
+  EXPECT_DOUBLE_EQ(loss.back().value, 999.0);
+  for (size_t i = 1; i < loss.size(); ++i) EXPECT_LT(loss[i - 1].env_steps, loss[i].env_steps);
+}
+
+TEST(RunModel, BadOptionsAreRejected) {
+  ModelOptions o;
+  o.window = 0;
+  EXPECT_THROW(RunModel("r", o), std::invalid_argument);
+}
+
+TEST(Hub, EventsAreNumberedAndAStaleReaderIsTold) {
+  Hub hub(ModelOptions{}, [] { return 0.0; }, [] { return 0.0; }, /*max_events=*/4);
+  bool stale = true;
+  EXPECT_TRUE(hub.WaitEvents(0, std::chrono::milliseconds(0), &stale).empty());
+  EXPECT_FALSE(stale);
+  hub.OnEpisode(Episode(0, "goal", 1, 1));  // "run" + "points"
+  auto events = hub.WaitEvents(0, std::chrono::milliseconds(0), &stale);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].type, "run");
+  EXPECT_EQ(events[1].type, "points");
+  EXPECT_EQ(events[1].id, 2u);
+  const auto points = nlohmann::json::parse(events[1].data);
+  EXPECT_EQ(points["run"], "r");
+  EXPECT_GE(points["p"].size(), 3u);
+  for (int i = 0; i < 5; ++i) hub.OnEpisode(Episode(0, "goal", 1, 2 + i));
+  events = hub.WaitEvents(0, std::chrono::milliseconds(0), &stale);
+  EXPECT_TRUE(stale);
+  EXPECT_TRUE(events.empty());
+  uint64_t last = 0;
+  const auto snap = hub.Snapshot(&last);
+  EXPECT_EQ(last, 7u);
+  EXPECT_EQ(snap["runs"][0]["episodes"], 6);
+  events = hub.WaitEvents(last - 1, std::chrono::milliseconds(0), &stale);
+  EXPECT_FALSE(stale);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].id, 7u);
+}
+
+}  // namespace
+}  // namespace wingman::dashboard
+
+namespace wingman::dashboard {
+namespace {
+
+TEST(Hub, ARunHeardTwiceIsCountedOnce) {
+  Hub hub(ModelOptions{}, [] { return 0.0; }, [] { return 0.0; });
+  hub.AddFolderRun("r");
+  EpisodeSummaryMessage e;
+  e.run_id = "r";
+  e.outcome = "goal";
+  hub.OnEpisode(e, 1.0, Source::kLive);    // first source of episodes: owns them
+  hub.OnEpisode(e, 1.0, Source::kFolder);  // the recorded copy read back from the folder
+  LearnerMetricsMessage m;
+  m.run_id = "r";
+  m.names = {"loss"};
+  m.values = {1.0};
+  hub.OnLearnerMetrics(m, Source::kLive);  // the folder's metrics.jsonl is preferred
+  hub.OnLearnerMetrics(m, Source::kFolder);
+  const auto run = hub.Snapshot(nullptr)["runs"][0];
+  EXPECT_EQ(run["episodes"], 1);
+  EXPECT_EQ(hub.dropped_duplicates(), 2u);
+  for (const auto& s : run["series"]) {
+    if (s["name"] == "loss") {
+      EXPECT_EQ(s["v"].size(), 1u);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace wingman::dashboard
