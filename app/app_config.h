@@ -14,6 +14,7 @@
 #include "learner/ppo.h"
 #include "learner/trainer.h"
 #include "dashboard/dashboard_options.h"
+#include "report/report_options.h"
 
 namespace wingman {
 
@@ -45,6 +46,8 @@ struct AppConfig {
   learner::A3cOptions a3c;                  // learner: A3C / A2C (eq. 4.4)
   learner::PpoOptions ppo;                  // learner: PPO (eq. 4.8)
   dashboard::DashboardOptions dashboard;    // `wingman dashboard`: HTTP server, liveness, curves
+  report::ReportConfig report;            // `wingman report`: output folder, title
+  report::CompareOptions compare;         // `wingman compare`: algorithms x seeds x sweep
 
   template <class V>
   void Visit(V& v) {
@@ -63,6 +66,8 @@ struct AppConfig {
     v.Section("a3c", a3c);
     v.Section("ppo", ppo);
     v.Section("dashboard", dashboard);
+    v.Section("report", report);
+    v.Section("compare", compare);
   }
 };
 
