@@ -14,7 +14,9 @@
 #include "learner/ppo.h"
 #include "learner/trainer.h"
 #include "dashboard/dashboard_options.h"
+#include "app/launch_options.h"
 #include "report/report_options.h"
+#include "transport/transport.h"
 
 namespace wingman {
 
@@ -46,6 +48,8 @@ struct AppConfig {
   learner::A3cOptions a3c;                  // learner: A3C / A2C (eq. 4.4)
   learner::PpoOptions ppo;                  // learner: PPO (eq. 4.8)
   dashboard::DashboardOptions dashboard;    // `wingman dashboard`: HTTP server, liveness, curves
+  transport::TransportOptions transport;  // transport: DDS (or in-process) between the processes
+  LaunchOptions launch;                   // `wingman launch`: learner + N worker processes
   report::ReportConfig report;            // `wingman report`: output folder, title
   report::CompareOptions compare;         // `wingman compare`: algorithms x seeds x sweep
 
@@ -66,6 +70,8 @@ struct AppConfig {
     v.Section("a3c", a3c);
     v.Section("ppo", ppo);
     v.Section("dashboard", dashboard);
+    v.Section("transport", transport);
+    v.Section("launch", launch);
     v.Section("report", report);
     v.Section("compare", compare);
   }

@@ -28,7 +28,8 @@ void DummyEnv::ResetOne(int e) {
 void DummyEnv::Observe(int e, float* out) const {
   out[0] = static_cast<float>(x_[e]);
   out[1] = static_cast<float>(t_[e]) / o_.max_steps;
-  for (int i = 2; i < o_.obs_dim; ++i) out[i] = static_cast<float>(std::sin(i * x_[e]));
+  const float x = static_cast<float>(x_[e]);
+  for (int i = 2; i < o_.obs_dim; ++i) out[i] = x * (0.1f * i) - 0.5f;
 }
 
 void DummyEnv::Reset(float* obs) {

@@ -1,7 +1,7 @@
 // A trivial deterministic environment for the transport tests and benchmarks (EnvPool's dummy
 // env): a point on a line [0, 1] moves by (a - (A-1)/2) * step per action; reaching 1 is the goal
 // (+1, terminal), reaching 0 is a "collision" (-1, terminal), max_steps is a timeout (truncated).
-// Observations: [x, t / max_steps, then obs_dim - 2 deterministic features of x]. Each env has
+// Observations: [x, t / max_steps, then obs_dim - 2 linear features of x]. Each env has
 // its own RNG seeded from seed + env id for its start point.
 #pragma once
 

@@ -20,7 +20,8 @@ namespace dds = eprosima::fastdds::dds;
 class LearnerDds final : public LearnerTransport {
  public:
   LearnerDds(const TransportOptions& options, const std::string& run_id, TransitionSpec spec)
-      : inbox_(run_id, spec, options.inbox_batches, options.lost_after_s), participant_(options) {
+      : inbox_(run_id, spec, options.inbox_batches, options.lost_after_s),
+        participant_(options, options.participant_profile) {
     auto* transitions = participant_.MakeTopic(
         kTransitionsTopic, dds::TypeSupport(new idl::TransitionBatchPubSubType()));
     auto* episodes = participant_.MakeTopic(kEpisodesTopic,

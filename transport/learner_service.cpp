@@ -176,9 +176,17 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
       break;
     }
 
+    // While updates are owed (replay ratio) nothing more is taken in: the bounded queues fill
+    // and hold the workers back, so that learning per env step does not depend on their speed
+    // and the policy lag stays small. Otherwise take a small chunk (or everything, untrained).
     const bool can_update = o.train && trainer->Ready();
+    const bool owing = can_update && o.replay_ratio > 0 &&
+                       r.updates < static_cast<uint64_t>(std::floor(o.replay_ratio * r.env_steps));
     batches.clear();
-    inbox.DrainTransitions(&batches, 256, std::chrono::milliseconds(can_update ? 0 : 5));
+    if (!owing) {
+      inbox.DrainTransitions(&batches, o.train ? 16 : 256,
+                             std::chrono::milliseconds(can_update ? 0 : 5));
+    }
     for (const TransitionBatch& b : batches) {
       if (o.train) trainer->Observe(b);
       r.env_steps += b.count;

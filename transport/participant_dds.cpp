@@ -45,16 +45,15 @@ void LoadQosProfiles(const std::string& file) {
   loaded.insert(file);
 }
 
-ParticipantDds::ParticipantDds(const TransportOptions& options) {
+ParticipantDds::ParticipantDds(const TransportOptions& options, const std::string& profile) {
   const std::string file = ResolveQosFile(options);
   LoadQosProfiles(file);
   auto* factory = dds::DomainParticipantFactory::get_instance();
-  participant_ =
-      factory->create_participant_with_profile(options.domain_id, options.participant_profile);
+  participant_ = factory->create_participant_with_profile(options.domain_id, profile);
   if (!participant_) {
     throw std::runtime_error("DDS: cannot create a participant on domain " +
-                             std::to_string(options.domain_id) + " with profile '" +
-                             options.participant_profile + "' of '" + file +
+                             std::to_string(options.domain_id) + " with profile '" + profile +
+                             "' of '" + file +
                              "' (missing profile, or an element Fast DDS does not know)");
   }
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);

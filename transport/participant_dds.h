@@ -28,7 +28,9 @@ void LoadQosProfiles(const std::string& file);
 
 class ParticipantDds {
  public:
-  explicit ParticipantDds(const TransportOptions& options);
+  // `profile`: the participant profile to use (options.participant_profile or
+  // options.worker_participant_profile).
+  ParticipantDds(const TransportOptions& options, const std::string& profile);
   ~ParticipantDds();
   ParticipantDds(const ParticipantDds&) = delete;
   ParticipantDds& operator=(const ParticipantDds&) = delete;

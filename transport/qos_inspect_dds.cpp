@@ -17,9 +17,7 @@ double Seconds(const eprosima::fastrtps::Duration_t& d) { return d.seconds + d.n
 AppliedQos InspectQosProfiles(const TransportOptions& options) {
   AppliedQos q;
   {
-    TransportOptions shm = options;
-    shm.participant_profile = "wingman_shm";
-    ParticipantDds p(shm);
+    ParticipantDds p(options, "wingman_shm");
     const dds::DomainParticipantQos pq = p.participant()->get_qos();
     q.builtin_transports = pq.transport().use_builtin_transports;
     for (const auto& t : pq.transport().user_transports) {
@@ -57,12 +55,19 @@ AppliedQos InspectQosProfiles(const TransportOptions& options) {
     q.weights_reader_transient_local = wr.durability().kind == dds::TRANSIENT_LOCAL_DURABILITY_QOS;
   }
   {
-    TransportOptions client = options;
-    client.participant_profile = "wingman_discovery_client";
-    ParticipantDds p(client);
+    ParticipantDds p(options, "wingman_discovery_client");
     q.discovery_client =
         p.participant()->get_qos().wire_protocol().builtin.discovery_config.discoveryProtocol ==
         eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+  }
+  {
+    ParticipantDds p(options, "wingman_shm_worker");
+    for (const auto& t : p.participant()->get_qos().transport().user_transports) {
+      if (auto s =
+              std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) {
+        q.worker_shm_segment_size = s->segment_size();
+      }
+    }
   }
   return q;
 }

@@ -20,9 +20,10 @@ struct TransportOptions {
   std::string kind = "dds";  // dds | inproc
   uint32_t domain_id = 17;   // DDS domain of the run; tests use their own
   std::string qos_file;      // empty: $FASTRTPS_DEFAULT_PROFILES_FILE, else deploy/qos/wingman.xml
-  std::string participant_profile = "wingman_shm";
+  std::string participant_profile = "wingman_shm";  // the learner (and dashboards)
+  std::string worker_participant_profile = "wingman_shm_worker";
   uint32_t batch_transitions = 64;  // transitions per TransitionBatch sample
-  uint32_t inbox_batches = 4096;    // learner's bounded queue (batches)
+  uint32_t inbox_batches = 64;      // learner's bounded queue (batches): small = low policy lag
   double heartbeat_s = 0.25;        // worker status period
   double lost_after_s = 2.0;        // a worker silent this long is marked lost
 
@@ -37,6 +38,10 @@ struct TransportOptions {
              "participant profile of deploy/qos/wingman.xml: shared memory on one host, UDP "
              "unicast or a Discovery Server client across hosts",
              {"wingman_shm", "wingman_udp", "wingman_discovery_client"});
+    v.Choice("worker_participant_profile", worker_participant_profile,
+             "participant profile of the workers (wingman_shm_worker: a smaller shared-memory "
+             "segment, since a worker only sends transitions)",
+             {"wingman_shm_worker", "wingman_shm", "wingman_udp", "wingman_discovery_client"});
     v.Field("batch_transitions", batch_transitions, "transitions per DDS sample", 1, 4096);
     v.Field("inbox_batches", inbox_batches, "learner inbox capacity in batches (back-pressure)", 1,
             1 << 20);

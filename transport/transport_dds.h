@@ -27,6 +27,7 @@ struct AppliedQos {
   bool shm_transport = false;  // the participant uses the profile's SHM descriptor
   uint32_t shm_segment_size = 0;
   uint32_t shm_port_queue_capacity = 0;
+  uint32_t worker_shm_segment_size = 0;  // the wingman_shm_worker profile's segment
   bool builtin_transports = true;
   bool transitions_reliable = false;
   bool transitions_keep_all = false;

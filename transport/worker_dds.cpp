@@ -14,7 +14,7 @@ namespace dds = eprosima::fastdds::dds;
 class WorkerDds final : public WorkerTransport {
  public:
   WorkerDds(const TransportOptions& options, std::string run_id)
-      : run_id_(std::move(run_id)), participant_(options) {
+      : run_id_(std::move(run_id)), participant_(options, options.worker_participant_profile) {
     auto* transitions = participant_.MakeTopic(
         kTransitionsTopic, dds::TypeSupport(new idl::TransitionBatchPubSubType()));
     auto* episodes = participant_.MakeTopic(kEpisodesTopic,
@@ -27,6 +27,13 @@ class WorkerDds final : public WorkerTransport {
     episodes_ = participant_.MakeWriter(episodes, "wingman_episodes_writer");
     status_ = participant_.MakeWriter(status, "wingman_status_writer");
     weights_ = participant_.MakeReader(weights, "wingman_weights_reader");
+  }
+
+  ~WorkerDds() override {
+    // Let the learner acknowledge what is in flight first: deleting a writer with a long
+    // unacknowledged KEEP_ALL history makes Fast DDS 2.9 spin in its heartbeat gap builder.
+    transitions_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    episodes_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
   }
 
   bool PublishTransitions(const TransitionBatch& batch) override {

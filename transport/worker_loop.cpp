@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <random>
 #include <stdexcept>
@@ -73,6 +74,13 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
     throw std::invalid_argument("RunWorkerLoop: a policy is needed unless act_randomly is set");
   }
   const int E = env.num_envs(), D = env.obs_dim(), A = env.num_actions();
+  if (o.epsilon.size() != 1 && o.epsilon.size() != static_cast<size_t>(E)) {
+    throw std::invalid_argument(
+        "RunWorkerLoop: epsilon needs 1 or num_envs = " + std::to_string(E) + " values, got " +
+        std::to_string(o.epsilon.size()));
+  }
+  std::vector<float> epsilon(E);  // [E]
+  for (int e = 0; e < E; ++e) epsilon[e] = o.epsilon.size() == 1 ? o.epsilon[0] : o.epsilon[e];
   std::vector<float> obs(static_cast<size_t>(E) * D), next_obs(obs.size());  // [E, D]
   std::vector<float> reward(E);                                              // [E]
   std::vector<uint8_t> terminal(E), truncated(E);                            // [E]
@@ -114,6 +122,22 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   };
+  // A write that times out (the learner is behind: back-pressure) is retried with the same
+  // sequence number, so that a slow learner slows the actors down instead of losing samples.
+  auto publish_batch = [&] {
+    TransitionBatch& b = builder.batch();
+    b.sequence = sequence;
+    b.policy_version = s.policy_version;
+    while (!transport.PublishTransitions(b)) {
+      ++s.publish_retries;
+      if (stop.load(std::memory_order_relaxed)) {
+        ++s.publish_failures;
+        break;
+      }
+    }
+    ++sequence;
+    ++s.batches_sent;
+  };
   wait_for_learner();
   env.Reset(obs.data());
   auto last_beat = std::chrono::steady_clock::now();
@@ -136,7 +160,7 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
     // Until the first weights arrive the actor explores uniformly (Ape-X actors start likewise).
     if (!o.act_randomly && have_weights) policy->Greedy(obs.data(), E, actions.data());
     for (int e = 0; e < E; ++e) {
-      if (o.act_randomly || !have_weights || uniform(rng) < o.epsilon)
+      if (o.act_randomly || !have_weights || uniform(rng) < epsilon[e])
         actions[e] = random_action(rng);
     }
     acted_obs = obs;
@@ -148,18 +172,17 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
       builder.Add(&acted_obs[static_cast<size_t>(e) * D], &next_obs[static_cast<size_t>(e) * D],
                   actions[e], reward[e], terminal[e], truncated[e]);
       if (builder.full()) {
-        TransitionBatch& b = builder.batch();
-        b.sequence = sequence++;
-        b.policy_version = s.policy_version;
-        if (transport.PublishTransitions(b))
-          ++s.batches_sent;
-        else
-          ++s.publish_failures;
+        publish_batch();
         builder.Clear();
       }
     }
     for (EpisodeEnd& end : ended) {
       ++s.episodes;
+      if (o.epsilon_decay > 0) {
+        for (float& eps : epsilon) {
+          eps = std::max<float>(o.epsilon_min, eps * (1.0 - o.epsilon_decay));
+        }
+      }
       EpisodeSummaryMessage m;
       m.run_id = o.run_id;
       m.worker_id = o.worker_id;
@@ -182,15 +205,7 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
       steps_at_last_beat = s.env_steps;
     }
   }
-  if (!builder.empty()) {  // the last partial batch, so that every env step is delivered
-    TransitionBatch& b = builder.batch();
-    b.sequence = sequence++;
-    b.policy_version = s.policy_version;
-    if (transport.PublishTransitions(b))
-      ++s.batches_sent;
-    else
-      ++s.publish_failures;
-  }
+  if (!builder.empty()) publish_batch();  // the last partial batch: every env step is delivered
   publish_status(0);
   return s;
 }

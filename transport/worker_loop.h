@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "transport/transport.h"
 #include "transport/vector_env.h"
@@ -18,7 +19,9 @@ struct WorkerLoopOptions {
   uint32_t worker_id = 0;
   uint64_t incarnation = 0;  // e.g. the process start time in ns
   std::string run_id;
-  double epsilon = 0.1;  // this actor's exploration rate (Ape-X: eps_i)
+  std::vector<float> epsilon = {0.1f};  // [E] per environment (Ape-X: eps_i), or one for all
+  double epsilon_decay = 0;  // eq. 6.8: eps <- max(eps_min, eps (1 - beta)) per finished episode
+  double epsilon_min = 0.05;
   uint32_t batch_transitions = 64;
   double heartbeat_s = 0.25;
   uint64_t max_env_steps = 0;  // stop after this many env steps (0: until stopped)
@@ -31,7 +34,8 @@ struct WorkerLoopStats {
   uint64_t env_steps = 0;
   uint64_t episodes = 0;
   uint64_t batches_sent = 0;
-  uint64_t publish_failures = 0;
+  uint64_t publish_failures = 0;  // samples given up on (only when stopping)
+  uint64_t publish_retries = 0;   // writes that timed out under back-pressure and were retried
   uint64_t weights_loaded = 0;
   uint64_t weights_rejected = 0;  // wrong architecture (other runs are filtered by the transport)
   uint64_t policy_version = 0;

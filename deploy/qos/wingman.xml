@@ -20,6 +20,13 @@
         <segment_size>16777216</segment_size>
         <port_queue_capacity>8192</port_queue_capacity>
       </transport_descriptor>
+      <!-- A worker only sends transitions (about 7 KB per 64-transition sample) and reads the
+           weights from the learner's segment: 2 MB keep its memory small. -->
+      <transport_descriptor>
+        <transport_id>wingman_shm_worker_transport</transport_id>
+        <type>SHM</type>
+        <segment_size>2097152</segment_size>
+      </transport_descriptor>
       <transport_descriptor>
         <transport_id>wingman_udp_transport</transport_id>
         <type>UDPv4</type>
@@ -33,6 +40,17 @@
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
           <transport_id>wingman_shm_transport</transport_id>
+          <transport_id>wingman_udp_transport</transport_id>
+        </userTransports>
+      </rtps>
+    </participant>
+
+    <participant profile_name="wingman_shm_worker">
+      <rtps>
+        <name>wingman_worker</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>wingman_shm_worker_transport</transport_id>
           <transport_id>wingman_udp_transport</transport_id>
         </userTransports>
       </rtps>
@@ -88,16 +106,19 @@
       </rtps>
     </participant>
 
-    <!-- Transitions (worker -> learner): reliable, bounded KEEP_ALL history (back-pressure, no loss). -->
+    <!-- Transitions (worker -> learner): reliable, bounded KEEP_ALL history (back-pressure, no loss).
+         The bounds are small on purpose: what waits in these queues was acted with old weights
+         (policy lag); 1024 + 64 per worker samples of 64 transitions keep it well under a second
+         of learner consumption while still pipelining enough for a million transitions/s. -->
     <data_writer profile_name="wingman_transitions_writer">
       <topic>
         <historyQos>
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>256</max_samples>
+          <max_samples>64</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>256</max_samples_per_instance>
+          <max_samples_per_instance>64</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -130,9 +151,9 @@
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>8192</max_samples>
+          <max_samples>1024</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>8192</max_samples_per_instance>
+          <max_samples_per_instance>1024</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>

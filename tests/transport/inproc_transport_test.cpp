@@ -69,7 +69,7 @@ TEST(InProcTransport, WorkersAndLearnerExchangeEverythingExactly) {
       o.incarnation = 1;
       o.run_id = "run-1";
       o.max_env_steps = kStepsPerWorker;
-      o.epsilon = 0.5;
+      o.epsilon = {0.5f};
       o.seed = w;
       auto transport = hub.MakeWorker();
       stats[w] = RunWorkerLoop(o, env, policies[w].get(), *transport, stop);

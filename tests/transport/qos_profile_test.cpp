@@ -23,12 +23,13 @@ TEST(QosProfiles, DeployProfilesReallyApply) {
   EXPECT_FALSE(q.builtin_transports);
   EXPECT_EQ(q.shm_segment_size, 16u * 1024 * 1024);
   EXPECT_EQ(q.shm_port_queue_capacity, 8192u);
+  EXPECT_EQ(q.worker_shm_segment_size, 2u * 1024 * 1024);
   EXPECT_TRUE(q.transitions_reliable);
   EXPECT_TRUE(q.transitions_keep_all);
   EXPECT_TRUE(q.transitions_dynamic_reusable);
   EXPECT_DOUBLE_EQ(q.transitions_heartbeat_s, 0.010);
-  EXPECT_EQ(q.transitions_writer_max_samples, 256);
-  EXPECT_EQ(q.transitions_reader_max_samples, 8192);
+  EXPECT_EQ(q.transitions_writer_max_samples, 64);
+  EXPECT_EQ(q.transitions_reader_max_samples, 1024);
   EXPECT_TRUE(q.weights_reliable);
   EXPECT_TRUE(q.weights_transient_local);
   EXPECT_TRUE(q.weights_keep_last_1);
@@ -56,7 +57,7 @@ TEST(QosProfiles, AProfileWithAnUnknownElementIsAnErrorNotASilentDefault) {
   }
   TransportOptions o = TestOptions(152);
   o.qos_file = file.string();
-  o.participant_profile = "wingman_bad_profile";
+  o.worker_participant_profile = "wingman_bad_profile";
   try {
     (void)MakeDdsWorkerTransport(o, "run");
     ADD_FAILURE() << "a participant was made from a broken profile";

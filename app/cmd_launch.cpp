@@ -1,0 +1,268 @@
+// `wingman launch [--algo ddqn] [--workers N] [--envs-per-worker E]`
+// The everyday command: starts the learner and N worker processes (fork/exec of this executable,
+// each its own DDS participant, output in the run folder's logs/), shows one progress line for the
+// whole run, restarts a worker that dies, stops everything on Ctrl-C or when the learner reaches
+// its budget or target success rate, cleans the shared-memory segments killed processes leave,
+// and writes summary.json. With no arguments: DDQN with launch.workers workers.
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <thread>
+
+#include "app/command.h"
+#include "common/run_dir.h"
+#include "transport/process.h"
+
+namespace wingman::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+struct LaunchArgs {
+  ConfigArgs config;
+  std::string algo;
+  uint32_t workers = 0;
+  uint32_t envs_per_worker = 0;
+};
+
+double Since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// The last complete line of metrics.jsonl with "type": "learner" (and the last evaluation).
+struct Progress {
+  nlohmann::json learner, eval;
+};
+void ReadProgress(const fs::path& file, Progress* p) {
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    try {
+      nlohmann::json j = nlohmann::json::parse(line);
+      if (j.value("type", "") == "learner")
+        p->learner = std::move(j);
+      else if (j.value("type", "") == "eval")
+        p->eval = std::move(j);
+    } catch (const nlohmann::json::exception&) {  // a line being written
+    }
+  }
+}
+
+void PrintProgress(const Progress& p, double wall_s, uint32_t workers, uint64_t restarts) {
+  if (p.learner.is_null()) {
+    std::fprintf(stderr, "\r[%5.0f s] starting learner and %u workers...", wall_s, workers);
+    return;
+  }
+  const auto& l = p.learner;
+  const double eval = p.eval.is_null() ? -1 : p.eval["eval"].value("success_rate", 0.0);
+  std::fprintf(stderr,
+               "\r[%5.0f s] env steps %9lu (%7.0f/s)  updates %8lu (%5.0f/s)  episodes %7lu  "
+               "train success %.2f  eval %s  workers alive %lu/%u  restarts %lu  lost %lu   ",
+               wall_s, l["env_steps"].get<unsigned long>(), l["env_steps_per_s"].get<double>(),
+               l["updates"].get<unsigned long>(), l["updates_per_s"].get<double>(),
+               l["episodes"].get<unsigned long>(), l["train_success_rate"].get<double>(),
+               eval < 0 ? "  -  " : fmt::format("{:.3f}", eval).c_str(),
+               l["inbox"]["workers_alive"].get<unsigned long>(), workers,
+               static_cast<unsigned long>(restarts),
+               l["inbox"]["lost_batches"].get<unsigned long>());
+}
+
+std::string NewRunId(const std::string& name) {
+  std::random_device rd;
+  return fmt::format("{}-{:08x}", name, rd());
+}
+
+// Sends SIGTERM, waits up to `grace_s`, then SIGKILL.
+void StopProcesses(std::map<pid_t, std::string>& live, double grace_s) {
+  for (auto& [pid, role] : live) ::kill(pid, SIGTERM);
+  const auto t0 = Clock::now();
+  while (!live.empty() && Since(t0) < grace_s) {
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid > 0)
+      live.erase(pid);
+    else
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  for (auto& [pid, role] : live) {
+    spdlog::warn("{} (pid {}) did not stop within {:.0f} s: killed", role, pid, grace_s);
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+  }
+  live.clear();
+}
+
+int RunLaunch(const LaunchArgs& args) {
+  std::vector<std::string> extra;
+  if (!args.algo.empty()) extra.push_back("train.algo=" + args.algo);
+  if (args.workers > 0) extra.push_back("launch.workers=" + std::to_string(args.workers));
+  if (args.envs_per_worker > 0) {
+    extra.push_back("launch.envs_per_worker=" + std::to_string(args.envs_per_worker));
+  }
+  AppConfig config = ResolveAppConfig(args.config, extra);
+  if (MaybePrintConfig(args.config, config)) return kExitOk;
+  if (config.transport.kind != "dds") {
+    throw ConfigError("transport.kind = '" + config.transport.kind +
+                      "': `wingman launch` runs separate processes over DDS; in one process use "
+                      "`wingman train --transport inproc`");
+  }
+  const std::string name = config.run.name.empty() ? RunDir::NewRunName("launch") : config.run.name;
+  RunDir dir(fs::path(config.run.dir) / name);
+  SetupLogging(dir.logs_dir() / "launch.log", config.run.log_level);
+  // Every process reads this one resolved config: the same seeds, sizes and options everywhere.
+  WriteFileAtomic(dir.config_file(), PrintConfig(config));
+  const std::string run_id = NewRunId(name);
+  const std::string self = transport::SelfExecutable();
+  const std::string config_file = fs::absolute(dir.config_file()).string();
+  const uint32_t N = config.launch.workers;
+  spdlog::info("run {} (id {}): {} with {} workers x {} envs on DDS domain {}; logs in {}",
+               dir.root().string(), run_id, config.train.algo, N, config.launch.envs_per_worker,
+               config.transport.domain_id, dir.logs_dir().string());
+
+  ::signal(SIGINT, OnSignal);
+  ::signal(SIGTERM, OnSignal);
+  ::signal(SIGPIPE, SIG_IGN);
+  const auto t0 = Clock::now();
+  std::map<pid_t, std::string> live;  // pid -> role
+  std::map<uint32_t, pid_t> worker_pid;
+  std::map<uint32_t, double> restart_at;  // worker id -> time to restart it
+  uint64_t restarts = 0;
+  auto spawn_worker = [&](uint32_t id) {
+    const pid_t pid = transport::SpawnProcess(
+        {self, "worker", "--id", std::to_string(id), "--run-id", run_id, "--config", config_file},
+        (dir.logs_dir() / fmt::format("worker-{}.log", id)).string());
+    live[pid] = fmt::format("worker {}", id);
+    worker_pid[id] = pid;
+  };
+  const pid_t learner = transport::SpawnProcess({self, "learner", "--run-dir", dir.root().string(),
+                                                 "--run-id", run_id, "--config", config_file},
+                                                (dir.logs_dir() / "learner.log").string());
+  live[learner] = "learner";
+  for (uint32_t i = 0; i < N; ++i) spawn_worker(i);
+
+  int learner_status = -1;
+  Progress progress;
+  auto last_display = Clock::now();
+  while (!g_stop) {
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid == learner) {
+      live.erase(pid);
+      learner_status = status;
+      break;
+    }
+    if (pid > 0) {
+      const std::string role = live[pid];
+      live.erase(pid);
+      for (auto& [id, p] : worker_pid) {
+        if (p != pid) continue;
+        p = -1;
+        spdlog::warn("{} (pid {}) died ({} {}); logs/worker-{}.log", role, pid,
+                     WIFSIGNALED(status) ? "signal" : "exit status",
+                     WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status), id);
+        if (config.launch.restart_workers && restarts < config.launch.max_restarts) {
+          restart_at[id] = Since(t0) + config.launch.restart_delay_s;
+        }
+      }
+      continue;
+    }
+    for (auto it = restart_at.begin(); it != restart_at.end();) {
+      if (Since(t0) < it->second) {
+        ++it;
+        continue;
+      }
+      const int cleaned = transport::CleanDdsSharedMemory();  // the dead process's segments
+      spawn_worker(it->first);
+      ++restarts;
+      spdlog::info("worker {} restarted (pid {}, {} shared-memory leftovers cleaned)", it->first,
+                   worker_pid[it->first], cleaned);
+      it = restart_at.erase(it);
+    }
+    if (Since(last_display) >= 1.0) {
+      ReadProgress(dir.metrics_file(), &progress);
+      PrintProgress(progress, Since(t0), N, restarts);
+      last_display = Clock::now();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::fprintf(stderr, "\n");
+  if (g_stop) spdlog::info("stopping (signal): the learner finishes with a final evaluation");
+  // The learner first (it writes its final checkpoint, evaluation and learner.json), then workers.
+  if (learner_status < 0) {
+    std::map<pid_t, std::string> l = {{learner, "learner"}};
+    live.erase(learner);
+    StopProcesses(l, 600);  // the final held-out evaluation may take a while
+  }
+  StopProcesses(live, 10);
+  const int cleaned = transport::CleanDdsSharedMemory();
+
+  nlohmann::json learner_json;
+  try {
+    std::ifstream in(dir.root() / "learner.json");
+    learner_json = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    spdlog::error("the learner wrote no result ({}); see {}", e.what(),
+                  (dir.logs_dir() / "learner.log").string());
+    return kExitFailure;
+  }
+  const nlohmann::json summary = {
+      {"algo", config.train.algo},
+      {"workers", N},
+      {"envs_per_worker", config.launch.envs_per_worker},
+      {"env_steps", learner_json["env_steps"]},
+      {"updates", learner_json["updates"]},
+      {"episodes", learner_json["episodes"]},
+      {"wall_s", Since(t0)},
+      {"learner_wall_s", learner_json["wall_s"]},
+      {"stop_reason", g_stop ? "signal" : learner_json["stop_reason"].get<std::string>()},
+      {"time_to_success_s", learner_json["time_to_success_s"]},
+      {"final_eval", learner_json["final_eval"]},
+      {"worker_restarts", restarts},
+      {"lost_batches", learner_json["transport"]["lost_batches"]},
+      {"rejected", learner_json["transport"]["rejected"]},
+      {"foreign_run", learner_json["transport"]["foreign_run"]},
+      {"shm_cleaned", cleaned},
+      {"run_id", run_id}};
+  WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
+  spdlog::info(
+      "done ({}) in {:.0f} s: {} env steps, {} updates, held-out success {}; {}",
+      summary["stop_reason"].get<std::string>(), Since(t0), summary["env_steps"].dump(),
+      summary["updates"].dump(),
+      summary["final_eval"].is_object() ? summary["final_eval"]["success_rate"].dump() : "-",
+      dir.summary_file().string());
+  return kExitOk;
+}
+
+CommandRun Setup(CLI::App& cmd) {
+  auto args = std::make_shared<LaunchArgs>();
+  AddConfigOptions(cmd, args->config);
+  cmd.add_option("--algo", args->algo, "dqn | ddqn | dueling (sets train.algo)")
+      ->check(CLI::IsMember({"dqn", "ddqn", "dueling"}));
+  cmd.add_option("--workers", args->workers, "worker processes (sets launch.workers)")
+      ->check(CLI::Range(1, 256));
+  cmd.add_option("--envs-per-worker", args->envs_per_worker,
+                 "environments per worker (sets launch.envs_per_worker)")
+      ->check(CLI::Range(1, 4096));
+  return [args] { return RunLaunch(*args); };
+}
+
+}  // namespace
+
+WINGMAN_COMMAND(launch, "launch",
+                "distributed training: the learner and N worker processes over DDS, one run folder",
+                60, Setup);
+
+}  // namespace wingman::app

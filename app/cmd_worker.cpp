@@ -1,0 +1,188 @@
+// `wingman worker --id I [--run-id R]`
+// One worker process (Ape-X actor): its own EnvBatch of E environments on FM²-planned training
+// scenarios (env e of worker I seeded from seed + 1000 (I + 1) + e), epsilon-greedy acting with the
+// latest broadcast weights (Ape-X eps_i per environment by default), transition batches,
+// heartbeats and one summary per finished episode over DDS (transport/worker_loop.h).
+// Normally started by `wingman launch`; it stops on SIGINT/SIGTERM.
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstring>
+
+#include "app/command.h"
+#include "app/learner_env.h"
+#include "common/run_dir.h"
+#include "learner/exploration.h"
+#include "learner/nn/network.h"
+#include "transport/transport_dds.h"
+#include "transport/worker_loop.h"
+
+namespace wingman::app {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+// worker::EnvBatch as the worker loop's VectorEnv, keeping each finished episode's flown path.
+class UavVectorEnv final : public transport::VectorEnv {
+ public:
+  UavVectorEnv(std::shared_ptr<const worker::EnvScenarios> scenarios, int num_envs, uint64_t seed)
+      : batch_(std::move(scenarios), num_envs, seed, worker::ScenarioOrder::kRandom) {}
+  int num_envs() const override { return batch_.num_envs(); }
+  int obs_dim() const override { return batch_.obs_dim(); }
+  int num_actions() const override { return worker::kNumActions; }
+  void Reset(float* obs) override {
+    batch_.Reset();
+    std::memcpy(obs, batch_.obs(), sizeof(float) * batch_.num_envs() * batch_.obs_dim());
+  }
+  void Step(const int32_t* actions, float* obs, float* next_obs, float* reward, uint8_t* terminal,
+            uint8_t* truncated, std::vector<transport::EpisodeEnd>* ended) override {
+    const int E = batch_.num_envs(), D = batch_.obs_dim();
+    batch_.Step({actions, static_cast<size_t>(E)});
+    std::memcpy(obs, batch_.obs(), sizeof(float) * E * D);
+    for (int e = 0; e < E; ++e) std::memcpy(next_obs + e * D, batch_.NextObs(e), sizeof(float) * D);
+    std::memcpy(reward, batch_.reward(), sizeof(float) * E);
+    std::memcpy(terminal, batch_.terminal(), E);
+    std::memcpy(truncated, batch_.truncated(), E);
+    // EnvBatch records the finished episodes of a step in environment order.
+    std::vector<worker::EpisodeRecord> records = batch_.TakeFinished();
+    size_t k = 0;
+    for (int e = 0; e < E && k < records.size(); ++e) {
+      if (!(terminal[e] || truncated[e])) continue;
+      worker::EpisodeRecord& r = records[k++];
+      transport::EpisodeEnd end;
+      end.env = e;
+      end.outcome = worker::ToString(r.outcome);
+      end.scenario = planner::ToString(r.place);
+      end.episode_return = r.episode_return;
+      end.length = r.length;
+      end.min_separation = r.min_separation;
+      end.path = std::move(r.path);
+      ended->push_back(std::move(end));
+    }
+  }
+
+ private:
+  worker::EnvBatch batch_;
+};
+
+// The acting copy of the Q-network; accepts only weights of its own architecture.
+class GreedyQPolicy final : public transport::ActingPolicy {
+ public:
+  explicit GreedyQPolicy(const learner::nn::NetworkSpec& spec)
+      : net_(spec), arch_(spec.ToString()) {}
+  bool Load(const WeightsMessage& w, std::string* why) override {
+    if (w.architecture != arch_ ||
+        static_cast<int64_t>(w.params.size()) != net_.parameter_count()) {
+      *why = "weights of '" + w.architecture + "' (" + std::to_string(w.params.size()) +
+             " parameters), this worker runs '" + arch_ + "' (" +
+             std::to_string(net_.parameter_count()) + ")";
+      return false;
+    }
+    net_.SetParameters(w.params);
+    return true;
+  }
+  void Greedy(const float* obs, int num_envs, int32_t* actions) override {
+    // obs: [E, obs_dim] row-major = [obs_dim, E] column-major
+    net_.GreedyActions(Eigen::Map<const Eigen::MatrixXf>(obs, net_.spec().obs_dim, num_envs),
+                       {actions, static_cast<size_t>(num_envs)});
+  }
+
+ private:
+  learner::nn::QNetwork net_;
+  std::string arch_;
+};
+
+struct WorkerArgs {
+  ConfigArgs config;
+  uint32_t id = 0;
+  std::string run_id;
+};
+
+int RunWorker(const WorkerArgs& args) {
+  AppConfig config = ResolveAppConfig(args.config);
+  if (MaybePrintConfig(args.config, config)) return kExitOk;
+  if (config.transport.kind != "dds") {
+    throw ConfigError("transport.kind = '" + config.transport.kind +
+                      "': a worker process talks to the learner over DDS (inproc is `wingman "
+                      "train`)");
+  }
+  if (args.id >= config.launch.workers) {
+    throw ConfigError("--id " + std::to_string(args.id) +
+                      ": must be below launch.workers = " + std::to_string(config.launch.workers));
+  }
+  SetupLogging("", config.run.log_level);  // the launcher writes our output to logs/worker-I.log
+  ::signal(SIGINT, OnSignal);
+  ::signal(SIGTERM, OnSignal);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
+  auto train_set = MakeScenarioSet(library, config, "train");
+  const int E = static_cast<int>(config.launch.envs_per_worker);
+  UavVectorEnv env(train_set, E, config.seed + 1000 * (uint64_t{args.id} + 1));
+  const auto spec =
+      learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions());
+  GreedyQPolicy policy(spec);
+
+  transport::WorkerLoopOptions o;
+  o.worker_id = args.id;
+  o.incarnation = static_cast<uint64_t>(std::chrono::system_clock::now().time_since_epoch() /
+                                        std::chrono::nanoseconds(1));
+  o.run_id = args.run_id;
+  o.batch_transitions = config.transport.batch_transitions;
+  o.heartbeat_s = config.transport.heartbeat_s;
+  o.path_points = config.launch.path_points;
+  o.seed = config.seed + 7919 * (uint64_t{args.id} + 1);
+  const auto& ex = config.explore;
+  if (config.launch.exploration == "apex") {
+    const int actors = static_cast<int>(config.launch.workers) * E;
+    o.epsilon.resize(E);
+    for (int e = 0; e < E; ++e) {
+      o.epsilon[e] = static_cast<float>(learner::ApexEpsilon(static_cast<int>(args.id) * E + e,
+                                                             actors, ex.apex_base, ex.apex_alpha));
+    }
+  } else if (ex.schedule == "apex") {
+    o.epsilon.resize(E);
+    for (int e = 0; e < E; ++e) {
+      o.epsilon[e] = static_cast<float>(learner::ApexEpsilon(e, E, ex.apex_base, ex.apex_alpha));
+    }
+  } else {
+    o.epsilon = {static_cast<float>(ex.epsilon_start)};
+    o.epsilon_decay = ex.epsilon_decay;
+    o.epsilon_min = ex.epsilon_min;
+  }
+  auto transport = transport::MakeDdsWorkerTransport(config.transport, args.run_id);
+  spdlog::info(
+      "worker {} (pid {}): {} training scenarios, {} envs, epsilon {:.4f}..{:.4f}, "
+      "ready in {:.1f} s",
+      args.id, ::getpid(), train_set->size(), E, o.epsilon.front(), o.epsilon.back(),
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  const transport::WorkerLoopStats s =
+      transport::RunWorkerLoop(o, env, &policy, *transport, g_stop);
+  spdlog::info(
+      "worker {} done: {} env steps, {} episodes, {} batches, {} retries, {} failures, "
+      "{} weights loaded ({} rejected), policy version {}",
+      args.id, s.env_steps, s.episodes, s.batches_sent, s.publish_retries, s.publish_failures,
+      s.weights_loaded, s.weights_rejected, s.policy_version);
+  return kExitOk;
+}
+
+CommandRun Setup(CLI::App& cmd) {
+  auto args = std::make_shared<WorkerArgs>();
+  AddConfigOptions(cmd, args->config);
+  cmd.add_option("--id", args->id, "worker id (0 .. launch.workers - 1): seeds its environments")
+      ->required();
+  cmd.add_option("--run-id", args->run_id, "run id: samples of other runs are ignored")->required();
+  return [args] { return RunWorker(*args); };
+}
+
+}  // namespace
+
+WINGMAN_COMMAND(worker, "worker",
+                "one worker process: environments + epsilon-greedy acting, publishes over DDS", 71,
+                Setup);
+
+}  // namespace wingman::app

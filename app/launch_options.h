@@ -1,0 +1,47 @@
+// The `launch` section: a distributed run (one learner, N worker processes, Ape-X style).
+// The algorithm, budget (env steps), replay ratio, learning_starts and checkpoint period come from
+// the `train` section, the evaluation from `eval`, exploration from `explore` (see exploration).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace wingman {
+
+struct LaunchOptions {
+  uint32_t workers = 3;              // worker processes (2 cores here: a few)
+  uint32_t envs_per_worker = 16;     // E: environments per worker, one batched forward pass
+  uint64_t weights_every = 50;       // K: the learner broadcasts its weights every K updates
+  double max_seconds = 900;          // wall budget, seconds (0: none)
+  double target_success = 0.9;       // stop when a held-out evaluation reaches this (0: never)
+  double eval_period_s = 15;         // held-out evaluation period, seconds
+  double metrics_period_s = 1;       // learner metrics / progress period, seconds
+  bool restart_workers = true;       // the launcher restarts a worker that dies
+  uint32_t max_restarts = 100;       // per run, then the launcher gives up on that worker
+  double restart_delay_s = 0.5;      // wait before restarting a dead worker
+  uint32_t path_points = 32;         // flown path of an episode summary, downsampled
+  std::string exploration = "apex";  // apex: eps_i over all N * E actors; config: explore section
+
+  template <class V>
+  void Visit(V& v) {
+    v.Field("workers", workers, "worker processes", 1, 256);
+    v.Field("envs_per_worker", envs_per_worker, "environments per worker (E)", 1, 4096);
+    v.Field("weights_every", weights_every, "broadcast the weights every K updates", 1, 1000000);
+    v.Field("max_seconds", max_seconds, "wall-clock budget in seconds (0: none)", 0.0, 1e7);
+    v.Field("target_success", target_success,
+            "stop when a held-out evaluation reaches this success rate (0: never)", 0.0, 1.0);
+    v.Field("eval_period_s", eval_period_s, "held-out evaluation period, seconds", 0.1, 1e6);
+    v.Field("metrics_period_s", metrics_period_s, "learner metrics period, seconds", 0.05, 3600);
+    v.Field("restart_workers", restart_workers, "restart a worker process that dies");
+    v.Field("max_restarts", max_restarts, "worker restarts allowed per run", 0, 1000000);
+    v.Field("restart_delay_s", restart_delay_s, "delay before a restart, seconds", 0.0, 60.0);
+    v.Choice("exploration", exploration,
+             "apex: fixed eps_i = base^(1 + alpha i / (N E - 1)) over all N * E environments "
+             "(explore.apex_base, apex_alpha); config: the explore section in every worker",
+             {"apex", "config"});
+    v.Field("path_points", path_points, "points of the downsampled flown path per episode", 2,
+            4096);
+  }
+};
+
+}  // namespace wingman

@@ -1,0 +1,107 @@
+#include "transport/process.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace wingman::transport {
+
+pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_file) {
+  if (argv.empty()) throw std::invalid_argument("SpawnProcess: empty argv");
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("fork failed for " + argv[0]);
+  if (pid == 0) {
+    // Child: default signal dispositions, own process group member of the parent's group.
+    ::signal(SIGINT, SIG_DFL);
+    ::signal(SIGTERM, SIG_DFL);
+    if (!log_file.empty()) {
+      const int fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+      if (fd >= 0) {
+        ::dup2(fd, STDOUT_FILENO);
+        ::dup2(fd, STDERR_FILENO);
+        ::close(fd);
+      }
+    }
+    ::execv(args[0], args.data());
+    std::_Exit(127);
+  }
+  return pid;
+}
+
+bool ReadProcessUsage(pid_t pid, ProcessUsage* out) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  if (!status) return false;
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) out->rss_mb = std::stod(line.substr(6)) / 1024.0;  // kB
+    if (line.rfind("Threads:", 0) == 0) out->threads = std::stoi(line.substr(8));
+  }
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const size_t close = text.rfind(')');  // the command name may contain spaces
+  if (close != std::string::npos) {
+    std::istringstream rest(text.substr(close + 2));
+    std::string field;
+    uint64_t utime = 0, stime = 0;
+    for (int i = 3; i <= 15 && rest >> field; ++i) {  // fields 14 and 15: utime, stime
+      if (i == 14) utime = std::stoull(field);
+      if (i == 15) stime = std::stoull(field);
+    }
+    out->cpu_s = static_cast<double>(utime + stime) / ::sysconf(_SC_CLK_TCK);
+  }
+  return true;
+}
+
+bool IdleCpuMeter::Read(uint64_t* idle, uint64_t* total) {
+  std::ifstream stat("/proc/stat");
+  std::string cpu;
+  if (!(stat >> cpu) || cpu != "cpu") return false;
+  uint64_t v = 0, sum = 0;
+  for (int i = 0; i < 8 && stat >> v; ++i) {
+    sum += v;
+    if (i == 3 || i == 4) *idle += v;  // idle + iowait
+  }
+  *total = sum;
+  return true;
+}
+
+IdleCpuMeter::IdleCpuMeter() { Read(&idle0_, &total0_); }
+
+double IdleCpuMeter::IdleFractionSinceStart() const {
+  uint64_t idle = 0, total = 0;
+  if (!Read(&idle, &total) || total <= total0_) return 0;
+  return static_cast<double>(idle - idle0_) / static_cast<double>(total - total0_);
+}
+
+int CleanDdsSharedMemory() {
+  if (std::system("command -v fastdds >/dev/null 2>&1") != 0) return -1;
+  // Prints "N zombie ports cleaned" and "M zombie segments cleaned"; live segments are kept.
+  FILE* pipe = ::popen("fastdds shm clean 2>&1", "r");
+  if (!pipe) return -1;
+  int cleaned = 0;
+  char line[512];
+  while (std::fgets(line, sizeof(line), pipe)) {
+    int n = 0;
+    if (std::sscanf(line, "%d zombie", &n) == 1) cleaned += n;
+  }
+  return ::pclose(pipe) == 0 ? cleaned : -1;
+}
+
+std::string SelfExecutable() {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  if (n <= 0) throw std::runtime_error("cannot read /proc/self/exe");
+  return std::string(buf, n);
+}
+
+}  // namespace wingman::transport

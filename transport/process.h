@@ -1,0 +1,45 @@
+// Process helpers for `wingman launch` and the transport benchmark: start a child process with
+// its output in a log file, read its memory and thread count from /proc, sample the machine's idle
+// CPU, and remove the shared-memory segments that killed Fast DDS processes leave in /dev/shm.
+#pragma once
+
+#include <sys/types.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace wingman::transport {
+
+// fork + exec of argv[0] with stdout and stderr appended to `log_file` (empty: inherited).
+// Throws std::runtime_error if fork fails; a failing exec makes the child exit with 127.
+pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_file);
+
+struct ProcessUsage {
+  double rss_mb = 0;
+  int threads = 0;
+  double cpu_s = 0;  // user + system time so far
+};
+// From /proc/<pid>/status and /proc/<pid>/stat; false if the process is gone.
+bool ReadProcessUsage(pid_t pid, ProcessUsage* out);
+
+// Machine-wide idle fraction between two samples of /proc/stat.
+class IdleCpuMeter {
+ public:
+  IdleCpuMeter();
+  double IdleFractionSinceStart() const;
+
+ private:
+  static bool Read(uint64_t* idle, uint64_t* total);
+  uint64_t idle0_ = 0, total0_ = 0;
+};
+
+// Removes the Fast DDS shared-memory ports and segments (/dev/shm/fastrtps_*) that no live
+// process holds, with `fastdds shm clean` (fastdds-tools); returns how many it removed, or -1 if
+// the tool is missing or failed. Segments of live processes are never touched.
+int CleanDdsSharedMemory();
+
+// The path of the running executable (/proc/self/exe).
+std::string SelfExecutable();
+
+}  // namespace wingman::transport
