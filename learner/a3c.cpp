@@ -50,9 +50,11 @@ A3cMetrics A3cLearner::Update(const RolloutSegment& seg) {
   const size_t n = static_cast<size_t>(T) * E;
   net_.Forward(inputs_.obs, T + 1, inputs_.reset.data(), inputs_.state0);
   const auto& values = net_.values();  // V(s_0..s_T) with the current weights   [(T+1)*E]
+  rewards_.assign(seg.rewards.begin(), seg.rewards.end());
+  for (float& r : rewards_) r *= static_cast<float>(options_.reward_scale);
   SegmentView view{T,
                    E,
-                   seg.rewards,
+                   rewards_,
                    {values.data(), n},
                    {values.data() + n, static_cast<size_t>(E)},
                    seg.terminal,

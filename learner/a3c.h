@@ -28,6 +28,7 @@ namespace wingman::learner {
 
 struct A3cOptions {
   double gamma = 0.99;          // discount factor
+  double reward_scale = 0.01;   // rewards are multiplied by this before the returns
   int rollout_steps = 5;        // t_max of Mnih et al.: steps per segment
   int actors = 4;               // in-process a3c: workers acting concurrently (train.envs split)
   double learning_rate = 7e-4;  // optimiser step size
@@ -45,6 +46,8 @@ struct A3cOptions {
   template <class V>
   void Visit(V& v) {
     v.Field("gamma", gamma, "discount factor", 0.0, 1.0);
+    v.Field("reward_scale", reward_scale,
+            "rewards are multiplied by this before the returns (value scale)", 1e-6, 1e6);
     v.Field("rollout_steps", rollout_steps, "steps per segment (t_max)", 1, 100000);
     v.Field("actors", actors,
             "algo a3c in one process: workers acting concurrently, train.envs split among them", 1,
@@ -94,9 +97,9 @@ class A3cLearner {
   nn::Optimizer optimizer_;
   PolicyLoss loss_;
   SegmentInputs inputs_;
-  std::vector<float> returns_, advantages_, log_rho_;  // [T*E]
-  nn::MatrixXf dlogits_;                               // [A, (T+1)*E]
-  nn::VectorXf dvalues_;                               // [(T+1)*E]
+  std::vector<float> rewards_, returns_, advantages_, log_rho_;  // [T*E]
+  nn::MatrixXf dlogits_;                                         // [A, (T+1)*E]
+  nn::VectorXf dvalues_;                                         // [(T+1)*E]
   uint64_t version_ = 0, rejected_ = 0;
 };
 

@@ -91,7 +91,9 @@ void PpoLearner::BuildBatch() {
       net_.Forward(in.obs.rightCols(E), 1, nullptr, in.state0);
       std::copy_n(net_.values().data(), E, bootstrap.begin());
     }
-    SegmentView view{T, E, seg.rewards, seg.values, bootstrap, seg.terminal, seg.truncated, {}};
+    std::vector<float> rewards(seg.rewards);
+    for (float& r : rewards) r *= static_cast<float>(options_.reward_scale);
+    SegmentView view{T, E, rewards, seg.values, bootstrap, seg.terminal, seg.truncated, {}};
     ret.resize(m);
     adv.resize(m);
     Gae(view, static_cast<float>(options_.gamma), static_cast<float>(options_.gae_lambda), ret,

@@ -31,6 +31,7 @@ namespace wingman::learner {
 struct PpoOptions {
   double gamma = 0.99;               // discount factor
   double gae_lambda = 0.95;          // lambda of GAE
+  double reward_scale = 0.01;        // rewards are multiplied by this before GAE
   int rollout_steps = 128;           // steps per segment
   int segments_per_update = 1;       // segments in one update batch
   int epochs = 4;                    // passes over the batch
@@ -49,6 +50,10 @@ struct PpoOptions {
   void Visit(V& v) {
     v.Field("gamma", gamma, "discount factor", 0.0, 1.0);
     v.Field("gae_lambda", gae_lambda, "GAE lambda", 0.0, 1.0);
+    v.Field("reward_scale", reward_scale,
+            "rewards are multiplied by this before GAE (keeps the value loss of a shared trunk "
+            "from drowning the policy gradient when r_goal = 150)",
+            1e-6, 1e6);
     v.Field("rollout_steps", rollout_steps, "steps per segment", 1, 100000);
     v.Field("segments_per_update", segments_per_update, "segments per update batch", 1, 100000);
     v.Field("epochs", epochs, "epochs over each batch", 1, 1000);
@@ -119,7 +124,8 @@ class PpoLearner {
   nn::VectorXf dvalues_;
   std::vector<uint8_t> mb_reset_;
   std::vector<int32_t> mb_actions_;
-  std::vector<float> mb_logp_, mb_adv_, mb_ret_;
+  std::vector<float> mb_logp_, mb_ret_;
+  nn::AlignedFloats mb_adv_;  // aligned: its mean and deviation are Eigen reductions
 };
 
 }  // namespace wingman::learner

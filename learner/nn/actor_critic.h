@@ -23,6 +23,7 @@
 #include "learner/nn/init.h"
 #include "learner/nn/layers.h"
 #include "learner/nn/lstm.h"
+#include "learner/nn/network.h"
 
 namespace wingman::learner::nn {
 
@@ -116,13 +117,13 @@ class ActorCritic {
   void BackwardTower(Tower& tower, const ConstMatRef& dout);
 
   ActorCriticSpec spec_;
-  std::vector<float> params_, grads_;  // [P]
-  std::vector<Tower> towers_;          // policy (or shared) tower, then the value tower
-  MatrixXf input_;                     // [obs_dim, N] copy of the last Forward's observations
-  MatrixXf logits_;                    // [A, N]
-  VectorXf values_;                    // [N]
-  MatrixXf state_;                     // [S, B]
-  MatrixXf scratch_in_;                // [obs_dim, N] dL/dobs (discarded)
+  AlignedFloats params_, grads_;  // [P], 64-byte aligned: reproducible reductions (network.h)
+  std::vector<Tower> towers_;     // policy (or shared) tower, then the value tower
+  MatrixXf input_;                // [obs_dim, N] copy of the last Forward's observations
+  MatrixXf logits_;               // [A, N]
+  VectorXf values_;               // [N]
+  MatrixXf state_;                // [S, B]
+  MatrixXf scratch_in_;           // [obs_dim, N] dL/dobs (discarded)
 };
 
 // Categorical sampling from logits with inverse-CDF on a uniform u in [0, 1).

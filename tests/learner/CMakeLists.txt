@@ -25,3 +25,10 @@ wingman_add_test(learner_pg_learning_tests
   LABELS integration
   TIMEOUT 600)
 target_include_directories(learner_pg_learning_tests PRIVATE ${PROJECT_SOURCE_DIR})
+if(TARGET wingman_worker)
+  wingman_add_test(learner_pg_uav_learning_tests
+    SOURCES ppo_uav_learning_test.cpp
+    LIBS wingman_learner wingman_worker
+    LABELS integration
+    TIMEOUT 900)
+endif()

@@ -1,0 +1,55 @@
+// The fixed small scenario set of the DDQN learning test (uav_learning_test.cpp:
+// ScenarioOptions::Small(), 30 training scenarios, 30 held-out starts) for the on-policy learning
+// tests, trained and evaluated through the pieces `wingman train --algo a2c|ppo` uses.
+#pragma once
+
+#include <cstdio>
+#include <string>
+
+#include "app/train_on_policy.h"
+
+namespace wingman::app::testing {
+
+inline AppConfig SmallSetConfig(const std::string& algo, const std::string& observation) {
+  AppConfig config;
+  config.seed = 1;
+  config.scenarios = planner::ScenarioOptions::Small();
+  config.scenarios.train_per_place = 10;  // as the DDQN learning test
+  config.scenarios.held_out = 30;
+  config.scenarios.starts_per_setup = 5;
+  config.env.observation = observation;
+  config.train.algo = algo;
+  config.train.envs = 16;
+  config.eval.set = "held_out";
+  config.eval.episodes = 30;
+  return config;
+}
+
+struct Outcome {
+  learner::EvalResult before, after;
+  learner::OnPolicyResult result;
+};
+
+inline Outcome TrainAndEvaluate(const AppConfig& config) {
+  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
+  auto train_set = MakeScenarioSet(library, config, "train");
+  auto held_out = MakeScenarioSet(library, config, "held_out");
+  WorkerVecEnv eval_env(held_out, config.eval.episodes, config.seed + 1000003,
+                        worker::ScenarioOrder::kCycle);
+  const learner::OnPolicyConfig c = OnPolicyConfigOf(config);
+  Outcome out;
+  learner::nn::ActorCritic untrained(
+      learner::OnPolicySpec(c, eval_env.obs_dim(), eval_env.num_actions()));
+  untrained.Initialize(learner::nn::Init::kOrthogonal, 99);
+  out.before = learner::EvaluatePolicy(untrained, eval_env, config.eval.episodes);
+  out.result = learner::TrainOnPolicy(c, TrainEnvFactory(train_set), nullptr, config.seed);
+  out.after = learner::EvaluatePolicy(*out.result.policy, eval_env, config.eval.episodes);
+  std::printf("%s %s: untrained %s\n  trained (%ld steps, %ld updates, %.1f s): %s\n",
+              config.train.algo.c_str(), out.result.policy->spec().ToString().c_str(),
+              out.before.ToJson().dump().c_str(), static_cast<long>(out.result.progress.env_steps),
+              static_cast<long>(out.result.progress.updates), out.result.progress.wall_s,
+              out.after.ToJson().dump().c_str());
+  return out;
+}
+
+}  // namespace wingman::app::testing
