@@ -7,9 +7,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include "app/command.h"
 #include "app/learner_env.h"
+#include "learner/on_policy_trainer.h"
 #include "learner/nn/checkpoint.h"
 
 namespace wingman::app {
@@ -38,14 +40,24 @@ int RunEval(const EvalArgs& args) {
 
   learner::nn::Checkpoint ckpt;
   learner::nn::NetworkSpec spec;
+  std::unique_ptr<learner::nn::QNetwork> q_net;
+  std::unique_ptr<learner::nn::ActorCritic> policy;  // A2C / A3C / PPO: architecture "ac-v1 ..."
   try {
     ckpt = learner::nn::ReadCheckpoint(args.checkpoint);
-    spec = learner::nn::NetworkSpec::Parse(ckpt.architecture);
+    if (ckpt.architecture.rfind("ac-", 0) == 0) {
+      policy = std::make_unique<learner::nn::ActorCritic>(
+          learner::nn::ActorCriticSpec::Parse(ckpt.architecture));
+      policy->SetParameters(ckpt.params);
+      spec.obs_dim = policy->spec().obs_dim;
+      spec.num_actions = policy->spec().num_actions;
+    } else {
+      spec = learner::nn::NetworkSpec::Parse(ckpt.architecture);
+      q_net = std::make_unique<learner::nn::QNetwork>(spec);
+      q_net->SetParameters(ckpt.params);
+    }
   } catch (const std::exception& e) {
     throw ConfigError(std::string("--checkpoint: ") + e.what());
   }
-  learner::nn::QNetwork net(spec);
-  net.SetParameters(ckpt.params);
 
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
   auto set = MakeScenarioSet(library, config, config.eval.set);
@@ -58,7 +70,9 @@ int RunEval(const EvalArgs& args) {
   }
   const int envs = static_cast<int>(std::min<int64_t>(config.eval.envs, config.eval.episodes));
   WorkerVecEnv env(set, envs, config.seed + 1000003, worker::ScenarioOrder::kCycle);
-  const learner::EvalResult r = learner::Evaluate(net, env, config.eval.episodes);
+  const learner::EvalResult r = policy
+                                    ? learner::EvaluatePolicy(*policy, env, config.eval.episodes)
+                                    : learner::Evaluate(*q_net, env, config.eval.episodes);
 
   nlohmann::json j = r.ToJson();
   j["set"] = config.eval.set;

@@ -11,6 +11,7 @@
 
 #include "app/command.h"
 #include "app/learner_env.h"
+#include "app/train_on_policy.h"
 #include "common/run_dir.h"
 #include "learner/nn/checkpoint.h"
 
@@ -25,6 +26,7 @@ struct TrainArgs {
   std::string transport = "inproc";
   int64_t budget = 0;
   int envs = 0;
+  std::string memory;  // on-policy family: none | lstm
 };
 
 std::string CheckpointMetadata(const AppConfig& config, const learner::QLearner& learner,
@@ -41,6 +43,10 @@ int RunTrain(const TrainArgs& args) {
   if (!args.algo.empty()) extra.push_back("train.algo=" + args.algo);
   if (args.budget > 0) extra.push_back("train.budget=" + std::to_string(args.budget));
   if (args.envs > 0) extra.push_back("train.envs=" + std::to_string(args.envs));
+  if (!args.memory.empty()) {
+    extra.push_back("a3c.network.memory=" + args.memory);
+    extra.push_back("ppo.network.memory=" + args.memory);
+  }
   AppConfig config = ResolveAppConfig(args.config, extra);
   if (MaybePrintConfig(args.config, config)) return kExitOk;
   if (args.transport != "inproc") {
@@ -60,9 +66,12 @@ int RunTrain(const TrainArgs& args) {
   auto eval_set = MakeScenarioSet(library, config, config.eval.set);
   spdlog::info("{} training scenarios, {} {} scenarios; {} envs, algo {}", train_set->size(),
                eval_set->size(), config.eval.set, config.train.envs, config.train.algo);
-  WorkerVecEnv env(train_set, config.train.envs, config.seed, worker::ScenarioOrder::kRandom);
   WorkerVecEnv eval_env(eval_set, std::min(config.eval.envs, config.eval.episodes),
                         config.seed + 1000003, worker::ScenarioOrder::kCycle);
+  if (IsOnPolicyAlgo(config.train.algo)) {  // A2C / A3C / PPO: app/train_on_policy.h
+    return RunOnPolicyTrain(config, dir, metrics, train_set, eval_env);
+  }
+  WorkerVecEnv env(train_set, config.train.envs, config.seed, worker::ScenarioOrder::kRandom);
 
   learner::TrainHooks hooks;
   hooks.metrics = [&](const nlohmann::json& j) { metrics.Write(j); };
@@ -120,8 +129,11 @@ int RunTrain(const TrainArgs& args) {
 CommandRun Setup(CLI::App& cmd) {
   auto args = std::make_shared<TrainArgs>();
   AddConfigOptions(cmd, args->config);
-  cmd.add_option("--algo", args->algo, "dqn | ddqn | dueling (sets train.algo)")
-      ->check(CLI::IsMember({"dqn", "ddqn", "dueling"}));
+  cmd.add_option("--algo", args->algo, "dqn | ddqn | dueling | a2c | a3c | ppo (sets train.algo)")
+      ->check(CLI::IsMember({"dqn", "ddqn", "dueling", "a2c", "a3c", "ppo"}));
+  cmd.add_option("--memory", args->memory,
+                 "a2c/a3c/ppo: none | lstm (sets a3c.network.memory and ppo.network.memory)")
+      ->check(CLI::IsMember({"none", "lstm"}));
   cmd.add_option("--transport", args->transport, "inproc: environments and learner in one process");
   cmd.add_option("--budget", args->budget, "environment steps (sets train.budget)");
   cmd.add_option("--envs", args->envs, "environments stepped at once (sets train.envs)");

@@ -31,4 +31,9 @@ if(TARGET wingman_worker)
     LIBS wingman_learner wingman_worker
     LABELS integration
     TIMEOUT 900)
+  wingman_add_test(learner_pg_uav_memory_tests
+    SOURCES ppo_uav_memory_test.cpp
+    LIBS wingman_learner wingman_worker
+    LABELS integration slow
+    TIMEOUT 1800)
 endif()
