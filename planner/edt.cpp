@@ -9,23 +9,25 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// 1D squared distance transform of f (length n) into d, using work buffers v (int) and z (float).
-// d[q] = min_p (q - p)² + f[p].
-inline void Dt1d(const float* f, float* d, int n, int* v, float* z) {
+// 1D squared distance transform of f (length n) into d: d[q] = min_p (q - p)^2 + f[p].
+// v holds the envelope's parabola apexes, g their heights f[p] + p^2, z the boundaries; inv[k] is
+// 1 / (2k) (a multiplication instead of a division: the boundaries only decide which parabola is
+// lowest, and all values are integers, so the result stays exact).
+inline void Dt1d(const float* f, float* d, int n, int* v, float* g, float* z, const float* inv) {
   int k = -1;
   for (int q = 0; q < n; ++q) {
     const float fq = f[q];
     if (fq == kInf) continue;
-    const float fqq = fq + static_cast<float>(q) * q;
-    float s = 0;
+    const float gq = fq + static_cast<float>(q * q);
+    float s = -kInf;
     while (k >= 0) {
-      const int p = v[k];
-      s = (fqq - (f[p] + static_cast<float>(p) * p)) / (2.0f * (q - p));
+      s = (gq - g[k]) * inv[q - v[k]];
       if (s > z[k]) break;
       --k;
     }
     ++k;
     v[k] = q;
+    g[k] = gq;
     z[k] = k == 0 ? -kInf : s;
   }
   if (k < 0) {
@@ -37,7 +39,7 @@ inline void Dt1d(const float* f, float* d, int n, int* v, float* z) {
   for (int q = 0; q < n; ++q) {
     while (z[j + 1] < q) ++j;
     const float dq = static_cast<float>(q - v[j]);
-    d[q] = dq * dq + f[v[j]];
+    d[q] = dq * dq + (g[j] - static_cast<float>(v[j] * v[j]));
   }
 }
 
@@ -66,14 +68,15 @@ void SquaredEdt3d(const uint8_t* occ, int nx, int ny, int nz, std::vector<float>
     for (int i = 0; i < nx; ++i) d[i] = d[i] == kInf ? kInf : d[i] * d[i];
   }
   const int m = std::max({nx, ny, nz});
-  std::vector<float> f(m), d(m), z(m + 1);
+  std::vector<float> f(m), d(m), z(m + 1), gv(m), inv(m + 1, 0.0f);
   std::vector<int> v(m);
+  for (int k = 1; k <= m; ++k) inv[k] = 0.5f / static_cast<float>(k);
   // Pass 2 (y) and pass 3 (z): lower envelopes of parabolas along the strided lines.
   for (int k = 0; k < nz; ++k) {
     for (int i = 0; i < nx; ++i) {
       float* base = g + static_cast<int64_t>(k) * nx * ny + i;
       for (int j = 0; j < ny; ++j) f[j] = base[static_cast<int64_t>(j) * nx];
-      Dt1d(f.data(), d.data(), ny, v.data(), z.data());
+      Dt1d(f.data(), d.data(), ny, v.data(), gv.data(), z.data(), inv.data());
       for (int j = 0; j < ny; ++j) base[static_cast<int64_t>(j) * nx] = d[j];
     }
   }
@@ -81,7 +84,7 @@ void SquaredEdt3d(const uint8_t* occ, int nx, int ny, int nz, std::vector<float>
   for (int64_t c = 0; c < plane; ++c) {
     float* base = g + c;
     for (int k = 0; k < nz; ++k) f[k] = base[k * plane];
-    Dt1d(f.data(), d.data(), nz, v.data(), z.data());
+    Dt1d(f.data(), d.data(), nz, v.data(), gv.data(), z.data(), inv.data());
     for (int k = 0; k < nz; ++k) base[k * plane] = d[k];
   }
 }
@@ -92,7 +95,10 @@ ScalarField ClearanceEdt(const VoxelMap& map) {
   field.ny = map.ny();
   field.nz = map.nz();
   SquaredEdt3d(map.occupancy().data(), map.nx(), map.ny(), map.nz(), &field.values);
-  for (float& x : field.values) x = x == kInf ? kNoObstacleClearance : std::sqrt(x);
+  for (float& x : field.values) {
+    const float r = std::sqrt(x);
+    x = r > 1e30f ? kNoObstacleClearance : r;
+  }
   return field;
 }
 

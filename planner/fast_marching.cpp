@@ -50,6 +50,17 @@ const char* ToString(FmStatus status) {
 }
 
 void FastMarcher::Resize(int nx, int ny, int nz) {
+  if (nx == nx_ && ny == ny_ && nz == nz_ && !t_.empty()) {
+    // Same size: only the speeds change (SetSpeed overwrites every cell; the padding stays).
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < ny; ++j) {
+        const int32_t row = PaddedIndex(0, j, k);
+        std::fill(inv_speed_.begin() + row, inv_speed_.begin() + row + nx, 1.0f);
+        std::fill(blocked_.begin() + row, blocked_.begin() + row + nx, 0);
+      }
+    max_speed_ = min_speed_ = 1.0f;
+    return;
+  }
   nx_ = nx;
   ny_ = ny;
   nz_ = nz;
@@ -74,23 +85,26 @@ void FastMarcher::Resize(int nx, int ny, int nz) {
 }
 
 void FastMarcher::SetSpeed(const float* speed) {
-  max_speed_ = 0.0f;
-  min_speed_ = std::numeric_limits<float>::infinity();
+  float vmax = 0.0f, vmin = std::numeric_limits<float>::infinity();
   for (int k = 0; k < nz_; ++k)
     for (int j = 0; j < ny_; ++j) {
       const float* s = speed + static_cast<int64_t>(nx_) * (j + static_cast<int64_t>(ny_) * k);
       const int32_t row = PaddedIndex(0, j, k);
+      float* inv = inv_speed_.data() + row;
+      uint8_t* blocked = blocked_.data() + row;
+      // Branch-free so that it vectorises; NaN compares false, so it is blocked.
       for (int i = 0; i < nx_; ++i) {
-        const bool ok = s[i] > 0.0f;  // false for NaN too
-        inv_speed_[row + i] = ok ? 1.0f / s[i] : 0.0f;
-        blocked_[row + i] = ok ? 0 : 1;
-        if (ok) {
-          max_speed_ = std::max(max_speed_, s[i]);
-          min_speed_ = std::min(min_speed_, s[i]);
-        }
+        const bool ok = s[i] > 0.0f;
+        const float v = ok ? s[i] : 1.0f;
+        inv[i] = ok ? 1.0f / v : 0.0f;
+        blocked[i] = ok ? 0 : 1;
+        vmax = std::max(vmax, ok ? v : 0.0f);
+        vmin = std::min(vmin, ok ? v : std::numeric_limits<float>::infinity());
       }
     }
-  if (max_speed_ == 0.0f) max_speed_ = min_speed_ = 1.0f;
+  if (vmax == 0.0f) vmax = vmin = 1.0f;
+  max_speed_ = vmax;
+  min_speed_ = vmin;
 }
 
 void FastMarcher::ExportTimes(std::vector<float>* out) const {
@@ -104,30 +118,31 @@ void FastMarcher::ExportTimes(std::vector<float>* out) const {
     }
 }
 
-// First order: sort the three axis minima a <= b <= c and add dimensions while the solution
-// stays above the next one. Solved relative to a for float precision.
-inline float FastMarcher::Solve1(int32_t c) const {
-  const float* t = t_.data();
-  float a = std::min(t[c - 1], t[c + 1]);
-  float b = std::min(t[c - sx_], t[c + sx_]);
-  float d = std::min(t[c - sx_ * sy_], t[c + sx_ * sy_]);
-  if (a > b) std::swap(a, b);
-  if (b > d) std::swap(b, d);
-  if (a > b) std::swap(a, b);
-  const float f = inv_speed_[c];
-  float r = f;  // relative to a
+namespace {
+
+// The first-order upwind update of cell c from its frozen neighbours (kUnreached elsewhere):
+// the three axis minima sorted (a <= b <= d), one, two or three dimensions, solved relative to a.
+inline float Update1(const float* t, const float* inv_speed, int32_t c, int32_t sy, int32_t sz) {
+  const float x = std::min(t[c - 1], t[c + 1]);
+  const float y = std::min(t[c - sy], t[c + sy]);
+  const float z = std::min(t[c - sz], t[c + sz]);
+  const float lo = std::min(x, y), hi = std::max(x, y);
+  const float a = std::min(lo, z);
+  const float mid = std::max(lo, z);
+  const float b = std::min(mid, hi), d = std::max(mid, hi);
+  const float f = inv_speed[c];
   const float bb = b - a;
-  if (r <= bb) return a + r;
-  // two dimensions: (r)^2 + (r - bb)^2 = f^2
-  r = 0.5f * (bb + std::sqrt(2.0f * f * f - bb * bb));
+  if (f <= bb) return a + f;  // one dimension
+  float r = 0.5f * (bb + std::sqrt(2.0f * f * f - bb * bb));
   const float dd = d - a;
-  if (r <= dd) return a + r;
-  // three dimensions: r^2 + (r - bb)^2 + (r - dd)^2 = f^2
-  const float s = bb + dd;
-  const float q = s * s - 3.0f * (bb * bb + dd * dd - f * f);
-  r = (s + std::sqrt(std::max(q, 0.0f))) * (1.0f / 3.0f);
+  if (r <= dd) return a + r;  // two
+  const float sum = bb + dd;  // three
+  const float q = sum * sum - 3.0f * (bb * bb + dd * dd - f * f);
+  r = (sum + std::sqrt(std::max(q, 0.0f))) * (1.0f / 3.0f);
   return a + r;
 }
+
+}  // namespace
 
 // Second order (Sethian): where both upwind neighbours on an axis are frozen and T2 <= T1, that
 // axis contributes (9/4) (T - (4 T1 - T2) / 3)^2, else (T - T1)^2.
@@ -298,7 +313,7 @@ FmSummary FastMarcher::RunHeap(const FastMarchingOptions& options, Clock::time_p
       const int32_t nb = c + offsets[m];
       const int32_t p = pos[nb];
       if (p < kFar) continue;  // frozen or blocked
-      const float cand = second ? Solve2(nb) : Solve1(nb);
+      const float cand = second ? Solve2(nb) : Update1(t, inv_speed_.data(), nb, sy, sz);
       if (p == kFar) {
         Push(nb, cand);
       } else if (cand < heap_[p].key) {
@@ -313,6 +328,54 @@ FmSummary FastMarcher::RunHeap(const FastMarchingOptions& options, Clock::time_p
   return summary;
 }
 
+// The untidy queue's hot loop, on raw arrays with the strides in registers. A cell is queued
+// again only when a smaller candidate moves it to an earlier bucket.
+template <int kOrder>
+int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time_point t0, double delta,
+                                 size_t mask, float base, bool* timed_out) {
+  const int32_t sy = sx_, sz = sx_ * sy_;
+  const float inv_delta = static_cast<float>(1.0 / delta);
+  const bool deadline = options.deadline_ms > 0.0;
+  float* const t = t_.data();
+  float* const tent = tent_.data();
+  uint8_t* const state = state_.data();
+  const float* const inv_speed = inv_speed_.data();
+  std::vector<int32_t>* const buckets = buckets_.data();
+  int64_t frozen = 0;
+  int64_t last = last_bucket_;
+  for (int64_t current = 0; current <= last; ++current) {
+    std::vector<int32_t>& bucket = buckets[static_cast<size_t>(current) & mask];
+    for (size_t q = 0; q < bucket.size(); ++q) {
+      const int32_t c = bucket[q];
+      if (state[c] == 2) continue;  // a stale duplicate
+      state[c] = 2;
+      t[c] = tent[c];
+      ++frozen;
+      const int32_t nbs[6] = {c - 1, c + 1, c - sy, c + sy, c - sz, c + sz};
+      for (int m = 0; m < 6; ++m) {
+        const int32_t n = nbs[m];
+        if (state[n] != 0) continue;  // frozen or blocked
+        const float cand = kOrder == 2 ? Solve2(n) : Update1(t, inv_speed, n, sy, sz);
+        const float old = tent[n];
+        if (cand < old) {
+          tent[n] = cand;
+          const int64_t bn = std::max(static_cast<int64_t>((cand - base) * inv_delta), current);
+          if (old == kUnreached || bn != std::max(static_cast<int64_t>((old - base) * inv_delta), current)) {
+            last = std::max(last, bn);
+            buckets[static_cast<size_t>(bn) & mask].push_back(n);
+          }
+        }
+      }
+    }
+    bucket.clear();
+    if (deadline && (current & 63) == 0 && MsSince(t0) > options.deadline_ms) {
+      *timed_out = true;
+      break;
+    }
+  }
+  return frozen;
+}
+
 FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time_point t0) {
   FmSummary summary;
   // Bucket width delta = bucket_width * h / F_max; a candidate exceeds the cell just frozen by at
@@ -325,68 +388,32 @@ FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time
   if (buckets_.size() < nb) buckets_.resize(nb);
   for (auto& b : buckets_) b.clear();
   const size_t mask = nb - 1;
-  const float inv_delta = static_cast<float>(1.0 / delta);
   std::fill(tent_.begin(), tent_.end(), kUnreached);
   state_.assign(blocked_.begin(), blocked_.end());  // 0 far or band, 1 blocked, 2 frozen
-  float* tent = tent_.data();
-  uint8_t* state = state_.data();
-  int64_t pending = 0;
-  // Bucket numbers are relative to the least source time so that they start near 0.
+  // Bucket numbers are relative to the least source time so that they start at 0.
   float base = kUnreached;
   for (const auto& sd : seeds_) base = std::min(base, sd.second);
+  last_bucket_ = 0;
   for (const auto& [c, time] : seeds_) {
-    if (time < tent[c]) {
-      tent[c] = time;
-      buckets_[static_cast<size_t>((time - base) * inv_delta) & mask].push_back(c);
-      ++pending;
+    if (time < tent_[c]) {
+      tent_[c] = time;
+      const int64_t b = static_cast<int64_t>((time - base) / delta);
+      last_bucket_ = std::max(last_bucket_, b);
+      buckets_[static_cast<size_t>(b) & mask].push_back(c);
     }
   }
-  const int32_t sy = sx_, sz = sx_ * sy_;
-  const bool second = options.order == 2;
-  const bool deadline = options.deadline_ms > 0.0;
-  int64_t frozen = 0;
-  float* t = t_.data();
-  std::vector<int32_t>* buckets = buckets_.data();
-  for (int64_t current = 0; pending > 0; ++current) {
-    std::vector<int32_t>& bucket = buckets[static_cast<size_t>(current) & mask];
-    for (size_t q = 0; q < bucket.size(); ++q) {
-      const int32_t c = bucket[q];
-      if (state[c] == 2) continue;  // a stale duplicate
-      state[c] = 2;
-      const float tc = tent[c];
-      t[c] = tc;
-      ++frozen;
-      const int32_t nbs[6] = {c - 1, c + 1, c - sy, c + sy, c - sz, c + sz};
-      for (int32_t nb_cell : nbs) {
-        if (state[nb_cell] != 0) continue;  // frozen or blocked
-        const float cand = second ? Solve2(nb_cell) : Solve1(nb_cell);
-        if (cand < tent[nb_cell]) {
-          // Re-queue only when the candidate moves the cell to an earlier bucket.
-          const int64_t b_new = std::max(static_cast<int64_t>((cand - base) * inv_delta), current);
-          const bool queued = tent[nb_cell] != kUnreached;
-          const int64_t b_old = queued ? std::max(static_cast<int64_t>((tent[nb_cell] - base) * inv_delta), current) : -1;
-          tent[nb_cell] = cand;
-          if (b_new != b_old) {
-            buckets[static_cast<size_t>(b_new) & mask].push_back(nb_cell);
-            ++pending;
-          }
-        }
-      }
-    }
-    pending -= static_cast<int64_t>(bucket.size());
-    bucket.clear();
-    if (deadline && (current & 63) == 0 && MsSince(t0) > options.deadline_ms) {
-      summary.status = FmStatus::kDeadlineExceeded;
-      summary.frozen = frozen;
-      summary.elapsed_ms = MsSince(t0);
-      summary.message = "deadline of " + std::to_string(options.deadline_ms) + " ms exceeded after " +
-                        std::to_string(frozen) + " frozen cells";
-      return summary;
-    }
-  }
-  summary.status = FmStatus::kSuccess;
+  bool timed_out = false;
+  const int64_t frozen = options.order == 2 ? MarchUntidy<2>(options, t0, delta, mask, base, &timed_out)
+                                            : MarchUntidy<1>(options, t0, delta, mask, base, &timed_out);
   summary.frozen = frozen;
   summary.elapsed_ms = MsSince(t0);
+  if (timed_out) {
+    summary.status = FmStatus::kDeadlineExceeded;
+    summary.message = "deadline of " + std::to_string(options.deadline_ms) + " ms exceeded after " +
+                      std::to_string(frozen) + " frozen cells";
+    return summary;
+  }
+  summary.status = FmStatus::kSuccess;
   summary.message = "success: " + std::to_string(frozen) + " cells frozen";
   return summary;
 }

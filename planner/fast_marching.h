@@ -97,7 +97,9 @@ class FastMarcher {
   };
   FmSummary RunHeap(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
   FmSummary RunUntidy(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
-  float Solve1(int32_t c) const;
+  template <int kOrder>
+  int64_t MarchUntidy(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0, double delta,
+                      size_t mask, float base, bool* timed_out);
   float Solve2(int32_t c) const;
   void Push(int32_t cell, float key);
   void Decrease(int32_t slot, float key);
@@ -112,8 +114,9 @@ class FastMarcher {
   std::vector<uint8_t> blocked_;  // padded: obstacle or padding
   std::vector<std::pair<int32_t, float>> seeds_;
   std::vector<uint8_t> state_;    // untidy: 0 far or band, 1 blocked, 2 frozen
-  std::vector<float> tent_;       // untidy: tentative times, padded
   std::vector<std::vector<int32_t>> buckets_;
+  int64_t last_bucket_ = 0;
+  std::vector<float> tent_;       // untidy: tentative times, padded
   float max_speed_ = 1.0f, min_speed_ = 1.0f;
 };
 

@@ -93,13 +93,15 @@ PlanSummary Fm2Planner::SetMap(std::shared_ptr<const VoxelMap> map) {
     }
   }
   const float sat = static_cast<float>(options_.saturation);
+  const float inv_sat = 1.0f / sat;
   const float vmin = static_cast<float>(options_.min_velocity);
   velocity_.resize(clearance->values.size());
-  const auto& occ = map->occupancy();
-  for (size_t c = 0; c < velocity_.size(); ++c) {
-    velocity_[c] = occ[c] ? 0.0f : std::max(std::min(clearance->values[c], sat) / sat, vmin);
-  }
-  marcher_.SetSpeed(velocity_.data());
+  const uint8_t* occ = map->occupancy().data();
+  const float* d = clearance->values.data();
+  float* w = velocity_.data();
+  const size_t n = velocity_.size();
+  for (size_t c = 0; c < n; ++c) w[c] = occ[c] ? 0.0f : std::max(std::min(d[c], sat) * inv_sat, vmin);
+  marcher_.SetSpeed(w);
   map_ = std::move(map);
   clearance_ = std::move(clearance);
   s.status = PlanStatus::kSuccess;

@@ -17,7 +17,7 @@ namespace wingman::planner {
 struct SmootherOptions {
   double spacing = 1.0;             // the path is resampled to points this far apart (cells)
   double smoothness_weight = 1.0;
-  double fidelity_weight = 0.08;
+  double fidelity_weight = 0.03;
   double clearance_weight = 5.0;
   double safety_margin = 1.5;       // cells from the nearest obstacle cell centre
   int max_iterations = 100;

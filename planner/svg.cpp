@@ -40,7 +40,8 @@ std::string RenderSvg(const VoxelMap& map, const std::vector<SvgLayer>& layers,
   const int nx = map.nx(), ny = map.ny(), nz = map.nz();
   const double scale = std::clamp(560.0 / std::max(nx, ny), 1.0, 12.0);
   const double pad = 30, top_w = nx * scale, top_h = ny * scale, side_h = nz * scale;
-  const double width = pad * 3 + top_w * 2, height = pad * 2 + 40 + std::max(top_h, side_h) + 24.0 * (layers.size() + markers.size()) / 2 + 30;
+  const double width = pad * 3 + top_w * 2;
+  const double height = pad + 20 + std::max(top_h, side_h) + 20.0 * ((layers.size() + markers.size() + 1) / 2) + 30;
   const int ground = [&] {
     // Layers that are fully occupied from the bottom (the ground) are not drawn as buildings.
     int g = 0;
@@ -64,6 +65,7 @@ std::string RenderSvg(const VoxelMap& map, const std::vector<SvgLayer>& layers,
   std::ostringstream o;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(width) << "\" height=\"" << Num(height)
     << "\" viewBox=\"0 0 " << Num(width) << " " << Num(height) << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  o << "<style>rect{shape-rendering:crispEdges}</style>\n";
   o << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   o << "<text x=\"" << pad << "\" y=\"20\" font-size=\"14\" font-weight=\"bold\">" << Esc(title) << "</text>\n";
   const double ox1 = pad, oy = pad + 20;
@@ -124,7 +126,7 @@ std::string RenderSvg(const VoxelMap& map, const std::vector<SvgLayer>& layers,
     }
     for (int h : seen) {
       o << "<rect x=\"" << Num(i * scale) << "\" y=\"" << Num((nz - h) * scale) << "\" width=\"" << Num(scale)
-        << "\" height=\"" << Num((h - ground) * scale) << "\" fill=\"#555\" fill-opacity=\"0.12\"/>\n";
+        << "\" height=\"" << Num((h - ground) * scale) << "\" fill=\"#555\" fill-opacity=\"0.08\"/>\n";
     }
   }
   draw(side_point);

@@ -1,0 +1,2 @@
+size: [10, ten, 5]
+boxes: []

@@ -1,0 +1,13 @@
+wingman_add_test(planner_tests
+  SOURCES fast_marching_test.cpp edt_test.cpp maps_test.cpp fm2_test.cpp smoother_test.cpp scenario_test.cpp
+  LIBS wingman_planner
+  LABELS unit)
+target_compile_definitions(planner_tests PRIVATE WINGMAN_TEST_MAPS="${WINGMAN_TEST_DATA}/maps")
+
+wingman_add_test(planner_cli_tests
+  SOURCES cmd_plan_test.cpp
+  LIBS wingman_common
+  LABELS unit)
+target_compile_definitions(planner_cli_tests PRIVATE WINGMAN_TEST_MAPS="${WINGMAN_TEST_DATA}/maps"
+                                                     WINGMAN_BINARY="$<TARGET_FILE:wingman>")
+add_dependencies(planner_cli_tests wingman)

@@ -1,0 +1,70 @@
+#include <gtest/gtest.h>
+
+#include "planner/edt.h"
+#include "planner/fm2.h"
+#include "planner/maps.h"
+#include "planner/random.h"
+
+namespace wingman::planner {
+namespace {
+
+TEST(Edt, ExactAgainstBruteForce) {
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    Rng rng(seed);
+    const int nx = rng.Int(1, 23), ny = rng.Int(1, 19), nz = rng.Int(1, 11);
+    VoxelMap map(nx, ny, nz);
+    const double p = rng.Uniform(0.005, 0.3);
+    for (auto& v : map.occupancy()) v = rng.Bernoulli(p) ? 1 : 0;
+    map.Set(rng.Int(0, nx - 1), rng.Int(0, ny - 1), rng.Int(0, nz - 1), true);
+    const ScalarField fast = ClearanceEdt(map), slow = ClearanceBruteForce(map);
+    ASSERT_EQ(fast.values.size(), slow.values.size());
+    for (size_t c = 0; c < fast.values.size(); ++c) {
+      ASSERT_NEAR(fast.values[c], slow.values[c], 1e-5) << "seed " << seed << " cell " << c;
+    }
+  }
+}
+
+TEST(Edt, CityAgainstBruteForce) {
+  CityOptions o;
+  o.nx = 30;
+  o.ny = 26;
+  o.nz = 10;
+  const VoxelMap map = GenerateCity(o, 3);
+  const ScalarField fast = ClearanceEdt(map), slow = ClearanceBruteForce(map);
+  for (size_t c = 0; c < fast.values.size(); ++c) ASSERT_NEAR(fast.values[c], slow.values[c], 1e-5);
+}
+
+TEST(Edt, EmptyMapHasNoObstacle) {
+  VoxelMap map(5, 4, 3);
+  for (float v : ClearanceEdt(map).values) EXPECT_EQ(v, kNoObstacleClearance);
+}
+
+TEST(Edt, MarchedFirstWaveApproximatesTheExactOne) {
+  auto map = std::make_shared<const VoxelMap>(GenerateCity(CityOptions{}, 1));
+  Fm2Options fo;
+  fo.first_wave = "fmm";
+  Fm2Planner marched(fo), exact;
+  ASSERT_TRUE(marched.SetMap(map).ok());
+  ASSERT_TRUE(exact.SetMap(map).ok());
+  const auto& a = marched.clearance()->values;
+  const auto& b = exact.clearance()->values;
+  // The marched front is first order: it errs by up to ~42% next to concave corners (where it
+  // treats two obstacle faces as one plane front: 1/sqrt(2) instead of 1) and is 0.21 cells off on
+  // average on the default city: one more reason the exact EDT is the default first wave.
+  double worst = 0, sum = 0;
+  int n = 0;
+  for (size_t c = 0; c < a.size(); ++c) {
+    if (b[c] == 0) {
+      EXPECT_EQ(a[c], 0.0f);
+      continue;
+    }
+    worst = std::max(worst, std::fabs(a[c] - b[c]) / double(b[c]));
+    sum += std::fabs(a[c] - b[c]);
+    ++n;
+  }
+  EXPECT_LE(worst, 0.45);
+  EXPECT_LE(sum / n, 0.3) << "mean absolute error, cells";
+}
+
+}  // namespace
+}  // namespace wingman::planner

@@ -1,0 +1,156 @@
+// The scenario generator places the conflict where asked; held-out starts are disjoint from the
+// training starts; held-out maps differ; everything is seeded.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "planner/path.h"
+#include "planner/scenario_generator.h"
+
+namespace wingman::planner {
+namespace {
+
+std::set<std::tuple<std::string, int, int, int>> StartCells(const std::vector<Scenario>& v) {
+  std::set<std::tuple<std::string, int, int, int>> out;
+  for (const auto& s : v) {
+    out.insert({s.map_id, static_cast<int>(std::lround(s.start.x())), static_cast<int>(std::lround(s.start.y())),
+                static_cast<int>(std::lround(s.start.z()))});
+  }
+  return out;
+}
+
+void CheckScenario(const Scenario& s, const ScenarioOptions& o) {
+  ASSERT_TRUE(s.map);
+  ASSERT_TRUE(s.clearance);
+  ASSERT_EQ(s.masters.size(), 1u);
+  const MasterTrack& m = s.masters.front();
+  ASSERT_GE(s.slave_path.size(), 10u);
+  EXPECT_EQ(s.slave_path.front(), s.start);
+  EXPECT_EQ(s.slave_path.back(), s.goal);
+  EXPECT_GE(s.start.z(), o.band_min);
+  EXPECT_LE(s.start.z(), o.band_max);
+  EXPECT_GE(s.goal.z(), o.band_min);
+  EXPECT_LE(s.goal.z(), o.band_max);
+  EXPECT_GE(s.clearance->Interpolate(s.start), o.endpoint_clearance);
+  EXPECT_TRUE(CollisionFree(*s.map, s.slave_path, 0.05));
+  EXPECT_TRUE(CollisionFree(*s.map, m.path, 0.05));
+  for (size_t i = 1; i < s.slave_path.size(); ++i) EXPECT_LE((s.slave_path[i] - s.slave_path[i - 1]).norm(), 1.0 + 1e-9);
+  // The conflict: the closest approach of the paths, within 2 cells, at the asked-for fraction.
+  const Approach ap = ClosestApproach(s.slave_path, m.path);
+  EXPECT_LE(ap.distance, o.conflict_distance + 1e-9);
+  EXPECT_NEAR(ap.arclength_a, s.conflict_arclength, 1e-9);
+  EXPECT_LE((ap.point_a - s.conflict_point).norm(), 1e-9);
+  const auto [lo, hi] = o.Range(s.place);
+  const double frac = s.conflict_arclength / Length(s.slave_path);
+  EXPECT_GE(frac, lo) << ToString(s.place);
+  EXPECT_LE(frac, hi) << ToString(s.place);
+  // Timing: flown at constant speeds, the master is at the conflict when the slave is.
+  const double t_conflict = s.conflict_arclength / o.slave_speed;
+  const double master_s = m.start_offset + m.speed * t_conflict;
+  const auto ms = ArcLengths(m.path);
+  const Eigen::Vector3d master_at = PointAt(m.path, ms, master_s);
+  EXPECT_LE((master_at - s.conflict_point).norm(), o.conflict_distance + 1e-6);
+  EXPECT_NEAR(master_s, ap.arclength_b, 1e-9);
+}
+
+TEST(Scenarios, SmallLibraryPlacesConflictsWhereAsked) {
+  const ScenarioOptions o = ScenarioOptions::Small();
+  ScenarioLibrary lib(o, 1);
+  const auto& train = lib.Train();
+  ASSERT_EQ(train.size(), 3u * o.train_per_place);
+  int per_place[3] = {0, 0, 0};
+  for (const auto& s : train) {
+    CheckScenario(s, o);
+    ++per_place[static_cast<int>(s.place)];
+    EXPECT_EQ(s.map_id, "city:seed=1");
+    EXPECT_EQ(lib.StartSet(s.map_id, s.map->Index(int(s.start.x()), int(s.start.y()), int(s.start.z()))), ScenarioSet::kTrain);
+  }
+  for (int c : per_place) EXPECT_EQ(c, o.train_per_place);
+}
+
+TEST(Scenarios, HeldOutStartsAreDisjointFromTraining) {
+  const ScenarioOptions o = ScenarioOptions::Small();
+  ScenarioLibrary lib(o, 1);
+  const auto& held = lib.HeldOut();
+  ASSERT_EQ(held.size(), static_cast<size_t>(o.held_out));
+  for (const auto& s : held) {
+    CheckScenario(s, o);
+    EXPECT_EQ(lib.StartSet(s.map_id, s.map->Index(int(s.start.x()), int(s.start.y()), int(s.start.z()))), ScenarioSet::kHeldOut);
+  }
+  const auto a = StartCells(lib.Train()), b = StartCells(held);
+  for (const auto& c : b) EXPECT_EQ(a.count(c), 0u);
+  // Disjoint by construction: a bigger training set on the same seed never uses a held-out start.
+  ScenarioOptions bigger = o;
+  bigger.train_per_place = 12;
+  bigger.starts_per_setup = 6;
+  bigger.places = {"middle"};
+  ScenarioLibrary big(bigger, 1);
+  for (const auto& c : StartCells(big.Train())) EXPECT_EQ(b.count(c), 0u);
+}
+
+TEST(Scenarios, HeldOutMapsAreOtherCities) {
+  const ScenarioOptions o = ScenarioOptions::Small();
+  ScenarioLibrary lib(o, 1);
+  const auto& maps = lib.HeldOutMaps();
+  ASSERT_EQ(maps.size(), 3u * o.held_out_map_per_place * o.held_out_maps.size());
+  for (const auto& s : maps) {
+    CheckScenario(s, o);
+    EXPECT_EQ(std::count(o.train_maps.begin(), o.train_maps.end(), s.map_id), 0);
+    EXPECT_NE(s.map->occupancy(), lib.Train().front().map->occupancy());
+  }
+}
+
+TEST(Scenarios, SeededAndDeterministic) {
+  const ScenarioOptions o = ScenarioOptions::Small();
+  ScenarioLibrary a(o, 7), b(o, 7), c(o, 8);
+  ASSERT_EQ(a.Train().size(), b.Train().size());
+  bool differs = false;
+  for (size_t i = 0; i < a.Train().size(); ++i) {
+    EXPECT_EQ(a.Train()[i].start, b.Train()[i].start);
+    EXPECT_EQ(a.Train()[i].goal, b.Train()[i].goal);
+    EXPECT_EQ(a.Train()[i].slave_path, b.Train()[i].slave_path);
+    differs |= a.Train()[i].start != c.Train()[i].start;
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(Scenarios, EachPlaceOnRequest) {
+  ScenarioOptions o = ScenarioOptions::Small();
+  for (ConflictPlace place : {ConflictPlace::kNearStart, ConflictPlace::kMiddle, ConflictPlace::kNearGoal}) {
+    const auto v = GenerateScenarios("city:seed=2", place, 4, o, 3);
+    ASSERT_EQ(v.size(), 4u);
+    for (const auto& s : v) {
+      EXPECT_EQ(s.place, place);
+      CheckScenario(s, o);
+    }
+  }
+}
+
+TEST(Scenarios, OptionsAreValidated) {
+  ScenarioOptions o;
+  o.places = {"somewhere"};
+  EXPECT_THROW(ScenarioLibrary(o, 1), std::invalid_argument);
+  o = ScenarioOptions{};
+  o.middle = {0.6, 0.4};
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  ConflictPlace p;
+  EXPECT_TRUE(ParseConflictPlace("near-goal", &p));
+  EXPECT_EQ(p, ConflictPlace::kNearGoal);
+  EXPECT_STREQ(ToString(ConflictPlace::kNearStart), "near-start");
+  EXPECT_FALSE(ParseConflictPlace("neargoal", &p));
+}
+
+TEST(Scenarios, ClearanceFieldInterpolates) {
+  ScalarField f;
+  f.nx = 2;
+  f.ny = 2;
+  f.nz = 2;
+  f.values = {0, 1, 2, 3, 4, 5, 6, 7};  // value = i + 2j + 4k
+  EXPECT_DOUBLE_EQ(f.Interpolate(Eigen::Vector3d(0.5, 0.5, 0.5)), 3.5);
+  EXPECT_DOUBLE_EQ(f.Interpolate(Eigen::Vector3d(0.25, 1, 0)), 2.25);
+  EXPECT_DOUBLE_EQ(f.Interpolate(Eigen::Vector3d(-3, -3, 9)), 4.0) << "clamped to the border";
+}
+
+}  // namespace
+}  // namespace wingman::planner
