@@ -1,0 +1,187 @@
+// Planner benchmarks: the exact EDT (FM²'s first wave), one Fast Marching wave (untidy and heap
+// queues) and the full FM² plan (EDT + W + second wave + descent) on the same city at three
+// resolutions: 70x70x20, 140x140x40, 280x280x80 cells (every length of the city scaled with the
+// grid, so that the three are one city sampled ever finer).
+//
+//   wingman_bench_planner [google benchmark flags]
+//   wingman_bench_planner --export DIR   writes DIR/grid<N>_{occupancy,velocity,arrival}.npy and
+//                                        DIR/grids.json for bench/peers/skfmm_fm2.py, then exits
+#include <benchmark/benchmark.h>
+#include <nlohmann/json.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "planner/edt.h"
+#include "planner/fm2.h"
+#include "planner/maps.h"
+
+namespace wingman::planner {
+namespace {
+
+constexpr int kScales[3] = {1, 2, 4};
+
+CityOptions ScaledCity(int s) {
+  CityOptions o;
+  o.nx *= s;
+  o.ny *= s;
+  o.nz *= s;
+  o.block_min *= s;
+  o.block_max *= s;
+  o.street_min *= s;
+  o.street_max *= s;
+  o.height_min *= s;
+  o.height_max *= s;
+  o.low_min *= s;
+  o.low_max *= s;
+  return o;
+}
+
+Fm2Options ScaledFm2(int s) {
+  Fm2Options o;
+  o.saturation *= s;
+  return o;
+}
+
+struct Grid {
+  std::shared_ptr<const VoxelMap> map;
+  Eigen::Vector3d start, goal;
+};
+
+// The city of scale s, and a start and goal at opposite corners in open air (clearance >= 1.5
+// saturation), at a third of the height.
+const Grid& GetGrid(int s) {
+  static std::map<int, Grid> grids;
+  auto it = grids.find(s);
+  if (it != grids.end()) return it->second;
+  Grid g;
+  g.map = std::make_shared<const VoxelMap>(GenerateCity(ScaledCity(s), 1));
+  const ScalarField c = ClearanceEdt(*g.map);
+  const double want = 1.5 * ScaledFm2(s).saturation;
+  auto find = [&](int i0, int j0, int di) {
+    const int k = g.map->nz() / 3;
+    for (int r = 0; r < g.map->nx(); ++r)
+      for (int dj = 0; dj <= r; ++dj) {
+        const int i = i0 + di * r, j = j0 + di * dj;
+        if (g.map->InBounds(i, j, k) && c.At(i, j, k) >= want) return Eigen::Vector3d(i, j, k);
+      }
+    return Eigen::Vector3d(i0, j0, k);
+  };
+  g.start = find(2 * s, 2 * s, 1);
+  g.goal = find(g.map->nx() - 1 - 2 * s, g.map->ny() - 1 - 2 * s, -1);
+  return grids.emplace(s, g).first->second;
+}
+
+void Counters(benchmark::State& state, int64_t cells) {
+  state.counters["cells"] = static_cast<double>(cells);
+  state.counters["ns_per_cell"] = benchmark::Counter(static_cast<double>(cells),
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+
+void BM_Edt(benchmark::State& state) {
+  const Grid& g = GetGrid(kScales[state.range(0)]);
+  for (auto _ : state) benchmark::DoNotOptimize(ClearanceEdt(*g.map));
+  Counters(state, g.map->cells());
+}
+
+void BM_Fmm(benchmark::State& state, const char* queue) {
+  const int s = kScales[state.range(0)];
+  const Grid& g = GetGrid(s);
+  Fm2Options o = ScaledFm2(s);
+  o.marching.queue = queue;
+  Fm2Planner planner(o);
+  planner.SetMap(g.map);
+  bool flip = false;
+  for (auto _ : state) {
+    // Alternate between two goals so that the cached arrival time is never reused.
+    const PlanSummary r = planner.SetGoal(g.goal + Eigen::Vector3d(0, 0, flip ? 1 : 0));
+    flip = !flip;
+    if (!r.ok()) state.SkipWithError(r.message.c_str());
+  }
+  Counters(state, g.map->cells());
+}
+
+void BM_Fm2(benchmark::State& state, const char* queue) {
+  const int s = kScales[state.range(0)];
+  const Grid& g = GetGrid(s);
+  Fm2Options o = ScaledFm2(s);
+  o.marching.queue = queue;
+  Fm2Planner planner(o);
+  for (auto _ : state) {
+    planner.SetMap(g.map);  // drops the cached W and T: both waves every iteration
+    const PlanResult r = planner.Plan(g.start, g.goal);
+    if (!r.summary.ok()) state.SkipWithError(r.summary.message.c_str());
+    benchmark::DoNotOptimize(r.path.data());
+  }
+  Counters(state, g.map->cells());
+}
+
+BENCHMARK(BM_Edt)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Fmm, untidy, "untidy")->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Fmm, heap, "heap")->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Fm2, untidy, "untidy")->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Fm2, heap, "heap")->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
+// .npy (version 1.0), C order, shape (nz, ny, nx): our storage is x fastest.
+void WriteNpy(const std::filesystem::path& path, const char* descr, const void* data, size_t bytes, const VoxelMap& m) {
+  std::string header = std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (" +
+                       std::to_string(m.nz()) + ", " + std::to_string(m.ny()) + ", " + std::to_string(m.nx()) + "), }";
+  const size_t total = 10 + header.size() + 1;
+  header.append((64 - total % 64) % 64, ' ');
+  header.push_back('\n');
+  std::ofstream out(path, std::ios::binary);
+  out.write("\x93NUMPY\x01\x00", 8);
+  const uint16_t len = static_cast<uint16_t>(header.size());
+  out.write(reinterpret_cast<const char*>(&len), 2);
+  out << header;
+  out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
+}
+
+int Export(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  nlohmann::json grids = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) {
+    const int s = kScales[i];
+    const Grid& g = GetGrid(s);
+    Fm2Planner planner(ScaledFm2(s));
+    planner.SetMap(g.map);
+    const PlanSummary r = planner.SetGoal(g.goal);
+    if (!r.ok()) {
+      std::cerr << "export: " << r.message << "\n";
+      return 1;
+    }
+    std::vector<float> arrival;
+    planner.ExportArrival(&arrival);
+    for (float& t : arrival)
+      if (t == kUnreached) t = -1.0f;
+    const std::string name = "grid" + std::to_string(g.map->cells());
+    WriteNpy(dir / (name + "_occupancy.npy"), "|u1", g.map->occupancy().data(), g.map->occupancy().size(), *g.map);
+    WriteNpy(dir / (name + "_velocity.npy"), "<f4", planner.velocity().data(), planner.velocity().size() * 4, *g.map);
+    WriteNpy(dir / (name + "_arrival.npy"), "<f4", arrival.data(), arrival.size() * 4, *g.map);
+    grids.push_back({{"name", name},
+                     {"cells", g.map->cells()},
+                     {"shape", {g.map->nz(), g.map->ny(), g.map->nx()}},
+                     {"goal", {g.goal.z(), g.goal.y(), g.goal.x()}},
+                     {"saturation", planner.options().saturation},
+                     {"min_velocity", planner.options().min_velocity}});
+  }
+  std::ofstream(dir / "grids.json") << grids.dump(1) << "\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace wingman::planner
+
+int main(int argc, char** argv) {
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--export") == 0) return wingman::planner::Export(argv[i + 1]);
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
