@@ -51,7 +51,7 @@ namespace {
 
 std::vector<std::string> KeysOf(const YAML::Node& map) {
   std::vector<std::string> keys;
-  for (const auto& kv : map) keys.push_back(kv.first.as<std::string>());
+  for (const auto& kv : map) keys.push_back(kv.first.Scalar());
   return keys;
 }
 
@@ -66,7 +66,12 @@ void MergeChecked(YAML::Node base, const YAML::Node& overlay, const std::string&
                       std::to_string(overlay.Mark().line + 1) + ")");
   }
   for (const auto& kv : overlay) {
-    const std::string name = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) {
+      throw ConfigError(source + ": a key" +
+                        (prefix.empty() ? std::string() : " under '" + prefix + "'") + " (line " +
+                        std::to_string(kv.first.Mark().line + 1) + ") is not a plain name");
+    }
+    const std::string name = kv.first.Scalar();
     const std::string key = prefix.empty() ? name : prefix + "." + name;
     const YAML::Node& const_base = base;
     if (!const_base[name]) {

@@ -271,13 +271,19 @@ std::string PrintConfig(Options& options) {
 template <class Options>
 Options ResolveConfig(const std::string& file, const std::vector<std::string>& sets,
                       Options defaults = Options{}) {
-  YAML::Node tree = EncodeConfig(defaults);
-  if (!file.empty()) MergeChecked(tree, LoadYamlFile(file), "", "config file '" + file + "'");
-  for (const auto& s : sets) ApplySet(tree, s);
-  Options out = defaults;
-  ConfigDecoder decoder(tree, "");
-  out.Visit(decoder);
-  return out;
+  try {
+    YAML::Node tree = EncodeConfig(defaults);
+    if (!file.empty()) MergeChecked(tree, LoadYamlFile(file), "", "config file '" + file + "'");
+    for (const auto& s : sets) ApplySet(tree, s);
+    Options out = defaults;
+    ConfigDecoder decoder(tree, "");
+    out.Visit(decoder);
+    return out;
+  } catch (const YAML::Exception& e) {
+    // Anything yaml-cpp rejects that the checks above did not name is still bad input.
+    throw ConfigError((file.empty() ? std::string("--set") : "config file '" + file + "'") +
+                      ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
 }
 
 }  // namespace wingman

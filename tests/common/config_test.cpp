@@ -117,3 +117,20 @@ TEST(Config, PrintedConfigRoundTripsExactly) {
 
 }  // namespace
 }  // namespace wingman
+
+namespace wingman {
+namespace {
+
+// Found by the config fuzzer: a key that is not a scalar (here a tagged flow key) must be a
+// ConfigError naming the file, not a yaml-cpp exception.
+TEST(Config, NonScalarKeyIsAConfigError) {
+  const auto file = WriteTemp("wingman_cfg_e.yaml", "{seed: 1,!run: [1, 2, 3]}\n");
+  const std::string msg = ErrorOf([&] { ResolveConfig<Outer>(file.string(), {}); });
+  EXPECT_NE(msg.find(file.string()), std::string::npos) << msg;
+  const auto map_key = WriteTemp("wingman_cfg_f.yaml", "? [a, b]\n: 3\n");
+  EXPECT_NE(ErrorOf([&] { ResolveConfig<Outer>(map_key.string(), {}); }).find("not a plain name"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace wingman
