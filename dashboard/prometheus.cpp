@@ -71,11 +71,12 @@ void PrometheusWriter::Sample(const Labels& labels, double value) {
     text_ += "{";
     for (size_t i = 0; i < labels.size(); ++i) {
       if (i) text_ += ",";
-      text_ += labels[i].first + "=\"" + EscapeLabelValue(labels[i].second) + "\"";
+      text_.append(labels[i].first).append("=\"");
+      text_.append(EscapeLabelValue(labels[i].second)).append("\"");
     }
     text_ += "}";
   }
-  text_ += " " + FormatValue(value) + "\n";
+  text_.append(" ").append(FormatValue(value)).append("\n");
 }
 
 namespace {
