@@ -18,7 +18,7 @@ WINGMAN_BUILD_PACKAGES=(
 # Extra packages for the full test suite (benchmark peers, browser test, report figures).
 WINGMAN_TEST_PACKAGES=(
   python3 python3-scikit-fmm python3-numpy python3-torch
-  chromium nodejs npm gnuplot-nox prometheus openssl iproute2 clang libclang-rt-14-dev
+  chromium nodejs gnuplot-nox prometheus openssl iproute2 clang libclang-rt-14-dev
 )
 
 log() { printf '\033[1m[wingman]\033[0m %s\n' "$*" >&2; }
@@ -44,6 +44,8 @@ ensure_packages() {
 
 # ensure_node_modules: npm packages used by the browser test (playwright-core drives Debian's chromium).
 ensure_node_modules() {
+  # NodeSource's nodejs bundles npm (and conflicts with Debian's npm package); Debian's does not.
+  if ! command -v npm >/dev/null 2>&1; then ensure_packages npm; fi
   local dir="$WINGMAN_ROOT/tests/browser"
   if [ -f "$dir/package.json" ] && [ ! -d "$dir/node_modules/playwright-core" ]; then
     log "installing npm packages for the browser test"
