@@ -81,7 +81,7 @@ std::string RenderSvg(const VoxelMap& map, const std::vector<SvgLayer>& layers,
       while (e < nx && height_map[e + static_cast<size_t>(nx) * j] == h) ++e;
       if (h > 0) {
         o << "<rect x=\"" << Num(i * scale) << "\" y=\"" << Num((ny - 1 - j) * scale) << "\" width=\""
-          << Num((e - i) * scale) << "\" height=\"" << Num(scale) << "\" fill=\"" << Shade(h, nz) << "\"/>\n";
+          << Num((e - i) * scale) << "\" height=\"" << Num(scale + 0.6) << "\" fill=\"" << Shade(h, nz) << "\"/>\n";
       }
       i = e;
     }
