@@ -14,6 +14,12 @@ option(WINGMAN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(WINGMAN_BUILD_BENCH "Build the Google Benchmark suites" ON)
 
 add_compile_options(-Wall -Wextra)
+
+# ccache (Debian's, installed by deploy/lib.sh) makes rebuilds in several build folders cheap.
+find_program(WINGMAN_CCACHE ccache)
+if(WINGMAN_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${WINGMAN_CCACHE})
+endif()
 if(WINGMAN_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -8,7 +8,7 @@ BUILD_DIR="${WINGMAN_BUILD_DIR:-$WINGMAN_ROOT/build}"
 
 # Debian packages the build and the tests need. Keep this list the single source of truth.
 WINGMAN_BUILD_PACKAGES=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git ccache
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev libceres-dev liboctomap-dev
   libgtest-dev libgmock-dev libbenchmark-dev
