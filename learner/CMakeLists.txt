@@ -8,6 +8,7 @@ set(WINGMAN_LEARNER_SOURCES
   nn/init.cpp
   nn/network.cpp
   nn/checkpoint.cpp
+  learner_state.cpp
   replay.cpp
   exploration.cpp
   q_learning.cpp

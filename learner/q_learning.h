@@ -86,6 +86,10 @@ class QLearner {
   const DqnOptions& options() const { return options_; }
   uint64_t updates() const { return updates_; }
   uint64_t rejected_batches() const { return rejected_; }
+  // Resuming from a training checkpoint (learner/learner_state.h).
+  const nn::Optimizer& optimizer() const { return optimizer_; }
+  nn::Optimizer& mutable_optimizer() { return optimizer_; }
+  void SetCounters(uint64_t updates, uint64_t rejected) { updates_ = updates, rejected_ = rejected; }
 
  protected:
   // The shared second half of Update: given Q(s_j, .) of the online network (from its last

@@ -185,6 +185,141 @@ void ReplayBuffer::UpdatePriorities(std::span<const int64_t> indices, std::span<
   }
 }
 
+// ---- checkpoint bytes ----------------------------------------------------------------------------
+//   u32 obs_dim, i64 capacity, u8 prioritized, i64 next, size, added, rejected, f64 max_priority,
+//   then for the first `size` slots: obs [size, obs_dim] f32, next_obs [size, obs_dim] f32,
+//   actions [size] i32, rewards [size] f32, terminal [size] u8, nsteps [size] u8 and, when
+//   prioritized, priorities [size] f64. The slots 0..size-1 are exactly the filled ones.
+
+namespace {
+
+template <class T>
+void PutRaw(std::string& out, const T* data, size_t n) {
+  out.append(reinterpret_cast<const char*>(data), n * sizeof(T));
+}
+
+class BytesIn {
+ public:
+  explicit BytesIn(std::string_view bytes) : bytes_(bytes) {}
+  template <class T>
+  void Read(T* data, uint64_t n, const char* what) {
+    if (n > (bytes_.size() - pos_) / sizeof(T)) {
+      throw std::invalid_argument(std::string("replay state truncated: ") + what + " needs " +
+                                  std::to_string(n * sizeof(T)) + " bytes at offset " +
+                                  std::to_string(pos_) + ", " +
+                                  std::to_string(bytes_.size() - pos_) + " left");
+    }
+    std::memcpy(data, bytes_.data() + pos_, n * sizeof(T));
+    pos_ += n * sizeof(T);
+  }
+  template <class T>
+  T Get(const char* what) {
+    T v;
+    Read(&v, 1, what);
+    return v;
+  }
+  size_t left() const { return bytes_.size() - pos_; }
+
+ private:
+  std::string_view bytes_;
+  size_t pos_ = 0;
+};
+
+}  // namespace
+
+std::string ReplayBuffer::Serialize() const {
+  std::string out;
+  const uint32_t d = static_cast<uint32_t>(obs_dim_);
+  const uint8_t prio = tree_ ? 1 : 0;
+  PutRaw(out, &d, 1);
+  PutRaw(out, &capacity_, 1);
+  PutRaw(out, &prio, 1);
+  for (const int64_t* v : {&next_, &size_, &added_, &rejected_}) PutRaw(out, v, 1);
+  PutRaw(out, &max_priority_, 1);
+  const size_t n = static_cast<size_t>(size_);
+  PutRaw(out, obs_.get(), n * obs_dim_);
+  PutRaw(out, next_obs_.get(), n * obs_dim_);
+  PutRaw(out, actions_.get(), n);
+  PutRaw(out, rewards_.get(), n);
+  PutRaw(out, terminal_.get(), n);
+  PutRaw(out, nsteps_.get(), n);
+  if (tree_) {
+    for (size_t i = 0; i < n; ++i) {
+      const double p = tree_->Get(static_cast<int64_t>(i));
+      PutRaw(out, &p, 1);
+    }
+  }
+  return out;
+}
+
+void ReplayBuffer::Restore(std::string_view bytes, int32_t num_actions) {
+  BytesIn in(bytes);
+  const auto d = in.Get<uint32_t>("obs_dim");
+  const auto capacity = in.Get<int64_t>("capacity");
+  const auto prio = in.Get<uint8_t>("prioritized");
+  if (static_cast<int>(d) != obs_dim_ || capacity != capacity_ || (prio != 0) != prioritized()) {
+    throw std::invalid_argument(
+        "replay state of obs_dim " + std::to_string(d) + ", capacity " + std::to_string(capacity) +
+        ", prioritized " + std::to_string(prio) + " does not fit this buffer (obs_dim " +
+        std::to_string(obs_dim_) + ", capacity " + std::to_string(capacity_) + ", prioritized " +
+        std::to_string(prioritized()) + ")");
+  }
+  int64_t next = in.Get<int64_t>("next"), size = in.Get<int64_t>("size");
+  int64_t added = in.Get<int64_t>("added"), rejected = in.Get<int64_t>("rejected");
+  const double max_priority = in.Get<double>("max_priority");
+  if (size < 0 || size > capacity_ || next < 0 || next >= capacity_ || added < size ||
+      rejected < 0 || (size < capacity_ && next != size) || !std::isfinite(max_priority) ||
+      max_priority <= 0) {
+    throw std::invalid_argument("replay state inconsistent: next " + std::to_string(next) +
+                                ", size " + std::to_string(size) + ", added " +
+                                std::to_string(added) + ", capacity " + std::to_string(capacity_));
+  }
+  const auto n = static_cast<uint64_t>(size);
+  const uint64_t expected = n * (2 * d * sizeof(float) + sizeof(int32_t) + sizeof(float) + 2 +
+                                 (prio ? sizeof(double) : 0));
+  if (in.left() != expected) {
+    throw std::invalid_argument("replay state of " + std::to_string(n) + " transitions holds " +
+                                std::to_string(in.left()) + " bytes of data, expected " +
+                                std::to_string(expected));
+  }
+  in.Read(obs_.get(), n * d, "obs");
+  in.Read(next_obs_.get(), n * d, "next_obs");
+  in.Read(actions_.get(), n, "actions");
+  in.Read(rewards_.get(), n, "rewards");
+  in.Read(terminal_.get(), n, "terminal");
+  in.Read(nsteps_.get(), n, "nsteps");
+  const size_t values = n * d;
+  if (!AllFinite({obs_.get(), values}) || !AllFinite({next_obs_.get(), values}) ||
+      !AllFinite({rewards_.get(), static_cast<size_t>(n)})) {
+    size_ = next_ = 0;
+    throw std::invalid_argument("replay state holds a non-finite observation or reward");
+  }
+  for (uint64_t i = 0; i < n; ++i) {
+    if (actions_[i] < 0 || actions_[i] >= num_actions || terminal_[i] > 1 || nsteps_[i] < 1) {
+      size_ = next_ = 0;
+      throw std::invalid_argument("replay state: slot " + std::to_string(i) + " has action " +
+                                  std::to_string(actions_[i]) + " (of " +
+                                  std::to_string(num_actions) + "), terminal " +
+                                  std::to_string(terminal_[i]) + ", nsteps " +
+                                  std::to_string(nsteps_[i]));
+    }
+  }
+  if (tree_) {
+    tree_ = std::make_unique<SumTree>(capacity_);
+    for (uint64_t i = 0; i < n; ++i) {
+      const double p = in.Get<double>("priority");
+      if (!std::isfinite(p) || p < 0) {
+        size_ = next_ = 0;
+        throw std::invalid_argument("replay state: priority " + std::to_string(p) + " of slot " +
+                                    std::to_string(i) + " is not a finite value >= 0");
+      }
+      tree_->Set(static_cast<int64_t>(i), p);
+    }
+  }
+  next_ = next, size_ = size, added_ = added, rejected_ = rejected;
+  max_priority_ = max_priority;
+}
+
 // ---- n-step returns ------------------------------------------------------------------------------
 
 NStepAccumulator::NStepAccumulator(int streams, int n, double gamma, int obs_dim)

@@ -14,6 +14,8 @@
 #include <memory>
 #include <random>
 #include <span>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/messages.h"
@@ -99,6 +101,13 @@ class ReplayBuffer {
   double priority(int64_t slot) const { return tree_ ? tree_->Get(slot) : 1.0; }
   // Bytes reserved for the storage (transitions + sum tree), the figure reported at start-up.
   int64_t memory_bytes() const;
+  // The stored transitions, priorities and counters as little-endian bytes (training checkpoints,
+  // learner/learner_state.h), and back. Restore throws std::invalid_argument naming the problem
+  // when the bytes are malformed, hold a value no Add would store or an action outside
+  // [0, num_actions), or were saved from a buffer of another obs_dim or capacity (the buffer is
+  // then left empty, or unchanged when the header does not fit).
+  std::string Serialize() const;
+  void Restore(std::string_view bytes, int32_t num_actions);
 
  private:
   int obs_dim_;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -28,6 +29,18 @@ Optimizer::Optimizer(int64_t parameter_count, const OptimizerOptions& options)
   }
   m_.assign(adam_ ? parameter_count : 0, 0.0f);
   v_.assign(parameter_count, 0.0f);
+}
+
+void Optimizer::SetState(int64_t steps, std::span<const float> m, std::span<const float> v) {
+  if (steps < 0 || m.size() != m_.size() || v.size() != v_.size()) {
+    throw std::invalid_argument("optimizer state: step " + std::to_string(steps) + ", " +
+                                std::to_string(m.size()) + " and " + std::to_string(v.size()) +
+                                " moments, this optimiser has " + std::to_string(m_.size()) +
+                                " and " + std::to_string(v_.size()));
+  }
+  t_ = steps;
+  std::copy(m.begin(), m.end(), m_.begin());
+  std::copy(v.begin(), v.end(), v_.begin());
 }
 
 void Optimizer::Step(std::span<float> params, std::span<const float> grads) {

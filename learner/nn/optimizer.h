@@ -34,6 +34,11 @@ class Optimizer {
   void Step(std::span<float> params, std::span<const float> grads);
   int64_t steps() const { return t_; }
   const OptimizerOptions& options() const { return options_; }
+  // The state a training checkpoint keeps (learner/learner_state.h): t and the moments.   [P]
+  std::span<const float> first_moment() const { return {m_.data(), m_.size()}; }
+  std::span<const float> second_moment() const { return {v_.data(), v_.size()}; }
+  // Restores a saved state; throws std::invalid_argument if a size does not fit this optimiser.
+  void SetState(int64_t steps, std::span<const float> m, std::span<const float> v);
 
  private:
   OptimizerOptions options_;
