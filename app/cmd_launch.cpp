@@ -249,8 +249,8 @@ int RunLaunch(const LaunchArgs& args) {
 CommandRun Setup(CLI::App& cmd) {
   auto args = std::make_shared<LaunchArgs>();
   AddConfigOptions(cmd, args->config);
-  cmd.add_option("--algo", args->algo, "dqn | ddqn | dueling (sets train.algo)")
-      ->check(CLI::IsMember({"dqn", "ddqn", "dueling"}));
+  cmd.add_option("--algo", args->algo, "dqn | ddqn | dueling | a2c | a3c | ppo (sets train.algo)")
+      ->check(CLI::IsMember({"dqn", "ddqn", "dueling", "a2c", "a3c", "ppo"}));
   cmd.add_option("--workers", args->workers, "worker processes (sets launch.workers)")
       ->check(CLI::Range(1, 256));
   cmd.add_option("--envs-per-worker", args->envs_per_worker,

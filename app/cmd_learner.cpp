@@ -13,6 +13,7 @@
 #include <random>
 
 #include "app/command.h"
+#include "app/distributed_on_policy.h"
 #include "app/learner_env.h"
 #include "common/run_dir.h"
 #include "learner/nn/checkpoint.h"
@@ -135,7 +136,7 @@ int RunLearner(const LearnerArgs& args) {
                       "': the learner process talks to workers over DDS (inproc is `wingman "
                       "train`)");
   }
-  if (config.replay.n_step != 1) {
+  if (!IsOnPolicyAlgo(config.train.algo) && config.replay.n_step != 1) {
     throw ConfigError("replay.n_step = " + std::to_string(config.replay.n_step) +
                       ": n-step returns are not computed over DDS (workers send one-step "
                       "transitions); use 1");
@@ -149,6 +150,9 @@ int RunLearner(const LearnerArgs& args) {
   JsonlWriter metrics(dir.metrics_file());
   ::signal(SIGINT, OnSignal);
   ::signal(SIGTERM, OnSignal);
+  if (IsOnPolicyAlgo(config.train.algo)) {  // A3C / A2C / PPO: app/distributed_on_policy.h
+    return RunOnPolicyLearnerProcess(config, dir, args.run_id, metrics, LogProgress, g_stop);
+  }
 
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
   auto eval_set = MakeScenarioSet(library, config, config.eval.set);
@@ -211,8 +215,8 @@ int RunLearner(const LearnerArgs& args) {
 CommandRun Setup(CLI::App& cmd) {
   auto args = std::make_shared<LearnerArgs>();
   AddConfigOptions(cmd, args->config);
-  cmd.add_option("--algo", args->algo, "dqn | ddqn | dueling (sets train.algo)")
-      ->check(CLI::IsMember({"dqn", "ddqn", "dueling"}));
+  cmd.add_option("--algo", args->algo, "dqn | ddqn | dueling | a2c | a3c | ppo (sets train.algo)")
+      ->check(CLI::IsMember({"dqn", "ddqn", "dueling", "a2c", "a3c", "ppo"}));
   cmd.add_option("--run-dir", args->run_dir, "run folder (default: run.dir/learner-<date>)");
   cmd.add_option("--run-id", args->run_id, "run id: samples of other runs are ignored")->required();
   return [args] { return RunLearner(*args); };

@@ -13,6 +13,7 @@
 #include <cstring>
 
 #include "app/command.h"
+#include "app/distributed_on_policy.h"
 #include "app/learner_env.h"
 #include "common/run_dir.h"
 #include "learner/exploration.h"
@@ -117,6 +118,9 @@ int RunWorker(const WorkerArgs& args) {
   SetupLogging("", config.run.log_level);  // the launcher writes our output to logs/worker-I.log
   ::signal(SIGINT, OnSignal);
   ::signal(SIGTERM, OnSignal);
+  if (IsOnPolicyAlgo(config.train.algo)) {  // A3C / A2C / PPO: app/distributed_on_policy.h
+    return RunOnPolicyWorkerProcess(config, args.id, args.run_id, g_stop);
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);

@@ -31,6 +31,11 @@ class InProcWorker final : public WorkerTransport {
     hub_.inbox_.OnTransitions(std::move(copy));
     return true;
   }
+  bool PublishSegment(const RolloutSegment& segment) override {
+    RolloutSegment copy = segment;
+    hub_.inbox_.OnSegment(std::move(copy));
+    return true;
+  }
   bool PublishEpisode(const EpisodeSummaryMessage& episode) override {
     EpisodeSummaryMessage copy = episode;
     hub_.inbox_.OnEpisode(std::move(copy));

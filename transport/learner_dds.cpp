@@ -1,6 +1,6 @@
-// The learner's DDS role: readers for transitions, episodes and worker status, drained by one
-// thread (a WaitSet, so no Fast DDS receive thread ever blocks) into the LearnerInbox; writers for
-// weights and metrics.
+// The learner's DDS role: readers for transitions, rollout segments, episodes and worker status,
+// drained by one thread (a WaitSet, so no Fast DDS receive thread ever blocks) into the LearnerInbox;
+// writers for weights and metrics.
 #include <atomic>
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
@@ -24,6 +24,8 @@ class LearnerDds final : public LearnerTransport {
         participant_(options, options.participant_profile) {
     auto* transitions = participant_.MakeTopic(
         kTransitionsTopic, dds::TypeSupport(new idl::TransitionBatchPubSubType()));
+    auto* segments =
+        participant_.MakeTopic(kSegmentsTopic, dds::TypeSupport(new idl::RolloutSegmentPubSubType()));
     auto* episodes = participant_.MakeTopic(kEpisodesTopic,
                                             dds::TypeSupport(new idl::EpisodeSummaryPubSubType()));
     auto* status =
@@ -33,11 +35,12 @@ class LearnerDds final : public LearnerTransport {
     auto* metrics = participant_.MakeTopic(kMetricsTopic,
                                            dds::TypeSupport(new idl::LearnerMetricsPubSubType()));
     transitions_ = participant_.MakeReader(transitions, "wingman_transitions_reader");
+    segments_ = participant_.MakeReader(segments, "wingman_segments_reader");
     episodes_ = participant_.MakeReader(episodes, "wingman_episodes_reader");
     status_ = participant_.MakeReader(status, "wingman_status_reader");
     weights_ = participant_.MakeWriter(weights, "wingman_weights_writer");
     metrics_ = participant_.MakeWriter(metrics, "wingman_status_writer");
-    for (dds::DataReader* r : {transitions_, episodes_, status_}) {
+    for (dds::DataReader* r : {transitions_, segments_, episodes_, status_}) {
       r->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
       wait_set_.attach_condition(r->get_statuscondition());
     }
@@ -50,7 +53,7 @@ class LearnerDds final : public LearnerTransport {
     inbox_.Close();  // unblocks a drain waiting for room in the queue
     stop_.set_trigger_value(true);
     drain_.join();
-    for (dds::DataReader* r : {transitions_, episodes_, status_}) {
+    for (dds::DataReader* r : {transitions_, segments_, episodes_, status_}) {
       wait_set_.detach_condition(r->get_statuscondition());
     }
     wait_set_.detach_condition(stop_);
@@ -74,6 +77,7 @@ class LearnerDds final : public LearnerTransport {
   void DrainLoop() {
     dds::ConditionSeq active;
     idl::TransitionBatch transition;
+    idl::RolloutSegment segment;
     idl::EpisodeSummary episode;
     idl::WorkerStatus status;
     dds::SampleInfo info;
@@ -104,12 +108,21 @@ class LearnerDds final : public LearnerTransport {
         FromIdl(std::move(transition), &m);
         inbox_.OnTransitions(std::move(m));
       }
+      for (int i = 0; i < 64 && !stopping_; ++i) {
+        if (segments_->take_next_sample(&segment, &info) != ReturnCode_t::RETCODE_OK) break;
+        more = more || i == 63;
+        if (!info.valid_data) continue;
+        RolloutSegment m;
+        FromIdl(std::move(segment), &m);
+        inbox_.OnSegment(std::move(m));
+      }
     }
   }
 
   LearnerInbox inbox_;
   ParticipantDds participant_;
   dds::DataReader* transitions_ = nullptr;
+  dds::DataReader* segments_ = nullptr;
   dds::DataReader* episodes_ = nullptr;
   dds::DataReader* status_ = nullptr;
   dds::DataWriter* weights_ = nullptr;

@@ -54,13 +54,39 @@ bool ValidateBatch(const TransitionBatch& b, const TransitionSpec& spec, RejectR
   return true;
 }
 
+bool ValidateSegment(const RolloutSegment& s, const TransitionSpec& spec, RejectReason* reason) {
+  const size_t n = static_cast<size_t>(s.steps) * s.envs;
+  const size_t obs = n * spec.obs_dim;
+  if (s.obs_dim != spec.obs_dim || n == 0 || n > spec.max_segment_steps || s.obs.size() != obs ||
+      s.actions.size() != n || s.rewards.size() != n || s.terminal.size() != n ||
+      s.truncated.size() != n || s.behaviour_logp.size() != n || s.values.size() != n ||
+      s.bootstrap_obs.size() != static_cast<size_t>(s.envs) * spec.obs_dim ||
+      s.initial_state.size() % s.envs != 0) {
+    *reason = RejectReason::kBadShape;
+    return false;
+  }
+  if (!AllFinite(s.obs) || !AllFinite(s.rewards) || !AllFinite(s.behaviour_logp) ||
+      !AllFinite(s.values) || !AllFinite(s.bootstrap_obs) || !AllFinite(s.initial_state)) {
+    *reason = RejectReason::kNonFinite;
+    return false;
+  }
+  for (int32_t a : s.actions) {
+    if (a < 0 || static_cast<uint32_t>(a) >= spec.num_actions) {
+      *reason = RejectReason::kBadAction;
+      return false;
+    }
+  }
+  return true;
+}
+
 LearnerInbox::LearnerInbox(std::string run_id, TransitionSpec spec, size_t capacity_batches,
                            double lost_after_s, uint32_t max_workers)
     : run_id_(std::move(run_id)),
       spec_(spec),
       lost_after_s_(lost_after_s),
       max_workers_(max_workers),
-      queue_(capacity_batches) {
+      queue_(capacity_batches),
+      segments_(capacity_batches) {
   if (spec.obs_dim == 0 || spec.num_actions == 0) {
     throw std::invalid_argument(
         "LearnerInbox: obs_dim and num_actions must be > 0, got obs_dim = " +
@@ -92,51 +118,76 @@ WorkerRecord& LearnerInbox::Touch(uint32_t worker_id, uint64_t incarnation) {
   return w;
 }
 
-void LearnerInbox::OnTransitions(TransitionBatch&& batch) {
-  {
-    std::lock_guard lock(mutex_);
-    if (batch.run_id != run_id_) {
-      ++stats_.foreign_run;
-      return;
-    }
-    RejectReason reason{};
-    const bool valid = batch.worker_id < max_workers_ ? ValidateBatch(batch, spec_, &reason)
-                                                      : (reason = RejectReason::kBadWorker, false);
-    if (!valid) {
-      ++stats_.rejected[static_cast<size_t>(reason)];
-      ++stats_.rejected_total;
-      if (reason != RejectReason::kBadWorker) ++Touch(batch.worker_id, batch.incarnation).rejected;
-      return;
-    }
-    WorkerRecord& w = Touch(batch.worker_id, batch.incarnation);
-    if (batch.incarnation == w.incarnation) {
-      if (batch.sequence > w.next_sequence) {
-        const uint64_t gap = batch.sequence - w.next_sequence;
-        w.lost_batches += gap;
-        stats_.lost_batches += gap;
-      }
-      if (batch.sequence >= w.next_sequence) w.next_sequence = batch.sequence + 1;
-    }
-    ++w.batches;
-    w.transitions += batch.count;
-    w.acting_version = batch.policy_version;
-    w.policy_lag =
-        learner_version_ > batch.policy_version ? learner_version_ - batch.policy_version : 0;
-    if (w.policy_lag > w.max_policy_lag) w.max_policy_lag = w.policy_lag;
-    ++stats_.batches;
-    stats_.transitions += batch.count;
+template <class Sample>
+bool LearnerInbox::Account(const Sample& sample, bool valid, RejectReason reason,
+                           uint64_t transitions) {
+  std::lock_guard lock(mutex_);
+  if (sample.run_id != run_id_) {
+    ++stats_.foreign_run;
+    return false;
   }
-  // Outside the lock: wait for room (back-pressure), never drop a valid batch.
+  if (sample.worker_id >= max_workers_) {
+    valid = false;
+    reason = RejectReason::kBadWorker;
+  }
+  if (!valid) {
+    ++stats_.rejected[static_cast<size_t>(reason)];
+    ++stats_.rejected_total;
+    if (reason != RejectReason::kBadWorker) ++Touch(sample.worker_id, sample.incarnation).rejected;
+    return false;
+  }
+  WorkerRecord& w = Touch(sample.worker_id, sample.incarnation);
+  if (sample.incarnation == w.incarnation) {
+    if (sample.sequence > w.next_sequence) {
+      const uint64_t gap = sample.sequence - w.next_sequence;
+      w.lost_batches += gap;
+      stats_.lost_batches += gap;
+    }
+    if (sample.sequence >= w.next_sequence) w.next_sequence = sample.sequence + 1;
+  }
+  ++w.batches;
+  w.transitions += transitions;
+  w.acting_version = sample.policy_version;
+  w.policy_lag =
+      learner_version_ > sample.policy_version ? learner_version_ - sample.policy_version : 0;
+  if (w.policy_lag > w.max_policy_lag) w.max_policy_lag = w.policy_lag;
+  ++stats_.batches;
+  stats_.transitions += transitions;
+  return true;
+}
+
+// Outside the lock: wait for room (back-pressure), never drop a valid sample.
+template <class Sample>
+void LearnerInbox::PushWithBackPressure(BoundedQueue<Sample>& queue, Sample&& sample) {
   using namespace std::chrono_literals;
   bool waited = false;
-  while (!queue_.Push(std::move(batch), 100ms)) {
-    if (queue_.closed()) return;
+  while (!queue.Push(std::move(sample), 100ms)) {
+    if (queue.closed()) return;
     waited = true;
   }
   if (waited) {
     std::lock_guard lock(mutex_);
     ++stats_.queue_waits;
   }
+}
+
+void LearnerInbox::OnTransitions(TransitionBatch&& batch) {
+  RejectReason reason{};
+  const bool valid = ValidateBatch(batch, spec_, &reason);
+  if (!Account(batch, valid, reason, batch.count)) return;
+  PushWithBackPressure(queue_, std::move(batch));
+}
+
+void LearnerInbox::OnSegment(RolloutSegment&& segment) {
+  RejectReason reason{};
+  const bool valid = ValidateSegment(segment, spec_, &reason);
+  const uint64_t steps = static_cast<uint64_t>(segment.steps) * segment.envs;
+  if (!Account(segment, valid, reason, steps)) return;
+  {
+    std::lock_guard lock(mutex_);
+    ++stats_.segments;
+  }
+  PushWithBackPressure(segments_, std::move(segment));
 }
 
 void LearnerInbox::OnEpisode(EpisodeSummaryMessage&& episode) {
@@ -185,6 +236,11 @@ void LearnerInbox::CountForeign() {
 size_t LearnerInbox::DrainTransitions(std::vector<TransitionBatch>* out, size_t max_batches,
                                       std::chrono::milliseconds wait) {
   return queue_.PopMany(out, max_batches, wait);
+}
+
+size_t LearnerInbox::DrainSegments(std::vector<RolloutSegment>* out, size_t max_segments,
+                                   std::chrono::milliseconds wait) {
+  return segments_.PopMany(out, max_segments, wait);
 }
 
 size_t LearnerInbox::DrainEpisodes(std::vector<EpisodeSummaryMessage>* out) {

@@ -22,6 +22,7 @@ struct TransitionSpec {
   uint32_t obs_dim = 0;
   uint32_t num_actions = 0;
   uint32_t max_count = 4096;  // transitions per batch
+  uint32_t max_segment_steps = 1u << 20;  // T * E of one rollout segment
 };
 
 enum class RejectReason { kBadShape, kNonFinite, kBadAction, kBadWorker, kCount };
@@ -29,6 +30,10 @@ const char* ToString(RejectReason reason);  // bad_shape | non_finite | bad_acti
 
 // Checks a batch against `spec`; returns true if valid, else sets *reason.
 bool ValidateBatch(const TransitionBatch& batch, const TransitionSpec& spec, RejectReason* reason);
+// The same for a rollout segment (sizes of every [T, E] array, finite values, actions in range);
+// the on-policy learner checks it again against its network (learner/rollout.h CheckSegment).
+bool ValidateSegment(const RolloutSegment& segment, const TransitionSpec& spec,
+                     RejectReason* reason);
 
 enum class WorkerState { kAlive, kLost };
 const char* ToString(WorkerState state);  // alive | lost
@@ -54,8 +59,9 @@ struct WorkerRecord {
 };
 
 struct InboxStats {
-  uint64_t batches = 0;  // accepted
-  uint64_t transitions = 0;
+  uint64_t batches = 0;  // accepted (transition batches and rollout segments)
+  uint64_t transitions = 0;  // transitions in them (T * E per segment)
+  uint64_t segments = 0;     // accepted rollout segments (on-policy runs)
   uint64_t foreign_run = 0;  // samples of another run (all topics), ignored
   std::array<uint64_t, static_cast<size_t>(RejectReason::kCount)> rejected{};
   uint64_t rejected_total = 0;
@@ -74,6 +80,9 @@ class LearnerInbox {
   // Called by the transport's receive side. OnTransitions blocks while the queue is full
   // (back-pressure) until there is room or the inbox is closed.
   void OnTransitions(TransitionBatch&& batch);
+  // The same for the on-policy learners' rollout segments (one sequence per worker incarnation:
+  // a worker sends either transitions or segments).
+  void OnSegment(RolloutSegment&& segment);
   void OnEpisode(EpisodeSummaryMessage&& episode);
   void OnStatus(const WorkerStatusMessage& status);
   // Samples of other topics the transport saw with a foreign run id.
@@ -82,14 +91,19 @@ class LearnerInbox {
   // The training loop: moves up to `max_batches` valid batches into *out (waits up to `wait`).
   size_t DrainTransitions(std::vector<TransitionBatch>* out, size_t max_batches,
                           std::chrono::milliseconds wait);
+  size_t DrainSegments(std::vector<RolloutSegment>* out, size_t max_segments,
+                       std::chrono::milliseconds wait);
   size_t DrainEpisodes(std::vector<EpisodeSummaryMessage>* out);
 
   void SetLearnerVersion(uint64_t version);
   // Updates alive/lost from the time since each worker was last heard of, then returns all.
   std::vector<WorkerRecord> Workers();
   InboxStats Stats() const;
-  size_t queued_batches() const { return queue_.size(); }
-  void Close() { queue_.Close(); }
+  size_t queued_batches() const { return queue_.size() + segments_.size(); }
+  void Close() {
+    queue_.Close();
+    segments_.Close();
+  }
 
   const std::string& run_id() const { return run_id_; }
   const TransitionSpec& spec() const { return spec_; }
@@ -97,6 +111,11 @@ class LearnerInbox {
 
  private:
   WorkerRecord& Touch(uint32_t worker_id, uint64_t incarnation);  // mutex_ held
+  // Run id, validity, sequence gap and lag bookkeeping of one sample; false if it is not queued.
+  template <class Sample>
+  bool Account(const Sample& sample, bool valid, RejectReason reason, uint64_t transitions);
+  template <class Sample>
+  void PushWithBackPressure(BoundedQueue<Sample>& queue, Sample&& sample);
   void UpdateStatesLocked(double now);
 
   const std::string run_id_;
@@ -105,6 +124,7 @@ class LearnerInbox {
   const uint32_t max_workers_;
   const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   BoundedQueue<TransitionBatch> queue_;
+  BoundedQueue<RolloutSegment> segments_;
   mutable std::mutex mutex_;
   std::map<uint32_t, WorkerRecord> workers_;
   InboxStats stats_;

@@ -68,6 +68,7 @@ nlohmann::json InboxJson(LearnerInbox& inbox) {
   }
   return {{"batches", s.batches},
           {"transitions", s.transitions},
+          {"segments", s.segments},
           {"foreign_run", s.foreign_run},
           {"rejected", rejected},
           {"rejected_total", s.rejected_total},

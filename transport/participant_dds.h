@@ -18,6 +18,7 @@ namespace wingman::transport {
 
 // Topic names of a Wingman run (one DDS domain per run or per test).
 inline constexpr const char* kTransitionsTopic = "wingman/transitions";
+inline constexpr const char* kSegmentsTopic = "wingman/rollouts";  // as deploy/security grants
 inline constexpr const char* kWeightsTopic = "wingman/weights";
 inline constexpr const char* kEpisodesTopic = "wingman/episodes";
 inline constexpr const char* kStatusTopic = "wingman/worker_status";

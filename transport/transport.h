@@ -2,7 +2,7 @@
 // interfaces: the in-process one (threads, bounded queues; inproc_transport.h) for debugging and
 // fast tests, and the DDS one (*_dds.h) for real runs. Only the wiring differs (Sample Factory).
 //
-// Worker side: publish TransitionBatch / EpisodeSummary / WorkerStatus, poll the latest Weights.
+// Worker side: publish TransitionBatch (or RolloutSegment) / EpisodeSummary / WorkerStatus, poll the latest Weights.
 // Learner side: received samples go through a LearnerInbox (validation, per-worker bookkeeping,
 // a bounded queue the training loop drains); the learner publishes versioned Weights and metrics.
 #pragma once
@@ -56,6 +56,7 @@ class WorkerTransport {
   // Each publish may block for back-pressure (bounded by the QoS max_blocking_time); false when the
   // sample could not be handed over (the caller counts it as a publish failure).
   virtual bool PublishTransitions(const TransitionBatch& batch) = 0;
+  virtual bool PublishSegment(const RolloutSegment& segment) = 0;  // on-policy workers
   virtual bool PublishEpisode(const EpisodeSummaryMessage& episode) = 0;
   virtual bool PublishStatus(const WorkerStatusMessage& status) = 0;
   // If weights of this run newer than `have_version` arrived, moves the newest into *out.

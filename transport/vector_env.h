@@ -63,4 +63,41 @@ class Trainer {
   virtual std::string Checkpoint(const std::string& dir, uint64_t updates) = 0;
 };
 
+// The acting side of the on-policy family (A3C, A2C, PPO): samples a ~ pi(.|s) with the loaded
+// weights and fills whole rollout segments (app/ adapts learner::OnPolicyActor).
+class SegmentActor {
+ public:
+  virtual ~SegmentActor() = default;
+  // Loads broadcast weights (segments are then tagged with weights.version); false (with the
+  // reason) when they do not fit this network.
+  virtual bool Load(const WeightsMessage& weights, std::string* why) = 0;
+  // Acts `steps` steps of its environments and overwrites *segment ([T, E] arrays, bootstrap
+  // observation, initial recurrent state, policy_version); appends the episodes that ended.
+  virtual void Collect(int steps, RolloutSegment* segment, std::vector<EpisodeEnd>* ended) = 0;
+};
+
+// What the on-policy learner did with one arriving segment.
+enum class SegmentUse {
+  kApplied,   // A3C: one gradient step on it, at once
+  kQueued,    // A2C / PPO: into the batch of the current version
+  kStale,     // A2C / PPO: acted with another version than the learner's; counted, dropped
+  kRejected,  // does not fit the network (learner/rollout.h CheckSegment)
+};
+const char* ToString(SegmentUse use);
+
+// The learning side of the on-policy family. version() is the version the workers tag their
+// segments with (the one last broadcast); it grows by one per gradient step (A3C) or batch update.
+class SegmentTrainer {
+ public:
+  virtual ~SegmentTrainer() = default;
+  virtual SegmentUse Consume(const RolloutSegment& segment) = 0;
+  virtual bool BatchReady() const = 0;  // A2C / PPO: the current version's batch is complete
+  virtual void UpdateBatch() = 0;       // A2C / PPO: one update on it (version + 1)
+  virtual uint64_t version() const = 0;
+  virtual std::vector<float> Params() const = 0;
+  virtual std::string Architecture() const = 0;
+  virtual std::vector<std::pair<std::string, double>> TakeMetrics() = 0;
+  virtual std::string Checkpoint(const std::string& dir, uint64_t updates) = 0;
+};
+
 }  // namespace wingman::transport

@@ -17,6 +17,8 @@ class WorkerDds final : public WorkerTransport {
       : run_id_(std::move(run_id)), participant_(options, options.worker_participant_profile) {
     auto* transitions = participant_.MakeTopic(
         kTransitionsTopic, dds::TypeSupport(new idl::TransitionBatchPubSubType()));
+    auto* segments =
+        participant_.MakeTopic(kSegmentsTopic, dds::TypeSupport(new idl::RolloutSegmentPubSubType()));
     auto* episodes = participant_.MakeTopic(kEpisodesTopic,
                                             dds::TypeSupport(new idl::EpisodeSummaryPubSubType()));
     auto* status =
@@ -24,6 +26,7 @@ class WorkerDds final : public WorkerTransport {
     auto* weights =
         participant_.MakeTopic(kWeightsTopic, dds::TypeSupport(new idl::WeightsPubSubType()));
     transitions_ = participant_.MakeWriter(transitions, "wingman_transitions_writer");
+    segments_ = participant_.MakeWriter(segments, "wingman_segments_writer");
     episodes_ = participant_.MakeWriter(episodes, "wingman_episodes_writer");
     status_ = participant_.MakeWriter(status, "wingman_status_writer");
     weights_ = participant_.MakeReader(weights, "wingman_weights_reader");
@@ -33,12 +36,17 @@ class WorkerDds final : public WorkerTransport {
     // Let the learner acknowledge what is in flight first: deleting a writer with a long
     // unacknowledged KEEP_ALL history makes Fast DDS 2.9 spin in its heartbeat gap builder.
     transitions_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    segments_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
     episodes_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
   }
 
   bool PublishTransitions(const TransitionBatch& batch) override {
     ToIdl(batch, &transition_sample_);
     return transitions_->write(&transition_sample_);
+  }
+  bool PublishSegment(const RolloutSegment& segment) override {
+    ToIdl(segment, &segment_sample_);
+    return segments_->write(&segment_sample_);
   }
   bool PublishEpisode(const EpisodeSummaryMessage& episode) override {
     idl::EpisodeSummary sample;
@@ -68,20 +76,27 @@ class WorkerDds final : public WorkerTransport {
     return got;
   }
   uint64_t foreign_weights() const override { return foreign_; }
+  // The learner reads both topics; a worker of either family waits for both to match.
   bool LearnerConnected() override {
     dds::PublicationMatchedStatus status;
-    return transitions_->get_publication_matched_status(status) == ReturnCode_t::RETCODE_OK &&
-           status.current_count > 0;
+    for (dds::DataWriter* w : {transitions_, segments_}) {
+      if (w->get_publication_matched_status(status) != ReturnCode_t::RETCODE_OK ||
+          status.current_count == 0)
+        return false;
+    }
+    return true;
   }
 
  private:
   const std::string run_id_;
   ParticipantDds participant_;
   dds::DataWriter* transitions_ = nullptr;
+  dds::DataWriter* segments_ = nullptr;
   dds::DataWriter* episodes_ = nullptr;
   dds::DataWriter* status_ = nullptr;
   dds::DataReader* weights_ = nullptr;
   idl::TransitionBatch transition_sample_;  // reused: keeps its arrays' capacity
+  idl::RolloutSegment segment_sample_;
   uint64_t foreign_ = 0;
 };
 

@@ -40,6 +40,24 @@ struct WorkerLoopStats {
   uint64_t weights_rejected = 0;  // wrong architecture (other runs are filtered by the transport)
   uint64_t policy_version = 0;
   uint64_t learner_waits = 0;  // times the loop paused because no learner was connected
+  uint64_t segments_sent = 0;  // on-policy workers
+  uint64_t version_waits = 0;  // on-policy: times the quota of a version was sent and it waited
+  double version_wait_s = 0;   // ... and the seconds spent waiting for the next version
+};
+
+// The on-policy worker (A3C, A2C, PPO): acts segments of `rollout_steps` steps with the latest
+// weights and publishes each whole. segments_per_version = 0 (A3C): act on, loading newer weights
+// between segments; k > 0 (A2C, PPO): after k segments of a version, wait (heartbeating) for the
+// next one instead of acting with weights the learner will not use.
+struct SegmentLoopOptions {
+  uint32_t worker_id = 0;
+  uint64_t incarnation = 0;
+  std::string run_id;
+  int rollout_steps = 128;
+  uint32_t segments_per_version = 0;
+  double heartbeat_s = 0.25;
+  uint64_t max_env_steps = 0;
+  uint32_t path_points = 32;
 };
 
 // Downsamples a flown path [n, 3] to at most max_points points, keeping the first and the last.
@@ -49,5 +67,9 @@ std::vector<float> DownsamplePath(const std::vector<float>& path, uint32_t max_p
 WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& options, VectorEnv& env,
                               ActingPolicy* policy, WorkerTransport& transport,
                               const std::atomic<bool>& stop);
+
+// Runs until `stop` is set or max_env_steps is reached; acts only once weights arrived.
+WorkerLoopStats RunSegmentWorkerLoop(const SegmentLoopOptions& options, SegmentActor& actor,
+                                     WorkerTransport& transport, const std::atomic<bool>& stop);
 
 }  // namespace wingman::transport

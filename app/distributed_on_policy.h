@@ -1,0 +1,384 @@
+// The on-policy family (A3C, A2C, PPO) over the transport: the learning core's pieces behind the
+// transport's SegmentActor / SegmentTrainer (transport/vector_env.h), used by `wingman worker`
+// and `wingman learner` when train.algo is a2c, a3c or ppo. The maths stays in learner/a3c.h,
+// learner/ppo.h and learner/rollout.h; only the wiring is here.
+//
+// Versions on the wire start at 1 (a worker takes weights newer than the ones it has, 0 = none),
+// so wire version = learner version + 1; segments carry the wire version they were acted with.
+//   a3c: every segment is applied as it arrives (A3cLearner::Update), lag recorded;
+//   a2c: the learner gathers one segment of the current version from each of the launch.workers
+//        workers, concatenates them along the environment axis and applies one synchronous
+//        A3cLearner::Update (lag 0);
+//   ppo: ppo.segments_per_update segments of the current version form the batch
+//        (PpoLearner::Add counts the stale ones); each worker acts
+//        ceil(segments_per_update / launch.workers) segments per version, then waits.
+#pragma once
+
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/app_config.h"
+#include "app/learner_env.h"
+#include "app/train_on_policy.h"
+#include "learner/a3c.h"
+#include "learner/nn/checkpoint.h"
+#include "learner/ppo.h"
+#include "learner/rollout.h"
+#include "transport/segment_service.h"
+#include "transport/transport_dds.h"
+#include "transport/vector_env.h"
+#include "transport/worker_loop.h"
+
+namespace wingman::app {
+
+// Segments of one version per worker the algorithm asks for (0: no limit, A3C).
+inline uint32_t SegmentsPerVersion(const AppConfig& config) {
+  if (config.train.algo == "a2c") return 1;
+  if (config.train.algo == "ppo") {
+    const uint32_t n = std::max<uint32_t>(1, config.launch.workers);
+    return (static_cast<uint32_t>(config.ppo.segments_per_update) + n - 1) / n;
+  }
+  return 0;
+}
+
+inline int RolloutStepsOf(const AppConfig& config) {
+  return config.train.algo == "ppo" ? config.ppo.rollout_steps : config.a3c.rollout_steps;
+}
+
+// worker::EnvBatch as learner::VecEnv that keeps each finished episode's scenario and flown path
+// for the episode summaries (WorkerVecEnv drops them).
+class RecordingVecEnv final : public learner::VecEnv {
+ public:
+  RecordingVecEnv(std::shared_ptr<const worker::EnvScenarios> scenarios, int num_envs,
+                  uint64_t seed)
+      : batch_(std::move(scenarios), num_envs, seed, worker::ScenarioOrder::kRandom) {}
+  int num_envs() const override { return batch_.num_envs(); }
+  int obs_dim() const override { return batch_.obs_dim(); }
+  int num_actions() const override { return worker::kNumActions; }
+  void Reset() override { batch_.Reset(); }
+  void Step(std::span<const int32_t> actions) override { batch_.Step(actions); }
+  const float* obs() const override { return batch_.obs(); }
+  const float* next_obs(int e) const override { return batch_.NextObs(e); }
+  const float* reward() const override { return batch_.reward(); }
+  const uint8_t* terminal() const override { return batch_.terminal(); }
+  const uint8_t* truncated() const override { return batch_.truncated(); }
+  // EnvBatch records the episodes of a step in environment order.
+  void TakeEnded(std::vector<learner::EpisodeEnd>* out) override {
+    std::vector<worker::EpisodeRecord> records = batch_.TakeFinished();
+    size_t k = 0;
+    for (int e = 0; e < batch_.num_envs() && k < records.size(); ++e) {
+      if (!(batch_.terminal()[e] || batch_.truncated()[e])) continue;
+      worker::EpisodeRecord& r = records[k++];
+      out->push_back({e, static_cast<int>(r.outcome), r.episode_return, r.length, r.min_separation});
+      transport::EpisodeEnd end;
+      end.env = e;
+      end.outcome = worker::ToString(r.outcome);
+      end.scenario = planner::ToString(r.place);
+      end.episode_return = r.episode_return;
+      end.length = r.length;
+      end.min_separation = r.min_separation;
+      end.path = std::move(r.path);
+      ended_.push_back(std::move(end));
+    }
+  }
+  // The episodes TakeEnded saw since the last call, with scenario and path.
+  void MoveEnded(std::vector<transport::EpisodeEnd>* out) {
+    for (auto& e : ended_) out->push_back(std::move(e));
+    ended_.clear();
+  }
+
+ private:
+  worker::EnvBatch batch_;
+  std::vector<transport::EpisodeEnd> ended_;
+};
+
+// learner::OnPolicyActor as the worker loop's SegmentActor.
+class OnPolicySegmentActor final : public transport::SegmentActor {
+ public:
+  OnPolicySegmentActor(const learner::nn::ActorCriticSpec& spec, RecordingVecEnv* env,
+                       uint64_t seed, uint32_t worker_id)
+      : env_(env), actor_(spec, env, seed, worker_id), arch_(spec.ToString()) {}
+  bool Load(const WeightsMessage& w, std::string* why) override {
+    const size_t want = actor_.network().parameters().size();
+    if (w.architecture != arch_ || w.params.size() != want) {
+      *why = "weights of '" + w.architecture + "' (" + std::to_string(w.params.size()) +
+             " parameters), this worker runs '" + arch_ + "' (" + std::to_string(want) + ")";
+      return false;
+    }
+    actor_.SetWeights(w.params, w.version);
+    return true;
+  }
+  void Collect(int steps, RolloutSegment* segment,
+               std::vector<transport::EpisodeEnd>* ended) override {
+    actor_.Collect(steps, segment, &scratch_);
+    scratch_.clear();
+    env_->MoveEnded(ended);
+  }
+
+ private:
+  RecordingVecEnv* env_;
+  learner::OnPolicyActor actor_;
+  std::string arch_;
+  std::vector<learner::EpisodeEnd> scratch_;
+};
+
+// Concatenates segments of equal T along the environment axis ([T, E] arrays: per step t the
+// environments of segment 0, then of segment 1, ...).                                 -> *out
+inline void ConcatenateSegments(const std::vector<RolloutSegment>& parts, RolloutSegment* out) {
+  const RolloutSegment& first = parts.front();
+  const size_t T = first.steps, D = first.obs_dim;
+  uint32_t E = 0;
+  for (const auto& p : parts) E += p.envs;
+  *out = RolloutSegment{};
+  out->run_id = first.run_id;
+  out->policy_version = first.policy_version;
+  out->obs_dim = first.obs_dim;
+  out->steps = first.steps;
+  out->envs = E;
+  auto append = [](std::vector<float>& dst, const std::vector<float>& src, size_t at, size_t n) {
+    dst.insert(dst.end(), src.begin() + at, src.begin() + at + n);
+  };
+  for (size_t t = 0; t < T; ++t) {
+    for (const auto& p : parts) {
+      const size_t e0 = t * p.envs, n = p.envs;
+      append(out->obs, p.obs, e0 * D, n * D);  // [T, E, D]
+      out->actions.insert(out->actions.end(), p.actions.begin() + e0, p.actions.begin() + e0 + n);
+      append(out->rewards, p.rewards, e0, n);
+      out->terminal.insert(out->terminal.end(), p.terminal.begin() + e0,
+                           p.terminal.begin() + e0 + n);
+      out->truncated.insert(out->truncated.end(), p.truncated.begin() + e0,
+                            p.truncated.begin() + e0 + n);
+      append(out->behaviour_logp, p.behaviour_logp, e0, n);
+      append(out->values, p.values, e0, n);
+    }
+  }
+  for (const auto& p : parts) {
+    append(out->bootstrap_obs, p.bootstrap_obs, 0, p.bootstrap_obs.size());  // [E, D]
+    append(out->initial_state, p.initial_state, 0, p.initial_state.size());  // [E, S]
+  }
+}
+
+// A3cLearner / PpoLearner as the learner service's SegmentTrainer.
+class OnPolicySegmentTrainer final : public transport::SegmentTrainer {
+ public:
+  OnPolicySegmentTrainer(const AppConfig& config, const learner::nn::ActorCriticSpec& spec)
+      : config_(config), algo_(config.train.algo), gather_(std::max<uint32_t>(1, config.launch.workers)) {
+    if (algo_ == "ppo") {
+      ppo_ = std::make_unique<learner::PpoLearner>(config.ppo, spec, config.seed);
+    } else {
+      a3c_ = std::make_unique<learner::A3cLearner>(config.a3c, spec, config.seed);
+    }
+  }
+
+  transport::SegmentUse Consume(const RolloutSegment& wire) override {
+    RolloutSegment seg = wire;
+    seg.policy_version = wire.policy_version > 0 ? wire.policy_version - 1 : 0;
+    if (!learner::CheckSegment(seg, net().spec()).empty()) {
+      ++rejected_;
+      return transport::SegmentUse::kRejected;
+    }
+    if (algo_ == "ppo") {
+      const uint64_t stale = ppo_->stale();
+      if (ppo_->Add(seg)) return transport::SegmentUse::kQueued;
+      return ppo_->stale() > stale ? transport::SegmentUse::kStale
+                                   : transport::SegmentUse::kRejected;
+    }
+    if (algo_ == "a2c") {  // synchronous: only the current version, one segment per worker
+      if (seg.policy_version != a3c_->version()) return transport::SegmentUse::kStale;
+      if (!pending_.empty() && seg.steps != pending_.front().steps) {
+        ++rejected_;
+        return transport::SegmentUse::kRejected;
+      }
+      pending_.push_back(std::move(seg));
+      return transport::SegmentUse::kQueued;
+    }
+    Record(a3c_->Update(seg));  // a3c: at once, with the newest weights
+    return transport::SegmentUse::kApplied;
+  }
+  bool BatchReady() const override {
+    return algo_ == "ppo" ? ppo_->Ready() : algo_ == "a2c" && pending_.size() >= gather_;
+  }
+  void UpdateBatch() override {
+    if (algo_ == "ppo") {
+      const learner::PpoMetrics m = ppo_->Update();
+      window_.Add(m.loss, m.explained_variance, m.grad_norm, 0);
+      return;
+    }
+    RolloutSegment merged;
+    ConcatenateSegments(pending_, &merged);
+    pending_.clear();
+    Record(a3c_->Update(merged));
+  }
+  uint64_t version() const override {
+    return (algo_ == "ppo" ? ppo_->version() : a3c_->version()) + 1;
+  }
+  std::vector<float> Params() const override {
+    const auto p = net().parameters();
+    return {p.begin(), p.end()};
+  }
+  std::string Architecture() const override { return net().spec().ToString(); }
+  std::vector<std::pair<std::string, double>> TakeMetrics() override {
+    const double inv = window_.n ? 1.0 / window_.n : 0.0;
+    std::vector<std::pair<std::string, double>> out = {
+        {"policy_loss", window_.pg * inv},
+        {"value_loss", window_.vl * inv},
+        {"entropy", window_.ent * inv},
+        {"approx_kl", window_.kl * inv},
+        {"explained_variance", window_.ev * inv},
+        {"grad_norm", window_.grad * inv},
+        {"lag", window_.lag * inv},
+        {"window_updates", static_cast<double>(window_.n)},
+        {"rejected_segments", static_cast<double>(rejected_ + (ppo_ ? ppo_->rejected()
+                                                                     : a3c_->rejected()))},
+        {"stale_segments", static_cast<double>(ppo_ ? ppo_->stale() : 0)}};
+    window_ = Window{};
+    return out;
+  }
+  std::string Checkpoint(const std::string& dir, uint64_t updates) override {
+    namespace fs = std::filesystem;
+    learner::TrainProgress p;
+    p.updates = static_cast<int64_t>(updates);
+    const std::string meta = OnPolicyCheckpointMetadata(config_, p);
+    const fs::path file = fs::path(dir) / ("update-" + std::to_string(updates) + ".wnet");
+    learner::nn::SaveCheckpoint(file, net(), meta);
+    learner::nn::SaveCheckpoint(fs::path(dir) / "final.wnet", net(), meta);
+    return file.string();
+  }
+
+ private:
+  struct Window {
+    int n = 0;
+    double pg = 0, vl = 0, ent = 0, kl = 0, ev = 0, grad = 0, lag = 0;
+    void Add(const learner::PolicyLossTerms& t, float explained, float grad_norm, double seg_lag) {
+      ++n;
+      pg += t.policy_loss;
+      vl += t.value_loss;
+      ent += t.entropy;
+      kl += t.approx_kl;
+      ev += explained;
+      grad += grad_norm;
+      lag += seg_lag;
+    }
+  };
+  void Record(const learner::A3cMetrics& m) {
+    if (!m.accepted) {
+      ++rejected_;
+      return;
+    }
+    window_.Add(m.loss, m.explained_variance, m.grad_norm, static_cast<double>(m.lag));
+  }
+  const learner::nn::ActorCritic& net() const {
+    return ppo_ ? ppo_->network() : a3c_->network();
+  }
+
+  const AppConfig& config_;
+  const std::string algo_;
+  const size_t gather_;
+  std::unique_ptr<learner::PpoLearner> ppo_;
+  std::unique_ptr<learner::A3cLearner> a3c_;
+  std::vector<RolloutSegment> pending_;  // a2c: the current version's segments
+  uint64_t rejected_ = 0;
+  Window window_;
+};
+
+// The learner process of the on-policy family (called by `wingman learner` with the run folder
+// prepared): trains from the workers' segments, evaluates the greedy policy on the held-out
+// starts, writes learner.json as the DQN learner does (plus "segments").
+inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
+                                     const std::string& run_id, JsonlWriter& metrics,
+                                     const std::function<void(const nlohmann::json&)>& log,
+                                     const std::atomic<bool>& stop) {
+  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
+  auto eval_set = MakeScenarioSet(library, config, config.eval.set);
+  const int eval_envs = static_cast<int>(std::min<int64_t>(config.eval.envs, config.eval.episodes));
+  WorkerVecEnv eval_env(eval_set, eval_envs, config.seed + 1000003, worker::ScenarioOrder::kCycle);
+  const learner::nn::ActorCriticSpec spec = learner::OnPolicySpec(
+      OnPolicyConfigOf(config), eval_set->obs_dim(), worker::kNumActions);
+  OnPolicySegmentTrainer trainer(config, spec);
+  learner::nn::ActorCritic eval_net(spec);
+  transport::Evaluator evaluate = [&](const std::vector<float>& params) {
+    eval_net.SetParameters(params);
+    nlohmann::json j = learner::EvaluatePolicy(eval_net, eval_env, config.eval.episodes).ToJson();
+    j["set"] = config.eval.set;
+    return j;
+  };
+  transport::TransitionSpec tspec{static_cast<uint32_t>(spec.obs_dim),
+                                  static_cast<uint32_t>(spec.num_actions), 4096};
+  auto transport = transport::MakeDdsLearnerTransport(config.transport, run_id, tspec);
+  spdlog::info("learner {} (run {}): {} on {}, {} segments of {} steps per version per worker "
+               "(0: no limit), {} {} scenarios for evaluation",
+               dir.root().string(), run_id, config.train.algo, spec.ToString(),
+               SegmentsPerVersion(config), RolloutStepsOf(config), eval_set->size(),
+               config.eval.set);
+  transport::LearnerServiceOptions o;
+  o.run_id = run_id;
+  o.max_env_steps = static_cast<uint64_t>(config.train.budget);
+  o.max_seconds = config.launch.max_seconds;
+  o.metrics_period_s = config.launch.metrics_period_s;
+  o.eval_period_s = config.launch.eval_period_s;
+  o.target_success = config.launch.target_success;
+  o.checkpoint_dir = dir.checkpoints_dir().string();
+  const transport::SegmentServiceResult sr = transport::RunSegmentLearnerService(
+      o, &trainer, *transport, evaluate,
+      [&](const nlohmann::json& rec) {
+        metrics.Write(rec);
+        log(rec);
+      },
+      stop);
+  const transport::LearnerServiceResult& r = sr.service;
+  const nlohmann::json result = {
+      {"algo", config.train.algo},    {"env_steps", r.env_steps},
+      {"updates", r.updates},         {"version", r.version},
+      {"episodes", r.episodes},       {"wall_s", r.wall_s},
+      {"stop_reason", r.stop_reason}, {"time_to_success_s", r.time_to_success},
+      {"final_eval", r.final_eval},   {"segments", sr.ToJson()},
+      {"transport", transport::InboxJson(transport->inbox())}};
+  WriteFileAtomic(dir.root() / "learner.json", result.dump(2) + "\n");
+  spdlog::info("learner done ({}): {} env steps, {} updates, {} segments ({} stale, mean lag "
+               "{:.2f}) in {:.1f} s; held-out success {:.3f}",
+               r.stop_reason, r.env_steps, r.updates, sr.segments, sr.stale, sr.mean_lag,
+               r.wall_s, r.final_eval.value("success_rate", 0.0));
+  return 0;
+}
+
+// The worker process of the on-policy family: OnPolicyActor on its own EnvBatch (env e of worker
+// I seeded from seed + 1000 (I + 1) as the DQN workers), whole segments over DDS.
+inline int RunOnPolicyWorkerProcess(const AppConfig& config, uint32_t id,
+                                    const std::string& run_id, const std::atomic<bool>& stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
+  auto train_set = MakeScenarioSet(library, config, "train");
+  const int E = static_cast<int>(config.launch.envs_per_worker);
+  RecordingVecEnv env(train_set, E, config.seed + 1000 * (uint64_t{id} + 1));
+  const learner::nn::ActorCriticSpec spec =
+      learner::OnPolicySpec(OnPolicyConfigOf(config), env.obs_dim(), env.num_actions());
+  OnPolicySegmentActor actor(spec, &env, config.seed + 7919 * (uint64_t{id} + 1), id);
+  transport::SegmentLoopOptions o;
+  o.worker_id = id;
+  o.incarnation = static_cast<uint64_t>(std::chrono::system_clock::now().time_since_epoch() /
+                                        std::chrono::nanoseconds(1));
+  o.run_id = run_id;
+  o.rollout_steps = RolloutStepsOf(config);
+  o.segments_per_version = SegmentsPerVersion(config);
+  o.heartbeat_s = config.transport.heartbeat_s;
+  o.path_points = config.launch.path_points;
+  auto transport = transport::MakeDdsWorkerTransport(config.transport, run_id);
+  spdlog::info("worker {} (pid {}): {} {} training scenarios, {} envs, segments of {} steps, {} "
+               "per version (0: no limit), ready in {:.1f} s",
+               id, ::getpid(), config.train.algo, train_set->size(), E, o.rollout_steps,
+               o.segments_per_version,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  const transport::WorkerLoopStats s = transport::RunSegmentWorkerLoop(o, actor, *transport, stop);
+  spdlog::info("worker {} done: {} env steps, {} episodes, {} segments, {} retries, {} failures, "
+               "{} weights loaded ({} rejected), policy version {}, waited {} times ({:.1f} s) "
+               "for a new version",
+               id, s.env_steps, s.episodes, s.segments_sent, s.publish_retries, s.publish_failures,
+               s.weights_loaded, s.weights_rejected, s.policy_version, s.version_waits,
+               s.version_wait_s);
+  return 0;
+}
+
+}  // namespace wingman::app
