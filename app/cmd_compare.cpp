@@ -110,12 +110,14 @@ std::vector<std::string> TrainArgsOf(const Job& job, const AppConfig& c, const C
   std::vector<std::string> a;
   auto set = [&](const std::string& kv) { a.push_back("--set"); a.push_back(kv); };
   if (job.transport == "dds") {
+    // `wingman launch` stops at train.budget env steps; no wall-clock or target-success stop, so
+    // every run of the comparison gets the same budget.
     a = {"launch"};
     const std::string file = job.preset_file.empty() ? user.file : job.preset_file;
     if (!file.empty()) a.insert(a.end(), {"--config", file});
-    set("launch.algo=" + job.algo);
-    set("launch.workers=" + std::to_string(c.compare.workers));
-    set("launch.max_env_steps=" + std::to_string(c.compare.budget));
+    a.insert(a.end(), {"--algo", job.algo, "--workers", std::to_string(c.compare.workers)});
+    set("transport.kind=dds");
+    set("train.budget=" + std::to_string(c.compare.budget));
     set("launch.max_seconds=0");
     set("launch.target_success=0");
   } else {
@@ -192,6 +194,10 @@ void RunJob(const Job& job, const AppConfig& c, const ConfigArgs& user, const fs
     return;
   }
   if (!fs::exists(dir / "summary.json")) {
+    if (fs::exists(dir)) {  // a run that did not finish: its metrics would mix with the new ones
+      spdlog::warn("compare: {} did not finish before (no summary.json): trained again", job.name);
+      fs::remove_all(dir);
+    }
     std::vector<std::string> argv = {SelfExe().string()};
     for (const auto& a : TrainArgsOf(job, c, user, runs)) argv.push_back(a);
     spdlog::info("compare: training {} ({}, {} env steps)", job.name, job.transport, c.compare.budget);

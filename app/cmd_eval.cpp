@@ -1,9 +1,21 @@
-// `wingman eval --checkpoint PATH [--episodes 1000] [--json]`
-// Runs the greedy policy of a network checkpoint on the held-out starts (eval.set) and prints the
-// outcome counts; with --json one object: episodes, goal, collision_building, collision_master,
-// out_of_map, timeout, success_rate, mean_return, min_separation, set, checkpoint.
+// `wingman eval --checkpoint PATH [--episodes N] [--scenarios SET] [--envs E] [--out DIR] [--json]`
+// Flies the greedy policy of a checkpoint (a Q network or an actor-critic) once over each scenario
+// of an evaluation set (report/evaluation.h) and prints the outcome counts as a table, or with
+// --json one object: episodes, goal, collision_building, collision_master, out_of_map, timeout,
+// success_rate, mean_return, min_separation, mean_min_separation, path_length, fm2_path_length,
+// path_length_ratio (flown against the smoothed FM² path, over goal episodes), by_place, set,
+// checkpoint, architecture, examples (one flight per conflict place, without the path points).
+//
+// SET: held-out (default: the held-out starts on the training maps, never used in training),
+// unseen-maps (scenarios on the held-out maps), near-start | middle | near-goal (the held-out
+// starts of one conflict place). `--set` stays what it is for every command (a config override
+// key=value); a `--set` value without '=' that names a set is taken as --scenarios, so the
+// issue's `wingman eval --set held-out` works too. With --out DIR it also writes DIR/<SET>.json
+// (with the example paths) and DIR/<SET>-<place>.svg, as `wingman compare` does in RUN/eval/.
+//
 // A checkpoint inside a run folder (RUN/checkpoints/x.wnet) is evaluated with that run's
 // config.yaml unless --config is given, so the environment matches the one it was trained on.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -11,8 +23,8 @@
 
 #include "app/command.h"
 #include "app/learner_env.h"
-#include "learner/on_policy_trainer.h"
 #include "learner/nn/checkpoint.h"
+#include "report/evaluation.h"
 
 namespace wingman::app {
 namespace {
@@ -22,70 +34,125 @@ namespace fs = std::filesystem;
 struct EvalArgs {
   ConfigArgs config;
   std::string checkpoint;
+  std::string scenarios;
+  std::string out;
   int64_t episodes = 0;
+  int envs = 0;
   bool json = false;
 };
+
+bool IsSetName(const std::string& s) {
+  const auto& names = report::EvalSetNames();
+  return std::find(names.begin(), names.end(), s) != names.end();
+}
+
+std::string SetNames() {
+  std::string all;
+  for (const auto& n : report::EvalSetNames()) all += (all.empty() ? "" : ", ") + n;
+  return all;
+}
+
+// The evaluation set: --scenarios, or a bare `--set NAME`, or the config's eval.set. Removes the
+// bare names from `config->sets` (they are not config overrides).
+std::string PickSet(const EvalArgs& args, ConfigArgs* config) {
+  std::string set = args.scenarios;
+  std::vector<std::string> overrides;
+  for (const std::string& s : config->sets) {
+    if (s.find('=') != std::string::npos) {
+      overrides.push_back(s);
+      continue;
+    }
+    if (!IsSetName(s)) {
+      throw ConfigError("--set '" + s + "': neither a config override key=value nor an evaluation set (" +
+                        SetNames() + ")");
+    }
+    if (!set.empty() && set != s) {
+      throw ConfigError("--set '" + s + "' and --scenarios '" + set + "' name two evaluation sets");
+    }
+    set = s;
+  }
+  config->sets = overrides;
+  if (!set.empty() && !IsSetName(set)) {
+    throw ConfigError("--scenarios '" + set + "': use one of " + SetNames());
+  }
+  return set;
+}
+
+void PrintTable(const nlohmann::json& j) {
+  const auto num = [&](const char* k) { return j[k].is_number() ? j[k].get<double>() : -1.0; };
+  std::printf("%s on %ld %s episodes (%s)\n", j["checkpoint"].get<std::string>().c_str(),
+              static_cast<long>(j["episodes"].get<int64_t>()), j["set"].get<std::string>().c_str(),
+              j["architecture"].get<std::string>().c_str());
+  std::printf("  %-12s %6s %9s %9s %7s %8s %8s\n", "place", "goal", "building", "master", "out",
+              "timeout", "success");
+  const auto row = [](const std::string& name, const nlohmann::json& c) {
+    std::printf("  %-12s %6ld %9ld %9ld %7ld %8ld %8.3f\n", name.c_str(),
+                static_cast<long>(c.value("goal", 0L)), static_cast<long>(c.value("collision_building", 0L)),
+                static_cast<long>(c.value("collision_master", 0L)), static_cast<long>(c.value("out_of_map", 0L)),
+                static_cast<long>(c.value("timeout", 0L)), c.value("success_rate", 0.0));
+  };
+  for (const char* place : {"near-start", "middle", "near-goal"}) {
+    if (j.contains("by_place") && j["by_place"].contains(place)) row(place, j["by_place"][place]);
+  }
+  row("all", j);
+  std::printf("  mean return %.2f; min separation from the master %.2f cells (mean per episode %.2f)\n",
+              num("mean_return"), num("min_separation"), num("mean_min_separation"));
+  if (j["path_length_ratio"].is_number()) {
+    std::printf("  goal episodes: flown %.1f cells against %.1f of the smoothed FM² path (ratio %.3f)\n",
+                num("path_length"), num("fm2_path_length"), num("path_length_ratio"));
+  } else {
+    std::printf("  no episode reached the goal: no path length\n");
+  }
+}
 
 int RunEval(const EvalArgs& args) {
   if (!fs::is_regular_file(args.checkpoint)) {
     throw ConfigError("--checkpoint '" + args.checkpoint + "': no such file");
   }
   ConfigArgs config_args = args.config;
+  std::string set = PickSet(args, &config_args);
   const fs::path run_config = fs::path(args.checkpoint).parent_path().parent_path() / "config.yaml";
   if (config_args.file.empty() && fs::is_regular_file(run_config)) config_args.file = run_config;
   std::vector<std::string> extra;
   if (args.episodes > 0) extra.push_back("eval.episodes=" + std::to_string(args.episodes));
+  if (args.envs > 0) extra.push_back("eval.envs=" + std::to_string(args.envs));
   AppConfig config = ResolveAppConfig(config_args, extra);
   if (MaybePrintConfig(config_args, config)) return kExitOk;
-
-  learner::nn::Checkpoint ckpt;
-  learner::nn::NetworkSpec spec;
-  std::unique_ptr<learner::nn::QNetwork> q_net;
-  std::unique_ptr<learner::nn::ActorCritic> policy;  // A2C / A3C / PPO: architecture "ac-v1 ..."
-  try {
-    ckpt = learner::nn::ReadCheckpoint(args.checkpoint);
-    if (ckpt.architecture.rfind("ac-", 0) == 0) {
-      policy = std::make_unique<learner::nn::ActorCritic>(
-          learner::nn::ActorCriticSpec::Parse(ckpt.architecture));
-      policy->SetParameters(ckpt.params);
-      spec.obs_dim = policy->spec().obs_dim;
-      spec.num_actions = policy->spec().num_actions;
-    } else {
-      spec = learner::nn::NetworkSpec::Parse(ckpt.architecture);
-      q_net = std::make_unique<learner::nn::QNetwork>(spec);
-      q_net->SetParameters(ckpt.params);
+  if (set.empty()) {
+    if (config.eval.set == "train") {
+      throw ConfigError("eval.set = 'train': `wingman eval` evaluates held-out scenarios only (" +
+                        SetNames() + ")");
     }
-  } catch (const std::exception& e) {
-    throw ConfigError(std::string("--checkpoint: ") + e.what());
+    set = config.eval.set == "held_out_maps" ? "unseen-maps" : "held-out";
   }
 
-  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  auto set = MakeScenarioSet(library, config, config.eval.set);
-  if (set->obs_dim() != spec.obs_dim || spec.num_actions != worker::kNumActions) {
-    throw ConfigError("--checkpoint '" + args.checkpoint + "': the network '" + ckpt.architecture +
-                      "' takes " + std::to_string(spec.obs_dim) + " observations and has " +
-                      std::to_string(spec.num_actions) + " actions; env.observation = '" +
-                      config.env.observation + "' gives " + std::to_string(set->obs_dim()) +
-                      " observations and " + std::to_string(worker::kNumActions) + " actions");
+  report::EvalRequest req;
+  req.checkpoint = args.checkpoint;
+  req.set = set;
+  req.episodes = config.eval.episodes;
+  req.envs = config.eval.envs;
+  req.seed = config.seed;
+  req.scenarios = ScenarioOptionsOf(config);
+  req.env = config.env;
+  nlohmann::json j;
+  try {
+    j = report::EvaluateCheckpoint(req, args.out.empty() ? fs::path() : fs::path(args.out));
+  } catch (const std::invalid_argument& e) {  // policy and environment do not fit, empty set
+    throw ConfigError("--checkpoint '" + args.checkpoint + "': " + e.what());
+  } catch (const learner::nn::CheckpointError& e) {
+    throw ConfigError("--checkpoint '" + args.checkpoint + "': " + e.what());
   }
-  const int envs = static_cast<int>(std::min<int64_t>(config.eval.envs, config.eval.episodes));
-  WorkerVecEnv env(set, envs, config.seed + 1000003, worker::ScenarioOrder::kCycle);
-  const learner::EvalResult r = policy
-                                    ? learner::EvaluatePolicy(*policy, env, config.eval.episodes)
-                                    : learner::Evaluate(*q_net, env, config.eval.episodes);
-
-  nlohmann::json j = r.ToJson();
-  j["set"] = config.eval.set;
-  j["checkpoint"] = args.checkpoint;
+  if (j["episodes"].get<int64_t>() < config.eval.episodes) {
+    std::fprintf(stderr, "note: the %s set has %ld scenarios; each was flown once (asked for %d)\n",
+                 set.c_str(), static_cast<long>(j["episodes"].get<int64_t>()), config.eval.episodes);
+  }
   if (args.json) {
+    for (auto& ex : j["examples"]) {  // the points are in --out DIR/<set>.json
+      for (const char* k : {"flown", "master", "planned"}) ex.erase(k);
+    }
     std::cout << j.dump() << std::endl;
   } else {
-    std::printf("%s on %ld %s episodes: goal %ld, collision_building %ld, collision_master %ld, "
-                "out_of_map %ld, timeout %ld; success rate %.3f, mean return %.2f\n",
-                args.checkpoint.c_str(), static_cast<long>(r.episodes), config.eval.set.c_str(),
-                static_cast<long>(r.outcomes[1]), static_cast<long>(r.outcomes[2]),
-                static_cast<long>(r.outcomes[3]), static_cast<long>(r.outcomes[4]),
-                static_cast<long>(r.outcomes[5]), r.success_rate(), r.mean_return);
+    PrintTable(j);
   }
   return kExitOk;
 }
@@ -94,14 +161,20 @@ CommandRun Setup(CLI::App& cmd) {
   auto args = std::make_shared<EvalArgs>();
   AddConfigOptions(cmd, args->config);
   cmd.add_option("--checkpoint", args->checkpoint, "network checkpoint (.wnet)")->required();
-  cmd.add_option("--episodes", args->episodes, "greedy episodes (sets eval.episodes; default 1000)");
+  cmd.add_option("--episodes", args->episodes,
+                 "greedy episodes, at most one per scenario of the set (sets eval.episodes; default 1000)");
+  cmd.add_option("--scenarios", args->scenarios,
+                 "evaluation set: held-out | unseen-maps | near-start | middle | near-goal "
+                 "(also accepted as a bare --set NAME)");
+  cmd.add_option("--envs", args->envs, "environments stepped at once (sets eval.envs)");
+  cmd.add_option("--out", args->out, "also write OUT/<set>.json (with example paths) and the example SVGs");
   cmd.add_flag("--json", args->json, "print one JSON object");
   return [args] { return RunEval(*args); };
 }
 
 }  // namespace
 
-WINGMAN_COMMAND(eval, "eval", "evaluate a checkpoint's greedy policy on the held-out starts", 60,
+WINGMAN_COMMAND(eval, "eval", "evaluate a checkpoint's greedy policy on held-out scenarios", 60,
                 Setup);
 
 }  // namespace wingman::app

@@ -140,7 +140,7 @@ EvalReport EvaluateScenarios(EvalPolicy& policy, const std::vector<planner::Scen
   std::vector<int32_t> actions(E);
   EvalReport report;
   report.set = set_name;
-  double return_sum = 0, sep_sum = 0, ratio_sum = 0;
+  double return_sum = 0, sep_sum = 0, ratio_sum = 0, flown_sum = 0, planned_sum = 0;
   int64_t ratio_n = 0;
   batch.Reset();
   while (report.episodes < episodes) {
@@ -172,6 +172,8 @@ EvalReport EvaluateScenarios(EvalPolicy& policy, const std::vector<planner::Scen
       t.planned_length = planner::Length(scenarios.at(t.scenario).slave_path);
       if (t.outcome == worker::Outcome::kGoal && t.planned_length > 0) {
         ratio_sum += t.flown_length / t.planned_length;
+        flown_sum += t.flown_length;
+        planned_sum += t.planned_length;
         ++ratio_n;
       }
       report.episodes_flown.push_back(std::move(t));
@@ -179,7 +181,11 @@ EvalReport EvaluateScenarios(EvalPolicy& policy, const std::vector<planner::Scen
   }
   report.mean_return = return_sum / report.episodes;
   report.mean_min_separation = sep_sum / report.episodes;
-  if (ratio_n) report.path_length_ratio = ratio_sum / ratio_n;
+  if (ratio_n) {
+    report.path_length_ratio = ratio_sum / ratio_n;
+    report.mean_flown_length = flown_sum / ratio_n;
+    report.mean_planned_length = planned_sum / ratio_n;
+  }
   return report;
 }
 
@@ -190,7 +196,10 @@ nlohmann::json EvalReport::ToJson(const std::vector<planner::Scenario>& scenario
   j["mean_return"] = mean_return;
   j["min_separation"] = min_separation;
   j["mean_min_separation"] = mean_min_separation;
-  j["path_length_ratio"] = path_length_ratio >= 0 ? nlohmann::json(path_length_ratio) : nlohmann::json();
+  const auto or_null = [](double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(); };
+  j["path_length_ratio"] = or_null(path_length_ratio);
+  j["path_length"] = or_null(mean_flown_length);
+  j["fm2_path_length"] = or_null(mean_planned_length);
   const char* places[3] = {"near-start", "middle", "near-goal"};
   for (int p = 0; p < 3; ++p) {
     if (by_place[p].episodes()) j["by_place"][places[p]] = CountsJson(by_place[p]);
@@ -245,6 +254,7 @@ nlohmann::json EvaluateCheckpoint(const EvalRequest& request, planner::ScenarioL
   nlohmann::json j = report.ToJson(scenarios);
   j["checkpoint"] = request.checkpoint.string();
   j["architecture"] = policy->architecture();
+  if (out_dir.empty()) return j;
   fs::create_directories(out_dir);
   const char* places[3] = {"near-start", "middle", "near-goal"};
   const auto picks = report.PickExamples(scenarios);

@@ -77,11 +77,14 @@ struct EvalReport {
   std::array<worker::OutcomeCounts, 3> by_place;  // near-start, middle, near-goal
   double mean_return = 0;
   double min_separation = -1, mean_min_separation = -1;
-  double path_length_ratio = -1;  // mean over goal episodes (-1: none reached the goal)
+  // Over goal episodes (-1: none reached the goal): mean of flown / smoothed FM² length, and the
+  // mean lengths themselves (cells).
+  double path_length_ratio = -1, mean_flown_length = -1, mean_planned_length = -1;
   std::vector<EpisodeTrace> episodes_flown;
   // The `wingman eval --json` object: episodes, goal, collision_building, collision_master,
   // out_of_map, timeout, success_rate, mean_return, min_separation, mean_min_separation,
-  // path_length_ratio, by_place {...}, examples [...] (with the example paths).
+  // path_length_ratio, path_length, fm2_path_length (null when no episode reached the goal),
+  // by_place {...}, examples [...] (with the example paths).
   nlohmann::json ToJson(const std::vector<planner::Scenario>& scenarios) const;
   // One example per conflict place (near-start, middle, near-goal): the first goal episode, else
   // the first episode of that place; null where the set has none.
@@ -89,7 +92,7 @@ struct EvalReport {
 };
 
 // Evaluates `checkpoint` on `set` and writes <out_dir>/<set>.json (the ToJson object) and
-// <out_dir>/<set>-<place>.svg (the examples). Returns the JSON.
+// <out_dir>/<set>-<place>.svg (the examples); an empty out_dir writes nothing. Returns the JSON.
 struct EvalRequest {
   std::filesystem::path checkpoint;
   std::string set = "held-out";

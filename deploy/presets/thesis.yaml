@@ -11,6 +11,8 @@ network:
   head: q
 dqn:                       # table 4.1
   gamma: 0.95              # discount factor
+  reward_scale: 1.0        # the raw +150 / -100 rewards in the target (Wingman's default scales by 0.01)
+  learning_rate: 0.001     # Adam's usual step (the thesis gives none; Wingman's default is 3e-4)
   batch_size: 32           # mini-batch size
   loss: mse                # eq. 4.1: the squared TD error
   target_update: soft
@@ -31,3 +33,5 @@ train:
   # here last about 50 steps on average over training (paths of 35-70 cells at one cell per step,
   # early episodes ending sooner in collisions), so 3000 episodes are about 150,000 steps.
   budget: 150000
+launch:
+  exploration: config      # over DDS too: eq. 6.8 in every worker, not Ape-X's fixed eps_i
