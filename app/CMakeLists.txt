@@ -9,3 +9,5 @@ foreach(lib wingman_planner wingman_worker wingman_learner wingman_transport win
   endif()
 endforeach()
 set_target_properties(wingman PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# `wingman launch --secure` runs deploy/security/make-credentials and deploy/multihost/site-profiles.
+target_compile_definitions(wingman PRIVATE WINGMAN_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy")

@@ -11,6 +11,7 @@
 #include "planner/scenario_generator.h"
 #include "worker/env_options.h"
 #include "learner/a3c.h"
+#include "learner/learner_state.h"
 #include "learner/ppo.h"
 #include "learner/trainer.h"
 #include "dashboard/dashboard_options.h"
@@ -45,6 +46,7 @@ struct AppConfig {
   learner::ExplorationOptions explore;      // learner: epsilon-greedy schedule (eq. 6.8, Ape-X)
   learner::TrainOptions train;              // learner: `wingman train` loop
   learner::EvalOptions eval;                // learner: greedy evaluation (`wingman eval`)
+  learner::CheckpointOptions checkpoint;    // learner: training-state checkpoints, --resume
   learner::A3cOptions a3c;                  // learner: A3C / A2C (eq. 4.4)
   learner::PpoOptions ppo;                  // learner: PPO (eq. 4.8)
   dashboard::DashboardOptions dashboard;    // `wingman dashboard`: HTTP server, liveness, curves
@@ -67,6 +69,7 @@ struct AppConfig {
     v.Section("explore", explore);
     v.Section("train", train);
     v.Section("eval", eval);
+    v.Section("checkpoint", checkpoint);
     v.Section("a3c", a3c);
     v.Section("ppo", ppo);
     v.Section("dashboard", dashboard);

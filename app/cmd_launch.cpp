@@ -4,6 +4,9 @@
 // whole run, restarts a worker that dies, stops everything on Ctrl-C or when the learner reaches
 // its budget or target success rate, cleans the shared-memory segments killed processes leave,
 // and writes summary.json. With no arguments: DDQN with launch.workers workers.
+// A learner that is killed or crashes is restarted with --resume (launch.restart_learner);
+// `--resume RUN_DIR` continues a stopped run (same run id, counters, metrics.jsonl); `--secure`
+// runs every process with its role's DDS-Security identity (app/launch_security.h).
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
@@ -18,6 +21,7 @@
 #include <thread>
 
 #include "app/command.h"
+#include "app/launch_security.h"
 #include "common/run_dir.h"
 #include "transport/process.h"
 
@@ -35,6 +39,9 @@ struct LaunchArgs {
   std::string algo;
   uint32_t workers = 0;
   uint32_t envs_per_worker = 0;
+  std::string resume;       // run folder to continue (its config.yaml, run id, checkpoints)
+  bool secure = false;      // DDS-Security (app/launch_security.h)
+  std::string credentials;  // with --secure: credentials folder (default: made in RUN/credentials)
 };
 
 double Since(Clock::time_point t) {
@@ -80,6 +87,11 @@ void PrintProgress(const Progress& p, double wall_s, uint32_t workers, uint64_t 
                l["inbox"]["lost_batches"].get<unsigned long>());
 }
 
+std::vector<std::string> Concat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
 std::string NewRunId(const std::string& name) {
   std::random_device rd;
   return fmt::format("{}-{:08x}", name, rd());
@@ -112,19 +124,41 @@ int RunLaunch(const LaunchArgs& args) {
   if (args.envs_per_worker > 0) {
     extra.push_back("launch.envs_per_worker=" + std::to_string(args.envs_per_worker));
   }
-  AppConfig config = ResolveAppConfig(args.config, extra);
+  ConfigArgs config_args = args.config;
+  if (!args.resume.empty()) {
+    if (config_args.file.empty()) config_args.file = (fs::path(args.resume) / "config.yaml").string();
+    if (!fs::exists(config_args.file)) {
+      throw ConfigError("--resume " + args.resume + ": no config.yaml (not a run folder)");
+    }
+  }
+  AppConfig config = ResolveAppConfig(config_args, extra);
   if (MaybePrintConfig(args.config, config)) return kExitOk;
   if (config.transport.kind != "dds") {
     throw ConfigError("transport.kind = '" + config.transport.kind +
                       "': `wingman launch` runs separate processes over DDS; in one process use "
                       "`wingman train --transport inproc`");
   }
-  const std::string name = config.run.name.empty() ? RunDir::NewRunName("launch") : config.run.name;
-  RunDir dir(fs::path(config.run.dir) / name);
+  const std::string name = !args.resume.empty()    ? fs::path(args.resume).filename().string()
+                           : config.run.name.empty() ? RunDir::NewRunName("launch")
+                                                     : config.run.name;
+  RunDir dir(args.resume.empty() ? fs::path(config.run.dir) / name : fs::path(args.resume));
   SetupLogging(dir.logs_dir() / "launch.log", config.run.log_level);
   // Every process reads this one resolved config: the same seeds, sizes and options everywhere.
   WriteFileAtomic(dir.config_file(), PrintConfig(config));
-  const std::string run_id = NewRunId(name);
+  // The run id outlives restarts: a resumed run keeps it (workers, dashboard: one run).
+  std::string run_id;
+  if (!args.resume.empty()) std::getline(std::ifstream(dir.root() / "run_id"), run_id);
+  if (run_id.empty()) run_id = NewRunId(name);
+  WriteFileAtomic(dir.root() / "run_id", run_id + "\n");
+  std::map<std::string, std::string> secure;  // role -> Fast DDS profile file with its identity
+  if (args.secure) {
+    secure = PrepareSecureProfiles(dir, args.credentials, config.transport.qos_file);
+    ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", secure["dashboard"].c_str(), 1);  // the dashboard
+  }
+  auto role_args = [&](const std::string& role) -> std::vector<std::string> {
+    if (secure.empty()) return {};
+    return {"--set", "transport.qos_file=" + secure[role]};
+  };
   const std::string self = transport::SelfExecutable();
   const std::string config_file = fs::absolute(dir.config_file()).string();
   const uint32_t N = config.launch.workers;
@@ -142,14 +176,23 @@ int RunLaunch(const LaunchArgs& args) {
   uint64_t restarts = 0;
   auto spawn_worker = [&](uint32_t id) {
     const pid_t pid = transport::SpawnProcess(
-        {self, "worker", "--id", std::to_string(id), "--run-id", run_id, "--config", config_file},
+        Concat({self, "worker", "--id", std::to_string(id), "--run-id", run_id, "--config",
+                config_file},
+               role_args("worker")),
         (dir.logs_dir() / fmt::format("worker-{}.log", id)).string());
     live[pid] = fmt::format("worker {}", id);
     worker_pid[id] = pid;
   };
-  const pid_t learner = transport::SpawnProcess({self, "learner", "--run-dir", dir.root().string(),
-                                                 "--run-id", run_id, "--config", config_file},
-                                                (dir.logs_dir() / "learner.log").string());
+  // A resumed learner (--resume) continues from the run's newest training-state checkpoint.
+  auto spawn_learner = [&](bool resume) {
+    return transport::SpawnProcess(
+        Concat({self, "learner", resume ? "--resume" : "--run-dir", dir.root().string(),
+                "--run-id", run_id, "--config", config_file},
+               role_args("learner")),
+        (dir.logs_dir() / "learner.log").string());
+  };
+  pid_t learner = spawn_learner(!args.resume.empty());
+  uint64_t learner_restarts = 0;
   live[learner] = "learner";
   for (uint32_t i = 0; i < N; ++i) spawn_worker(i);
 
@@ -161,6 +204,19 @@ int RunLaunch(const LaunchArgs& args) {
     const pid_t pid = ::waitpid(-1, &status, WNOHANG);
     if (pid == learner) {
       live.erase(pid);
+      // Killed or crashed (not a clean stop, not bad input): a new learner resumes the run.
+      const bool crashed = WIFSIGNALED(status) || (WEXITSTATUS(status) != kExitOk &&
+                                                   WEXITSTATUS(status) != kExitBadInput);
+      if (crashed && config.launch.restart_learner && learner_restarts < config.launch.max_restarts) {
+        spdlog::warn("learner (pid {}) died ({} {}): resuming it from its last checkpoint", pid,
+                     WIFSIGNALED(status) ? "signal" : "exit status",
+                     WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status));
+        transport::CleanDdsSharedMemory();
+        learner = spawn_learner(true);
+        live[learner] = "learner";
+        ++learner_restarts;
+        continue;
+      }
       learner_status = status;
       break;
     }
@@ -231,6 +287,8 @@ int RunLaunch(const LaunchArgs& args) {
       {"time_to_success_s", learner_json["time_to_success_s"]},
       {"final_eval", learner_json["final_eval"]},
       {"worker_restarts", restarts},
+      {"learner_restarts", learner_restarts},
+      {"secure", args.secure},
       {"lost_batches", learner_json["transport"]["lost_batches"]},
       {"rejected", learner_json["transport"]["rejected"]},
       {"foreign_run", learner_json["transport"]["foreign_run"]},
@@ -256,6 +314,16 @@ CommandRun Setup(CLI::App& cmd) {
   cmd.add_option("--envs-per-worker", args->envs_per_worker,
                  "environments per worker (sets launch.envs_per_worker)")
       ->check(CLI::Range(1, 4096));
+  cmd.add_option("--resume", args->resume,
+                 "continue the run in this folder: its config.yaml and run id, the learner from "
+                 "its newest training-state checkpoint, metrics.jsonl appended")
+      ->check(CLI::ExistingDirectory);
+  cmd.add_flag("--secure", args->secure,
+               "DDS-Security: one identity per role (deploy/security), file:// URIs in a profile "
+               "file per role under RUN/security");
+  cmd.add_option("--credentials", args->credentials,
+                 "with --secure: a make-credentials folder (default: made once in RUN/credentials)")
+      ->check(CLI::ExistingDirectory);
   return [args] { return RunLaunch(*args); };
 }
 

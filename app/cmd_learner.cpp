@@ -5,6 +5,9 @@
 // metrics (also to metrics.jsonl), evaluates the greedy policy on the held-out starts every
 // launch.eval_period_s, writes checkpoints, and stops at train.budget env steps, at
 // launch.max_seconds, at launch.target_success, or on SIGINT/SIGTERM. Writes learner.json.
+// Training-state checkpoints (learner/learner_state.h) every checkpoint.every_updates and on a
+// clean stop; `--resume RUN_DIR` continues a run from its newest readable one (counters, curves in
+// metrics.jsonl, weights version and run id continue; the workers reconnect by themselves).
 #include <signal.h>
 #include <spdlog/spdlog.h>
 
@@ -16,6 +19,7 @@
 #include "app/distributed_on_policy.h"
 #include "app/learner_env.h"
 #include "common/run_dir.h"
+#include "learner/learner_state.h"
 #include "learner/nn/checkpoint.h"
 #include "transport/learner_service.h"
 #include "transport/transport_dds.h"
@@ -90,6 +94,36 @@ class DqnTrainer final : public transport::Trainer {
   }
   int64_t replay_memory_bytes() const { return replay_.memory_bytes(); }
 
+  // The full training state with the service's counters (and the run id) in section "meta".
+  learner::StateFile SaveState(const transport::LearnerCounters& c, const std::string& run_id) {
+    learner::StateFile file;
+    file.Put("meta", nlohmann::json{{"run_id", run_id},
+                                    {"algo", config_.train.algo},
+                                    {"env_steps", c.env_steps},
+                                    {"updates", c.updates},
+                                    {"version", c.version},
+                                    {"episodes", c.episodes},
+                                    {"wall_s", c.wall_s},
+                                    {"received", received_},
+                                    {"seed", config_.seed},
+                                    {"exploration", config_.launch.exploration},
+                                    {"replay", config_.checkpoint.replay}}
+                         .dump());
+    learner::PutQLearner(*learner_, &file);
+    learner::PutRng("rng.sample", rng_, &file);
+    if (config_.checkpoint.replay) learner::PutReplay(replay_, &file);
+    return file;
+  }
+  // Restores what SaveState wrote; returns whether the replay buffer came back too.
+  bool RestoreState(const learner::StateFile& file, const nlohmann::json& meta) {
+    learner::RestoreQLearner(file, learner_.get());
+    learner::RestoreRng(file, "rng.sample", &rng_);
+    received_ = meta.at("received").get<uint64_t>();
+    if (!file.Has("replay")) return false;
+    learner::RestoreReplay(file, learner_->online().spec().num_actions, &replay_);
+    return true;
+  }
+
  private:
   const AppConfig& config_;
   std::unique_ptr<learner::QLearner> learner_;
@@ -106,6 +140,7 @@ struct LearnerArgs {
   std::string algo;
   std::string run_dir;
   std::string run_id;
+  std::string resume;  // run folder to continue
 };
 
 void LogProgress(const nlohmann::json& rec) {
@@ -126,11 +161,95 @@ void LogProgress(const nlohmann::json& rec) {
       inbox["rejected_total"].get<uint64_t>());
 }
 
+// The counters of a state checkpoint's "meta" section; throws ConfigError naming the file.
+nlohmann::json ReadStateMeta(const learner::StateFile& file) {
+  try {
+    nlohmann::json meta = nlohmann::json::parse(file.Get("meta"));
+    for (const char* key : {"env_steps", "updates", "version", "episodes", "received"}) {
+      if (!meta.at(key).is_number_unsigned()) throw std::invalid_argument(key);
+    }
+    if (!meta.at("wall_s").is_number() || !meta.at("run_id").is_string())
+      throw std::invalid_argument("wall_s/run_id");
+    return meta;
+  } catch (const std::exception& e) {
+    throw ConfigError("checkpoint '" + file.source() + "': bad 'meta' section (" + e.what() + ")");
+  }
+}
+
+struct Resumed {
+  transport::LearnerCounters counters;
+  nlohmann::json record;  // the "resume" record of metrics.jsonl
+};
+
+// Finds the newest readable state checkpoint of the run, restores the trainer from it and returns
+// the counters to continue from (all zero, with a warning, when the run has none yet).
+Resumed ResumeTrainer(const RunDir& dir, const AppConfig& config, std::string* run_id,
+                      DqnTrainer* trainer) {
+  Resumed out;
+  const int stale = learner::RemoveStaleTemporaries(dir.checkpoints_dir());
+  std::vector<std::string> skipped;
+  auto found = learner::FindLatestState(dir.checkpoints_dir(), &skipped);
+  for (const std::string& why : skipped) spdlog::warn("resume: skipped {}", why);
+  out.record = {{"type", "resume"}, {"stale_temporaries", stale}, {"skipped", skipped}};
+  if (!found) {
+    if (!skipped.empty()) {
+      throw ConfigError("--resume " + dir.root().string() +
+                        ": no readable training-state checkpoint (" + skipped.front() + ")");
+    }
+    spdlog::warn("resume: {} has no training-state checkpoint yet: starting from the beginning",
+                 dir.checkpoints_dir().string());
+    out.record["checkpoint"] = nullptr;
+    return out;
+  }
+  const nlohmann::json meta = ReadStateMeta(found->file);
+  if (run_id->empty()) *run_id = meta["run_id"].get<std::string>();
+  if (*run_id != meta["run_id"].get<std::string>()) {
+    throw ConfigError("--run-id " + *run_id + ": checkpoint '" + found->path.string() +
+                      "' belongs to run " + meta["run_id"].get<std::string>());
+  }
+  bool replay = false;
+  try {
+    replay = trainer->RestoreState(found->file, meta);
+  } catch (const learner::nn::CheckpointError& e) {
+    throw ConfigError(e.what());
+  }
+  auto& c = out.counters;
+  c.env_steps = meta["env_steps"], c.updates = meta["updates"], c.episodes = meta["episodes"];
+  c.wall_s = meta["wall_s"];
+  // Workers may hold versions published after this checkpoint (at most one state interval's
+  // worth): continue above them, so that they take the resumed learner's weights at once.
+  const uint64_t every = config.checkpoint.every_updates > 0
+                             ? static_cast<uint64_t>(config.checkpoint.every_updates)
+                             : c.updates;
+  c.version = meta["version"].get<uint64_t>() + every / config.launch.weights_every + 2;
+  out.record.update({{"checkpoint", found->path.string()},
+                     {"env_steps", c.env_steps},
+                     {"updates", c.updates},
+                     {"episodes", c.episodes},
+                     {"wall_s", c.wall_s},
+                     {"version", c.version},
+                     {"replay_restored", replay}});
+  spdlog::info("resumed from {}: {} env steps, {} updates, {} episodes, replay {}",
+               found->path.string(), c.env_steps, c.updates, c.episodes,
+               replay ? "restored" : "refilled from the workers");
+  return out;
+}
+
 int RunLearner(const LearnerArgs& args) {
   std::vector<std::string> extra;
   if (!args.algo.empty()) extra.push_back("train.algo=" + args.algo);
-  AppConfig config = ResolveAppConfig(args.config, extra);
+  ConfigArgs config_args = args.config;
+  if (!args.resume.empty() && config_args.file.empty()) {
+    config_args.file = (fs::path(args.resume) / "config.yaml").string();
+    if (!fs::exists(config_args.file)) {
+      throw ConfigError("--resume " + args.resume + ": no config.yaml (not a run folder)");
+    }
+  }
+  AppConfig config = ResolveAppConfig(config_args, extra);
   if (MaybePrintConfig(args.config, config)) return kExitOk;
+  if (args.run_id.empty() && args.resume.empty()) {
+    throw ConfigError("--run-id is required (it may be left out with --resume)");
+  }
   if (config.transport.kind != "dds") {
     throw ConfigError("transport.kind = '" + config.transport.kind +
                       "': the learner process talks to workers over DDS (inproc is `wingman "
@@ -141,9 +260,9 @@ int RunLearner(const LearnerArgs& args) {
                       ": n-step returns are not computed over DDS (workers send one-step "
                       "transitions); use 1");
   }
-  const fs::path root = args.run_dir.empty()
-                            ? fs::path(config.run.dir) / RunDir::NewRunName("learner")
-                            : fs::path(args.run_dir);
+  const fs::path root = !args.resume.empty()    ? fs::path(args.resume)
+                        : args.run_dir.empty() ? fs::path(config.run.dir) / RunDir::NewRunName("learner")
+                                               : fs::path(args.run_dir);
   RunDir dir(root);
   SetupLogging("", config.run.log_level);  // the launcher writes our output to logs/learner.log
   if (!fs::exists(dir.config_file())) WriteFileAtomic(dir.config_file(), PrintConfig(config));
@@ -161,6 +280,12 @@ int RunLearner(const LearnerArgs& args) {
   const auto spec =
       learner::nn::NetworkSpec::From(config.network, eval_set->obs_dim(), worker::kNumActions);
   DqnTrainer trainer(config, spec);
+  std::string run_id = args.run_id;
+  Resumed resumed;
+  if (!args.resume.empty()) {
+    resumed = ResumeTrainer(dir, config, &run_id, &trainer);
+    metrics.Write(resumed.record);
+  }
   learner::nn::QNetwork eval_net(spec);
   transport::Evaluator evaluate = [&](const std::vector<float>& params) {
     eval_net.SetParameters(params);
@@ -170,15 +295,15 @@ int RunLearner(const LearnerArgs& args) {
   };
 
   auto transport = transport::MakeDdsLearnerTransport(
-      config.transport, args.run_id,
+      config.transport, run_id,
       transport::TransitionSpec{static_cast<uint32_t>(spec.obs_dim),
                                 static_cast<uint32_t>(spec.num_actions), 4096});
   spdlog::info("learner {} (run {}): {} on {}, {} {} scenarios for evaluation, replay {} MB",
-               dir.root().string(), args.run_id, config.train.algo, spec.ToString(),
+               dir.root().string(), run_id, config.train.algo, spec.ToString(),
                eval_set->size(), config.eval.set, trainer.replay_memory_bytes() >> 20);
 
   transport::LearnerServiceOptions o;
-  o.run_id = args.run_id;
+  o.run_id = run_id;
   o.weights_every = config.launch.weights_every;
   o.replay_ratio = config.train.replay_ratio;
   o.max_env_steps = static_cast<uint64_t>(config.train.budget);
@@ -192,6 +317,12 @@ int RunLearner(const LearnerArgs& args) {
       config.train.checkpoint_every > 0
           ? std::max<uint64_t>(1, config.train.checkpoint_every * config.train.replay_ratio)
           : 0;
+  o.resume = resumed.counters;
+  o.state_every = static_cast<uint64_t>(config.checkpoint.every_updates);
+  o.save_state = [&](const transport::LearnerCounters& c) {
+    learner::WriteStateCheckpoint(dir.checkpoints_dir(), c.updates, trainer.SaveState(c, run_id),
+                                  config.checkpoint.keep);
+  };
   const transport::LearnerServiceResult r = transport::RunLearnerService(
       o, &trainer, *transport, evaluate,
       [&](const nlohmann::json& rec) {
@@ -218,7 +349,12 @@ CommandRun Setup(CLI::App& cmd) {
   cmd.add_option("--algo", args->algo, "dqn | ddqn | dueling | a2c | a3c | ppo (sets train.algo)")
       ->check(CLI::IsMember({"dqn", "ddqn", "dueling", "a2c", "a3c", "ppo"}));
   cmd.add_option("--run-dir", args->run_dir, "run folder (default: run.dir/learner-<date>)");
-  cmd.add_option("--run-id", args->run_id, "run id: samples of other runs are ignored")->required();
+  cmd.add_option("--run-id", args->run_id,
+                 "run id: samples of other runs are ignored (required unless --resume)");
+  cmd.add_option("--resume", args->resume,
+                 "continue the run in this folder from its newest training-state checkpoint "
+                 "(config: its config.yaml unless --config)")
+      ->check(CLI::ExistingDirectory);
   return [args] { return RunLearner(*args); };
 }
 

@@ -18,6 +18,7 @@ struct LaunchOptions {
   double metrics_period_s = 1;       // learner metrics / progress period, seconds
   bool restart_workers = true;       // the launcher restarts a worker that dies
   uint32_t max_restarts = 100;       // per run, then the launcher gives up on that worker
+  bool restart_learner = true;       // a killed learner is restarted with --resume
   double restart_delay_s = 0.5;      // wait before restarting a dead worker
   uint32_t path_points = 32;         // flown path of an episode summary, downsampled
   std::string exploration = "apex";  // apex: eps_i over all N * E actors; config: explore section
@@ -34,6 +35,9 @@ struct LaunchOptions {
     v.Field("metrics_period_s", metrics_period_s, "learner metrics period, seconds", 0.05, 3600);
     v.Field("restart_workers", restart_workers, "restart a worker process that dies");
     v.Field("max_restarts", max_restarts, "worker restarts allowed per run", 0, 1000000);
+    v.Field("restart_learner", restart_learner,
+            "restart a learner that was killed or crashed, resuming from its newest "
+            "training-state checkpoint (also limited by max_restarts)");
     v.Field("restart_delay_s", restart_delay_s, "delay before a restart, seconds", 0.0, 60.0);
     v.Choice("exploration", exploration,
              "apex: fixed eps_i = base^(1 + alpha i / (N E - 1)) over all N * E environments "

@@ -91,7 +91,16 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
   LearnerServiceResult r;
   for (double t : o.success_thresholds) r.time_to_success[ThresholdKey(t)] = nullptr;
   const auto start = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  auto elapsed = [&] {
+    return o.resume.wall_s + std::chrono::duration<double>(Clock::now() - start).count();
+  };
+  r.env_steps = o.resume.env_steps;
+  r.updates = o.resume.updates;
+  r.version = o.resume.version;
+  r.episodes = o.resume.episodes;
+  auto save_state = [&] {
+    if (o.save_state) o.save_state({r.env_steps, r.updates, r.version, r.episodes, elapsed()});
+  };
 
   auto publish_weights = [&] {
     WeightsMessage w;
@@ -123,8 +132,8 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
   EpisodeWindow window;
   std::vector<TransitionBatch> batches;
   std::vector<EpisodeSummaryMessage> episodes;
-  double last_metrics = 0, last_eval = 0;
-  uint64_t updates_at_metrics = 0, steps_at_metrics = 0;
+  double last_metrics = o.resume.wall_s, last_eval = o.resume.wall_s;
+  uint64_t updates_at_metrics = r.updates, steps_at_metrics = r.env_steps;
   auto emit_metrics = [&](double now) {
     const double dt = std::max(now - last_metrics, 1e-9);
     nlohmann::json rec = {{"type", "learner"},
@@ -210,6 +219,7 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
             r.updates % o.checkpoint_every == 0) {
           trainer->Checkpoint(o.checkpoint_dir, r.updates);
         }
+        if (o.state_every && r.updates % o.state_every == 0) save_state();
       }
     }
 
@@ -229,6 +239,7 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
   if (o.train) {
     publish_weights();
     if (!o.checkpoint_dir.empty()) trainer->Checkpoint(o.checkpoint_dir, r.updates);
+    save_state();
     if (evaluate) r.final_eval = evaluate_now("final");
   }
   r.wall_s = elapsed();

@@ -17,6 +17,15 @@
 
 namespace wingman::transport {
 
+// The service's counters: where a resumed run continues from, and what a state checkpoint saves.
+struct LearnerCounters {
+  uint64_t env_steps = 0;
+  uint64_t updates = 0;
+  uint64_t version = 0;  // weights version last published
+  uint64_t episodes = 0;
+  double wall_s = 0;  // run time (a resumed run's clock continues from here)
+};
+
 struct LearnerServiceOptions {
   std::string run_id;
   bool train = true;            // false: transport-only (count and discard, no updates)
@@ -30,6 +39,11 @@ struct LearnerServiceOptions {
   std::vector<double> success_thresholds = {0.749, 0.9};  // time_to_success_s is kept for these
   uint64_t checkpoint_every = 0;                          // updates (0: only at the end)
   std::string checkpoint_dir;                             // empty: no checkpoints
+  // Full training state (learner/learner_state.h): save_state is called every state_every
+  // updates (0: never) and on every stop; `resume` holds the counters to continue from.
+  uint64_t state_every = 0;
+  std::function<void(const LearnerCounters&)> save_state;
+  LearnerCounters resume;
 };
 
 // Runs the greedy policy of `params` on the held-out starts; returns the object `wingman eval
