@@ -7,13 +7,18 @@
 // A learner that is killed or crashes is restarted with --resume (launch.restart_learner);
 // `--resume RUN_DIR` continues a stopped run (same run id, counters, metrics.jsonl); `--secure`
 // runs every process with its role's DDS-Security identity (app/launch_security.h).
+// It also starts the live dashboard (`wingman dashboard`, a passive DDS subscriber; port
+// dashboard.port, a free one if taken) and prints its URL; --no-dashboard or dashboard.launch =
+// false turns it off. The dashboard is stopped last, after the learner and the workers.
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -42,6 +47,7 @@ struct LaunchArgs {
   std::string resume;       // run folder to continue (its config.yaml, run id, checkpoints)
   bool secure = false;      // DDS-Security (app/launch_security.h)
   std::string credentials;  // with --secure: credentials folder (default: made in RUN/credentials)
+  bool no_dashboard = false;
 };
 
 double Since(Clock::time_point t) {
@@ -97,6 +103,56 @@ std::string NewRunId(const std::string& name) {
   return fmt::format("{}-{:08x}", name, rd());
 }
 
+// The dashboard's side of a launch: a process of its own that writes its URL into the run folder.
+struct DashboardProcess {
+  pid_t pid = -1;
+  fs::path url_file;
+  std::string url;  // once known
+};
+
+DashboardProcess SpawnDashboard(const std::string& self, const std::string& config_file,
+                                const RunDir& dir, const std::string& run_id) {
+  DashboardProcess d;
+  d.url_file = dir.root() / "dashboard.url";
+  std::error_code ec;
+  fs::remove(d.url_file, ec);
+  d.pid = transport::SpawnProcess(
+      {self, "dashboard", "--config", config_file, "--run-dir", dir.root().string(), "--run-id",
+       run_id, "--record", dir.root().string(), "--url-file", d.url_file.string()},
+      (dir.logs_dir() / "dashboard.log").string());
+  return d;
+}
+
+// Once the dashboard wrote its URL: prints it, and opens it when asked to and a display exists.
+void AnnounceDashboard(DashboardProcess* d, bool open_browser) {
+  if (d->pid <= 0 || !d->url.empty() || !fs::exists(d->url_file)) return;
+  std::ifstream in(d->url_file);
+  std::string url;
+  if (!std::getline(in, url) || url.empty()) return;  // being written
+  d->url = url;
+  std::fprintf(stderr, "\n");
+  spdlog::info("dashboard: {} (logs/dashboard.log)", url);
+  const bool display = std::getenv("DISPLAY") || std::getenv("WAYLAND_DISPLAY");
+  if (open_browser && display && ::access("/usr/bin/xdg-open", X_OK) == 0) {
+    transport::SpawnProcess({"/usr/bin/xdg-open", url}, "/dev/null");  // reaped by the main loop
+  }
+}
+
+// SIGTERM, up to `grace_s` for it to exit, then SIGKILL. Waits for this pid only.
+void StopOne(pid_t pid, const char* role, double grace_s) {
+  if (pid <= 0) return;
+  ::kill(pid, SIGTERM);
+  const auto t0 = Clock::now();
+  while (Since(t0) < grace_s) {
+    const pid_t r = ::waitpid(pid, nullptr, WNOHANG);
+    if (r == pid || (r < 0 && errno == ECHILD)) return;  // exited (or already reaped)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  spdlog::warn("{} (pid {}) did not stop within {:.0f} s: killed", role, pid, grace_s);
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+}
+
 // Sends SIGTERM, waits up to `grace_s`, then SIGKILL.
 void StopProcesses(std::map<pid_t, std::string>& live, double grace_s) {
   for (auto& [pid, role] : live) ::kill(pid, SIGTERM);
@@ -124,6 +180,7 @@ int RunLaunch(const LaunchArgs& args) {
   if (args.envs_per_worker > 0) {
     extra.push_back("launch.envs_per_worker=" + std::to_string(args.envs_per_worker));
   }
+  if (args.no_dashboard) extra.push_back("dashboard.launch=false");
   ConfigArgs config_args = args.config;
   if (!args.resume.empty()) {
     if (config_args.file.empty()) config_args.file = (fs::path(args.resume) / "config.yaml").string();
@@ -170,6 +227,11 @@ int RunLaunch(const LaunchArgs& args) {
   ::signal(SIGTERM, OnSignal);
   ::signal(SIGPIPE, SIG_IGN);
   const auto t0 = Clock::now();
+  // The dashboard first, so that its page shows the run from the start.
+  DashboardProcess dashboard;
+  if (config.dashboard.launch) {
+    dashboard = SpawnDashboard(self, config_file, dir, run_id);
+  }
   std::map<pid_t, std::string> live;  // pid -> role
   std::map<uint32_t, pid_t> worker_pid;
   std::map<uint32_t, double> restart_at;  // worker id -> time to restart it
@@ -220,6 +282,14 @@ int RunLaunch(const LaunchArgs& args) {
       learner_status = status;
       break;
     }
+    if (pid > 0 && pid == dashboard.pid) {  // training goes on without it
+      spdlog::warn("the dashboard (pid {}) exited ({} {}); see logs/dashboard.log", pid,
+                   WIFSIGNALED(status) ? "signal" : "exit status",
+                   WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status));
+      dashboard.pid = -1;
+      continue;
+    }
+    if (pid > 0 && !live.count(pid)) continue;  // xdg-open
     if (pid > 0) {
       const std::string role = live[pid];
       live.erase(pid);
@@ -247,6 +317,7 @@ int RunLaunch(const LaunchArgs& args) {
                    worker_pid[it->first], cleaned);
       it = restart_at.erase(it);
     }
+    AnnounceDashboard(&dashboard, config.dashboard.open_browser);
     if (Since(last_display) >= 1.0) {
       ReadProgress(dir.metrics_file(), &progress);
       PrintProgress(progress, Since(t0), N, restarts);
@@ -263,6 +334,7 @@ int RunLaunch(const LaunchArgs& args) {
     StopProcesses(l, 600);  // the final held-out evaluation may take a while
   }
   StopProcesses(live, 10);
+  StopOne(dashboard.pid, "the dashboard", 10);
   const int cleaned = transport::CleanDdsSharedMemory();
 
   nlohmann::json learner_json;
@@ -324,6 +396,8 @@ CommandRun Setup(CLI::App& cmd) {
   cmd.add_option("--credentials", args->credentials,
                  "with --secure: a make-credentials folder (default: made once in RUN/credentials)")
       ->check(CLI::ExistingDirectory);
+  cmd.add_flag("--no-dashboard", args->no_dashboard,
+               "do not start the live dashboard (sets dashboard.launch = false)");
   return [args] { return RunLaunch(*args); };
 }
 

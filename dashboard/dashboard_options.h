@@ -11,6 +11,9 @@ namespace wingman::dashboard {
 struct DashboardOptions {
   std::string host = "127.0.0.1";  // HTTP bind address; 0.0.0.0 to serve other hosts
   int64_t port = 8080;             // HTTP port; 0 picks a free one
+  bool port_fallback = true;       // the port is taken: serve on a free one instead (and say so)
+  bool launch = true;              // `wingman launch` starts a dashboard (--no-dashboard: off)
+  bool open_browser = false;       // `wingman launch` opens the page with xdg-open (display only)
   double lost_after_s = 3.0;       // a worker with no heartbeat for this long is shown lost
   int64_t window = 100;            // episodes in the rolling return mean / outcome rates
   int64_t recent_episodes = 12;    // flown paths kept for the world view
@@ -24,6 +27,11 @@ struct DashboardOptions {
   void Visit(V& v) {
     v.Field("host", host, "HTTP bind address (0.0.0.0 serves other hosts)");
     v.Field("port", port, "HTTP port (0 picks a free port)", 0, 65535);
+    v.Field("port_fallback", port_fallback,
+            "if the port is in use, serve on a free port instead (the printed URL says which)");
+    v.Field("launch", launch, "`wingman launch` starts a dashboard for its run");
+    v.Field("open_browser", open_browser,
+            "`wingman launch` opens the page with xdg-open when a display exists");
     v.Field("lost_after_s", lost_after_s, "seconds without a heartbeat before a worker is lost",
             0.1, 3600);
     v.Field("window", window, "episodes in the rolling return mean and outcome rates", 1, 100000);

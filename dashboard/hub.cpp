@@ -32,7 +32,7 @@ RunModel& Hub::Run(const std::string& id) {
 }
 
 void Hub::Publish(std::string type, std::string data) {
-  events_.push_back({next_id_++, std::move(type), std::move(data)});
+  events_.push_back({next_id_++, std::move(type), std::move(data), {}, {}});
   while (events_.size() > max_events_) events_.pop_front();
   cv_.notify_all();
 }
@@ -43,7 +43,11 @@ void Hub::PublishPoints(const std::string& run, const std::vector<PointUpdate>& 
   for (const auto& u : points) {
     p.push_back({u.key.name, u.key.worker, u.point.env_steps, u.point.wall_time, u.point.value});
   }
+  std::string elements = p.dump();
+  elements = elements.substr(1, elements.size() - 2);  // [a,b] -> a,b
   Publish("points", json{{"run", run}, {"p", std::move(p)}}.dump());
+  events_.back().run = run;
+  events_.back().points = std::move(elements);
 }
 
 namespace {

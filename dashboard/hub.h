@@ -33,6 +33,9 @@ struct HubEvent {
   uint64_t id = 0;
   std::string type;  // points | run | world
   std::string data;  // JSON
+  // "points" only: the run and the elements of its "p" array (JSON text without the brackets),
+  // so that the server can send a burst of them as one event (see MergePoints in server.cpp).
+  std::string run, points;
 };
 
 class Hub {

@@ -38,6 +38,34 @@ std::string ReadFile(const fs::path& path) {
   return ss.str();
 }
 
+}  // namespace
+
+std::string EventsText(const std::vector<HubEvent>& events) {
+  std::string out;
+  for (size_t i = 0; i < events.size();) {
+    const HubEvent& e = events[i];
+    size_t j = i + 1;
+    if (e.type == "points" && !e.run.empty()) {
+      while (j < events.size() && events[j].type == "points" && events[j].run == e.run) ++j;
+    }
+    if (j == i + 1) {
+      out += SseEvent(e.type, e.data, e.id);
+    } else {
+      std::string data = "{\"run\":" + json(e.run).dump() + ",\"p\":[";
+      for (size_t k = i; k < j; ++k) {
+        if (k > i && !events[k].points.empty()) data += ',';
+        data += events[k].points;
+      }
+      data += "]}";
+      out += SseEvent("points", data, events[j - 1].id);
+    }
+    i = j;
+  }
+  return out;
+}
+
+namespace {
+
 constexpr const char* kPageFiles[] = {"index.html", "app.js", "charts.js", "world.js", "style.css"};
 
 }  // namespace
@@ -88,16 +116,30 @@ DashboardServer::DashboardServer(Hub& hub, const DashboardOptions& options)
   assets_.merge(LoadLibraryAssets(options_.js_dir));
   // Each open page holds one connection (its event stream) on a pool thread.
   server_->new_task_queue = [] { return new httplib::ThreadPool(64); };
+  // cpp-httplib's default socket options add SO_REUSEPORT, with which a second dashboard binds a
+  // port already in use and silently shares its connections; SO_REUSEADDR alone only lets a
+  // restarted dashboard reuse its port at once (TIME_WAIT), so a taken port is detected.
+  server_->set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
   Routes();
   if (options_.port == 0) {
     port_ = server_->bind_to_any_port(options_.host);
     if (port_ <= 0) throw std::runtime_error("dashboard: cannot bind to " + options_.host);
   } else {
-    if (!server_->bind_to_port(options_.host, static_cast<int>(options_.port))) {
+    if (server_->bind_to_port(options_.host, static_cast<int>(options_.port))) {
+      port_ = static_cast<int>(options_.port);
+    } else if (options_.port_fallback) {
+      port_ = server_->bind_to_any_port(options_.host);
+      if (port_ <= 0) throw std::runtime_error("dashboard: cannot bind to " + options_.host);
+      spdlog::warn("dashboard: port {} on {} is in use; serving on the free port {}",
+                   options_.port, options_.host, port_);
+    } else {
       throw std::runtime_error("dashboard: cannot bind to " + options_.host + ":" +
-                               std::to_string(options_.port) + " (in use? try --port 0)");
+                               std::to_string(options_.port) +
+                               " (in use? try --port 0 or dashboard.port_fallback=true)");
     }
-    port_ = static_cast<int>(options_.port);
   }
   thread_ = std::thread([this] { server_->listen_after_bind(); });
 }
@@ -166,10 +208,8 @@ void DashboardServer::Routes() {
               st->sent.clear();
               out += SseEvent("snapshot", hub_.Snapshot(&st->last).dump(), st->last);
             }
-            for (const auto& e : events) {
-              out += SseEvent(e.type, e.data, e.id);
-              st->last = e.id;
-            }
+            out += EventsText(events);
+            if (!events.empty()) st->last = events.back().id;
             if (clock::now() >= st->next_tick) {
               out += SseEvent("tick", hub_.Tick(&st->sent).dump());
               st->next_tick = clock::now() + push;

@@ -10,8 +10,10 @@
 //   GET /metrics         Prometheus text exposition format 0.0.4
 //
 // `wingman launch` starts a dashboard as a process of its own:
-//   wingman dashboard --port 8080 --run-dir <run folder> [--url-file FILE]
-// and prints the URL it writes to --url-file (or the line "dashboard: <url>" on stdout).
+//   wingman dashboard --config <run>/config.yaml --run-dir <run> --run-id <id> --record <run>
+//                     --url-file <run>/dashboard.url
+// and prints the URL the dashboard writes to --url-file (also the line "dashboard: <url>" on
+// stdout).
 #pragma once
 
 #include <atomic>
@@ -19,6 +21,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "dashboard/dashboard_options.h"
 #include "dashboard/hub.h"
@@ -41,10 +44,16 @@ std::map<std::string, Asset> LoadPageAssets(const std::string& web_dir);
 // missing file and its Debian package.
 std::map<std::string, Asset> LoadLibraryAssets(const std::string& js_dir);
 
+// A burst of hub events as server-sent events text. Consecutive "points" events of one run become
+// one event (with the last one's id): at hundreds of episodes per second, one event per episode
+// keeps the page's main thread parsing instead of drawing.
+std::string EventsText(const std::vector<HubEvent>& events);
+
 class DashboardServer {
  public:
-  // Binds to options.host:options.port (port 0: any free port) and starts serving on a thread.
-  // Throws std::runtime_error if the port cannot be bound or a library file is missing.
+  // Binds to options.host:options.port (port 0: any free port; a port in use: a free one when
+  // options.port_fallback) and starts serving on a thread. Throws std::runtime_error if no port
+  // can be bound or a library file is missing.
   DashboardServer(Hub& hub, const DashboardOptions& options);
   ~DashboardServer();
   DashboardServer(const DashboardServer&) = delete;

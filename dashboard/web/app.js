@@ -12,6 +12,17 @@ const state = {
 const charts = new Charts(document.getElementById('charts'));
 const worldView = new WorldView(document.getElementById('world'), document.getElementById('world-note'));
 const MAX_AUTO_SELECTED = 4;
+// Points kept per series on the page; beyond it every other older point is dropped (2:1, like
+// the server's max_points), so a long run at hundreds of episodes per second stays light.
+const MAX_KEPT_POINTS = 8000;
+const WORLD_REDRAW_MS = 2000;  // new flown paths are drawn at most this often
+
+function thin(s) {
+  const keep = (a) => a.filter((_, i) => i % 2 === 0 || i === a.length - 1);
+  s.x = keep(s.x);
+  s.t = keep(s.t);
+  s.v = keep(s.v);
+}
 
 function seriesKey(name, worker) {
   return name + '|' + worker;
@@ -64,6 +75,7 @@ function addPoints(msg) {
     s.x.push(x);
     s.t.push(t);
     s.v.push(v);
+    if (s.v.length > MAX_KEPT_POINTS) thin(s);
     if (t < run.t0) run.t0 = t;
   }
   if (state.selected.has(run.id)) state.dirty = true;
@@ -78,7 +90,7 @@ function onTick(tick) {
     run.outcomes = t.outcomes;
     if (t.recent) {
       run.recent = t.recent;
-      if (id === worldRunId()) renderWorld();
+      if (id === worldRunId()) renderWorldSoon();
     }
   }
   renderWorkers();
@@ -185,6 +197,17 @@ function worldRunId() {
 function renderWorld() {
   const run = state.runs.get(worldRunId());
   worldView.set(run ? run.world : null, run ? run.recent : []);
+  state.worldDrawnAt = Date.now();
+}
+
+// Rebuilding the 3D scene for every tick would keep a software-rendered page busy.
+function renderWorldSoon() {
+  if (state.worldTimer) return;
+  const wait = Math.max(0, (state.worldDrawnAt || 0) + WORLD_REDRAW_MS - Date.now());
+  state.worldTimer = setTimeout(() => {
+    state.worldTimer = null;
+    renderWorld();
+  }, wait);
 }
 
 function connect() {

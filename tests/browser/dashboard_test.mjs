@@ -1,8 +1,11 @@
 // Browser test of the live dashboard (ctest label `browser`): a short real training run
-// (`wingman launch`: one learner and two worker processes over DDS), a dashboard subscribed to it,
-// and Debian's chromium driven headless by playwright-core. Checks that the page loads without
+// (`wingman launch`: one learner and two worker processes over DDS on a DDS domain of the test's
+// own, and the dashboard `wingman launch` starts for it), and Debian's chromium driven headless by
+// playwright-core. Checks that the page loads without
 // console errors, that the return curve gains points while training runs, that a killed worker
 // turns to "lost" in the workers table, and saves a screenshot in the output folder.
+//
+// Bounded: every wait has a timeout and the run's wall budget is launch.max_seconds.
 //
 //   node dashboard_test.mjs --wingman build/wingman --out DIR [--domain 91] [--keep]
 import {chromium} from 'playwright-core';
@@ -37,7 +40,8 @@ function check(ok, what) {
 }
 function start(name, argv) {
   const logFile = fs.openSync(path.join(out, name + '.log'), 'w');
-  const child = spawn(args.wingman, argv, {stdio: ['ignore', logFile, logFile]});
+  // A process group of its own: whatever happens, the whole run can be stopped at the end.
+  const child = spawn(args.wingman, argv, {stdio: ['ignore', logFile, logFile], detached: true});
   children.push(child);
   return child;
 }
@@ -53,24 +57,30 @@ async function waitFor(what, fn, timeoutMs, everyMs = 250) {
 }
 
 async function main() {
-  const common = ['--set', `transport.domain_id=${domain}`];
-  // A short, small real run: the default map, two workers, no restarts (a killed worker stays dead).
-  start('launch', ['launch', '--workers', '2', '--envs-per-worker', '4', ...common,
-    '--set', `run.dir=${work}`, '--set', 'run.name=browser-run',
-    '--set', 'launch.restart_workers=false', '--set', 'launch.max_seconds=150',
-    '--set', 'launch.target_success=0', '--set', 'launch.eval_period_s=1000']);
+  // A short, small real run: two workers, no restarts (a killed worker stays dead), a budget in
+  // env steps large enough that training outlasts the checks, a wall budget that bounds the test.
+  // The dashboard is the one `wingman launch` starts (on a free port: dashboard.port=0).
+  const launch = start('launch', ['launch', '--workers', '2', '--envs-per-worker', '4',
+    '--set', `transport.domain_id=${domain}`, '--set', `run.dir=${work}`,
+    '--set', 'run.name=browser-run', '--set', 'dashboard.port=0',
+    '--set', 'launch.restart_workers=false', '--set', 'launch.max_seconds=100',
+    '--set', 'train.budget=100000000', '--set', 'launch.target_success=0',
+    '--set', 'launch.eval_period_s=1000', '--set', 'eval.episodes=20']);
   const launchLog = path.join(runDir, 'logs', 'launch.log');
   const runId = await waitFor('the run id in logs/launch.log', () => {
+    if (launch.exitCode !== null) throw new Error('wingman launch exited with ' + launch.exitCode);
     if (!fs.existsSync(launchLog)) return null;
     const m = fs.readFileSync(launchLog, 'utf8').match(/\(id ([^)]+)\)/);
     return m && m[1];
-  }, 120000);
+  }, 30000);
   log('run', runId, 'on DDS domain', domain);
-  const urlFile = path.join(work, 'url');
-  start('dashboard', ['dashboard', '--port', '0', '--url-file', urlFile, '--run-dir', runDir,
-    '--run-id', runId, '--record', runDir, ...common]);
-  const url = await waitFor('the dashboard URL', () =>
-    fs.existsSync(urlFile) && fs.readFileSync(urlFile, 'utf8').trim(), 30000);
+  // wingman launch prints the dashboard's URL, which the dashboard writes to <run>/dashboard.url.
+  const url = await waitFor('the dashboard URL in logs/launch.log', () => {
+    const m = fs.readFileSync(launchLog, 'utf8').match(/dashboard: (http:\/\/\S+)/);
+    return m && m[1];
+  }, 30000);
+  check(url === fs.readFileSync(path.join(runDir, 'dashboard.url'), 'utf8').trim(),
+      'wingman launch prints the URL the dashboard serves (' + url + ')');
   log('dashboard at', url);
 
   const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'wingman-chromium-'));
@@ -98,7 +108,7 @@ async function main() {
       const el = document.getElementById('chart-return');
       return el ? Number(el.dataset.points) : 0;
     });
-    const first = await waitFor('the first points of the return curve', points, 180000, 500);
+    const first = await waitFor('the first points of the return curve', points, 90000, 500);
     log('return curve:', first, 'points');
     const later = await waitFor('more points on the return curve',
         async () => { const n = await points(); return n > first ? n : 0; }, 60000, 500);
@@ -114,19 +124,28 @@ async function main() {
     process.kill(victim.pid, 'SIGKILL');
     const t0 = Date.now();
     const lostRow = `#workers tbody tr[data-worker="${victim.worker}"][data-state="lost"]`;
-    await waitFor('the killed worker shown lost', () => page.locator(lostRow).count(), 20000);
+    // dashboard.lost_after_s is 3 s; "within a few seconds" is given 10 s here.
+    await waitFor('the killed worker shown lost within 10 s', () => page.locator(lostRow).count(), 10000);
     check(true, `killed worker ${victim.worker} shown lost after ${((Date.now() - t0) / 1000).toFixed(1)} s`);
     check(await alive() >= 1, 'the other worker stays alive');
 
     await sleep(1500);  // one more redraw of the curves and the world
     const shot = path.join(out, 'dashboard.png');
     await page.screenshot({path: shot, fullPage: true});
-    log('screenshot', shot);
+    check(fs.statSync(shot).size > 10000, 'screenshot saved: ' + shot);
     check(errors.length === 0, 'no console errors' + (errors.length ? ': ' + errors.join(' | ') : ''));
   } finally {
     await browser.close();
     fs.rmSync(userDataDir, {recursive: true, force: true});
   }
+  // Ctrl-C's path: SIGTERM to the launcher stops the learner, the workers and the dashboard.
+  launch.kill('SIGTERM');
+  await waitFor('wingman launch to stop', () => launch.exitCode !== null || launch.signalCode !== null,
+      90000, 250).catch(() => {});
+  check(launch.exitCode === 0, `wingman launch stops cleanly on SIGTERM (exit ${launch.exitCode})`);
+  check(fs.existsSync(path.join(runDir, 'summary.json')), 'the run wrote summary.json');
+  const dashLog = fs.readFileSync(path.join(runDir, 'logs', 'launch.log'), 'utf8');
+  check(!/dashboard.*(did not stop|exited)/.test(dashLog), 'the dashboard ran until the launcher stopped it');
 }
 
 try {
@@ -134,11 +153,21 @@ try {
 } catch (e) {
   check(false, String(e.stack || e));
 } finally {
-  for (const c of children.reverse()) {
-    if (c.exitCode === null) c.kill('SIGTERM');
+  // SIGTERM to `wingman launch` alone: it stops the learner, the workers and the dashboard.
+  for (const c of children) if (c.exitCode === null && c.signalCode === null) c.kill('SIGTERM');
+  const t0 = Date.now();
+  while (children.some((c) => c.exitCode === null && c.signalCode === null) && Date.now() - t0 < 60000) {
+    await sleep(250);
   }
-  await sleep(2000);
-  for (const c of children) if (c.exitCode === null) c.kill('SIGKILL');
+  for (const c of children) {
+    try {
+      process.kill(-c.pid, 'SIGKILL');  // anything left of its process group
+    } catch (e) {  // the group is gone: nothing left
+    }
+  }
+  if (fs.existsSync(path.join(runDir, 'logs'))) {  // keep the run's logs next to the screenshot
+    fs.cpSync(path.join(runDir, 'logs'), path.join(out, 'run-logs'), {recursive: true});
+  }
   if (!args.keep) fs.rmSync(work, {recursive: true, force: true});
 }
 process.exit(failed ? 1 : 0);

@@ -63,6 +63,61 @@ TEST(DashboardServer, ServesThePageItsLibrariesAndMetrics) {
   EXPECT_EQ(testing::PromValue(families, "wingman_episode_return_mean", {{"run", "srv"}}), 1.5);
 }
 
+// A burst of episodes of one run goes to the page as one "points" event holding every point, in
+// order, with the last event's id; an event of another kind or run ends the burst.
+TEST(DashboardServer, MergesABurstOfPointsIntoOneEvent) {
+  Hub hub{ModelOptions{}};
+  for (float r : {1.f, 2.f, 3.f}) hub.OnEpisode(Episode(r));
+  hub.SetLive("srv", false);
+  EpisodeSummaryMessage other = Episode(4.f);
+  other.run_id = "other";
+  hub.OnEpisode(other);
+  bool stale = false;
+  const auto events = hub.WaitEvents(0, std::chrono::milliseconds(0), &stale);
+  SseParser parser;
+  std::vector<SseMessage> got = parser.Feed(EventsText(events));
+  std::vector<std::string> types;
+  for (const auto& m : got) types.push_back(m.type);
+  // run "srv" announced, its 3 episodes' points, not live, "other" announced, its points
+  EXPECT_EQ(types, (std::vector<std::string>{"run", "points", "run", "run", "points"}));
+  ASSERT_EQ(got.size(), 5u);
+  const json merged = json::parse(got[1].data);
+  EXPECT_EQ(merged["run"], "srv");
+  std::vector<double> returns;
+  for (const auto& p : merged["p"]) {
+    if (p[0] == "episode_return") returns.push_back(p[4]);
+  }
+  EXPECT_EQ(returns, (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(got[1].id, std::to_string(events[3].id));
+  EXPECT_EQ(json::parse(got[4].data)["run"], "other");
+}
+
+// `wingman launch` asks for port 8080; a second dashboard on a taken port falls back to a free
+// one (port_fallback), or fails with the port in the message when the fallback is off.
+TEST(DashboardServer, FallsBackToAFreePortWhenItsPortIsTaken) {
+  Hub hub{ModelOptions{}};
+  DashboardServer first(hub, LoopbackOptions());
+  DashboardOptions o = LoopbackOptions();
+  o.port = first.port();
+  DashboardServer second(hub, o);
+  EXPECT_GT(second.port(), 0);
+  EXPECT_NE(second.port(), first.port());
+  EXPECT_EQ(second.url(), "http://127.0.0.1:" + std::to_string(second.port()) + "/");
+  httplib::Client client("127.0.0.1", second.port());
+  auto res = client.Get("/metrics");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+
+  o.port_fallback = false;
+  try {
+    DashboardServer third(hub, o);
+    FAIL() << "bound a port already in use: " << third.port();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(":" + std::to_string(first.port())), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(DashboardServer, StreamsASnapshotThenLiveEvents) {
   Hub hub{ModelOptions{}};
   hub.OnEpisode(Episode(1.0));
