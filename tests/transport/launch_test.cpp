@@ -1,0 +1,274 @@
+// `wingman launch` end to end (label dds): a learner and 2 worker processes on loopback, each its
+// own DDS participant (own domain ids), on the small fixture scenario set of the in-process
+// learning tests (tests/learner/uav_learning_test.cpp, ppo_uav_fixture.h: one city, 10 training
+// starts per conflict place, 30 held-out starts never trained on).
+//   - DDQN and PPO learn far above the untrained network on the held-out starts;
+//   - a worker killed with SIGKILL mid-run is seen lost, restarted by the launcher, seen back
+//     (a new incarnation), and training goes on.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "app/learner_env.h"
+#include "learner/on_policy_trainer.h"
+#include "transport/process.h"
+
+namespace wingman::transport {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+fs::path TempRunDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("wingman-launch-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// The small fixture set as YAML (ScenarioOptions::Small() with the learning tests' sizes).
+constexpr const char* kSmallSet =
+    "seed: 1\n"
+    "scenarios: {train_per_place: 10, held_out: 30, held_out_map_per_place: 1, "
+    "held_out_maps: ['city:seed=1001'], starts_per_setup: 5}\n"
+    "eval: {set: held_out, episodes: 30}\n";
+
+std::string WriteConfig(const fs::path& dir, uint32_t domain, const std::string& extra,
+                        const std::string& transport_extra = "") {
+  const fs::path file = dir / "test.yaml";
+  std::ofstream out(file);
+  out << kSmallSet << "run: {dir: '" << dir.string() << "', name: run}\n"
+      << "transport: {domain_id: " << domain << transport_extra << "}\n"
+      << extra;
+  return file.string();
+}
+
+// The same scenarios in this process, for the untrained baselines.
+AppConfig SmallSetConfig() {
+  AppConfig config;
+  config.seed = 1;
+  config.scenarios = planner::ScenarioOptions::Small();
+  config.scenarios.train_per_place = 10;
+  config.scenarios.held_out = 30;
+  config.scenarios.starts_per_setup = 5;
+  config.eval.set = "held_out";
+  config.eval.episodes = 30;
+  return config;
+}
+
+double UntrainedQSuccess() {
+  const AppConfig config = SmallSetConfig();
+  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
+  app::WorkerVecEnv env(app::MakeScenarioSet(library, config, "held_out"), 30,
+                        config.seed + 1000003, worker::ScenarioOrder::kCycle);
+  learner::nn::QNetwork net(
+      learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions()));
+  net.Initialize(learner::nn::Init::kHe, 99);
+  return learner::Evaluate(net, env, 30).success_rate();
+}
+
+double UntrainedPolicySuccess() {
+  AppConfig config = SmallSetConfig();
+  config.train.algo = "ppo";
+  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
+  app::WorkerVecEnv env(app::MakeScenarioSet(library, config, "held_out"), 30,
+                        config.seed + 1000003, worker::ScenarioOrder::kCycle);
+  learner::OnPolicyConfig c;
+  c.ppo = config.ppo;
+  learner::nn::ActorCritic net(learner::OnPolicySpec(c, env.obs_dim(), env.num_actions()));
+  net.Initialize(learner::nn::Init::kOrthogonal, 99);
+  return learner::EvaluatePolicy(net, env, 30).success_rate();
+}
+
+json LastLearnerRecord(const fs::path& metrics) {
+  std::ifstream in(metrics);
+  std::string line;
+  json last;
+  while (std::getline(in, line)) {
+    try {
+      json j = json::parse(line);
+      if (j.value("type", "") == "learner") last = std::move(j);
+    } catch (const json::exception&) {  // a line being written
+    }
+  }
+  return last;
+}
+
+// Polls until `done` holds; false after `limit` (a bound against hanging, not a timing test).
+bool WaitFor(const std::function<bool()>& done, std::chrono::seconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(250ms);
+  }
+  return true;
+}
+
+int WaitExit(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+json RunLaunch(const fs::path& dir, const std::string& config) {
+  const pid_t launch =
+      SpawnProcess({WINGMAN_BINARY, "launch", "--config", config}, (dir / "launch.out").string());
+  EXPECT_EQ(WaitExit(launch), 0) << "see " << (dir / "launch.out");
+  std::ifstream in(dir / "run" / "summary.json");
+  json s = json::parse(in);
+  std::printf("%s\n", s.dump().c_str());
+  return s;
+}
+
+void ExpectCleanTransport(const json& s) {
+  EXPECT_EQ(s["workers"], 2);
+  EXPECT_EQ(s["final_eval"]["episodes"], 30);
+  EXPECT_EQ(s["lost_batches"], 0);
+  EXPECT_EQ(s["foreign_run"], 0);
+  EXPECT_EQ(s["worker_restarts"], 0);
+  for (const auto& [reason, count] : s["rejected"].items()) EXPECT_EQ(count, 0) << reason;
+  EXPECT_GT(s["updates"].get<uint64_t>(), 0u);
+}
+
+// Issue 7 asks for >= 90% on the held-out starts; the lead is retuning the learning defaults and
+// will raise the bars below to it. replay.n_step stays 1 (workers send one-step transitions).
+TEST(Launch, DdqnWithTwoWorkerProcessesLearnsFarAboveUntrained) {
+  const double untrained = UntrainedQSuccess();
+  const fs::path dir = TempRunDir("ddqn");
+  const std::string config = WriteConfig(
+      dir, 171,
+      "replay: {capacity: 200000, n_step: 1}\n"
+      "dqn: {reward_scale: 0.01}\n"
+      "train: {algo: ddqn, budget: 400000, replay_ratio: 0.25, learning_starts: 2000}\n"
+      "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 5, target_success: 0.9, "
+      "max_seconds: 600}\n");
+  const json s = RunLaunch(dir, config);
+  EXPECT_EQ(s["algo"], "ddqn");
+  ExpectCleanTransport(s);
+  const double trained = s["final_eval"]["success_rate"].get<double>();
+  std::printf("untrained %.3f, trained %.3f\n", untrained, trained);
+  EXPECT_LT(untrained, 0.5);
+  // Measured 2026-12-13 with the defaults of that day: 0.767 and 0.967 (23/30, 29/30; untrained
+  // 0/30). The bar sits below the lower one: over DDS the arrival order of the workers' batches,
+  // hence the run, varies.
+  EXPECT_GE(trained, 0.7) << s.dump();
+  EXPECT_TRUE(fs::exists(dir / "run" / "logs" / "worker-0.log"));
+  EXPECT_TRUE(fs::exists(dir / "run" / "logs" / "worker-1.log"));
+  fs::remove_all(dir);
+}
+
+// PPO: each worker acts one 128-step segment of 8 envs per version; the learner's batch is the
+// two segments of the current version (16 envs x 128 steps, as the in-process PPO test).
+TEST(Launch, PpoWithTwoWorkerProcessesLearnsFarAboveUntrained) {
+  const double untrained = UntrainedPolicySuccess();
+  const fs::path dir = TempRunDir("ppo");
+  const std::string config = WriteConfig(
+      dir, 173,
+      "train: {algo: ppo, budget: 500000}\n"
+      "ppo: {learning_rate: 0.0005, segments_per_update: 2}\n"
+      "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 1000000, target_success: 0, "
+      "max_seconds: 600}\n");
+  const json s = RunLaunch(dir, config);
+  EXPECT_EQ(s["algo"], "ppo");
+  ExpectCleanTransport(s);
+  std::ifstream in(dir / "run" / "learner.json");
+  const json l = json::parse(in);
+  // Workers wait for the next version after their segment: nothing is acted on a stale version.
+  EXPECT_EQ(l["segments"]["stale"], 0) << l.dump();
+  EXPECT_EQ(l["segments"]["max_lag"], 0) << l.dump();
+  EXPECT_EQ(l["segments"]["queued"], l["segments"]["segments"]);
+  const double trained = s["final_eval"]["success_rate"].get<double>();
+  std::printf("untrained %.3f, trained %.3f\n", untrained, trained);
+  EXPECT_LT(untrained, 0.2);
+  // Measured 2026-12-13 with the defaults of that day: 0.900 (27/30). Headroom as above.
+  EXPECT_GE(trained, 0.7) << s.dump();
+  fs::remove_all(dir);
+}
+
+TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
+  const fs::path dir = TempRunDir("kill");
+  const std::string config = WriteConfig(
+      dir, 172,
+      "replay: {capacity: 200000, n_step: 1}\n"
+      "train: {algo: ddqn, budget: 100000000, replay_ratio: 0.25, learning_starts: 2000}\n"
+      "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 100000, target_success: 0, "
+      "max_seconds: 600, restart_delay_s: 3}\n",
+      ", lost_after_s: 1.0");
+  const pid_t launch =
+      SpawnProcess({WINGMAN_BINARY, "launch", "--config", config}, (dir / "launch.out").string());
+  const fs::path metrics = dir / "run" / "metrics.jsonl";
+  json rec;
+  auto worker = [&](int id) -> json {
+    for (const auto& w : rec["inbox"]["workers"]) {
+      if (w["id"] == id) return w;
+    }
+    return json();
+  };
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        rec = LastLearnerRecord(metrics);
+        return !rec.is_null() && rec["inbox"]["workers_alive"] == 2 && rec["updates"] > 1000;
+      },
+      300s))
+      << "see " << dir;
+  ASSERT_EQ(::waitpid(launch, nullptr, WNOHANG), 0) << "the launcher ended early; see " << dir;
+  const pid_t victim = worker(0)["pid"].get<pid_t>();
+  const uint64_t updates_at_kill = rec["updates"];
+  ASSERT_GT(victim, 0);
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
+  // alive -> lost: silent for lost_after_s (the launcher restarts it only after 3 s).
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        rec = LastLearnerRecord(metrics);
+        const json w = worker(0);
+        return !w.is_null() && w["state"] == "lost" && w["times_lost"].get<int>() >= 1;
+      },
+      120s))
+      << rec.dump();
+  // lost -> back: a new process (a new incarnation) of worker 0, and its transitions arrive.
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        rec = LastLearnerRecord(metrics);
+        const json w = worker(0);
+        return !w.is_null() && w["restarts"].get<int>() >= 1 && w["state"] == "alive" &&
+               w["times_back"].get<int>() >= 1 && w["pid"].get<pid_t>() != victim;
+      },
+      300s))
+      << rec.dump();
+  const uint64_t worker0_transitions = worker(0)["transitions"];
+  const uint64_t steps_after_restart = rec["env_steps"];
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        rec = LastLearnerRecord(metrics);
+        return rec["env_steps"].get<uint64_t>() > steps_after_restart + 20000 &&
+               rec["updates"].get<uint64_t>() > updates_at_kill + 5000 &&
+               worker(0)["transitions"].get<uint64_t>() > worker0_transitions;
+      },
+      300s))
+      << rec.dump();
+  EXPECT_EQ(rec["inbox"]["workers_alive"], 2);
+  EXPECT_EQ(worker(1)["restarts"], 0);  // the other worker went on untouched
+  ::kill(launch, SIGINT);
+  EXPECT_EQ(WaitExit(launch), 0);
+  std::ifstream in(dir / "run" / "summary.json");
+  const json s = json::parse(in);
+  EXPECT_EQ(s["stop_reason"], "signal");
+  EXPECT_GE(s["worker_restarts"].get<int>(), 1);
+  // A killed process loses what it had not sent; nothing that was sent is lost or rejected.
+  EXPECT_EQ(s["lost_batches"], 0);
+  for (const auto& [reason, count] : s["rejected"].items()) EXPECT_EQ(count, 0) << reason;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace wingman::transport
