@@ -4,8 +4,6 @@
 // behind the log gets a fresh snapshot instead.
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -13,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -78,7 +77,7 @@ class Hub {
  private:
   RunModel& Run(const std::string& id);  // mutex_ held; creates and announces new runs
   bool Accept(const std::string& run, int kind, Source source);  // mutex_ held
-  void Publish(std::string type, std::string data);  // mutex_ held
+  void Publish(std::string type, std::string data);              // mutex_ held
   void PublishPoints(const std::string& run, const std::vector<PointUpdate>& points);
 
   const ModelOptions options_;
@@ -87,7 +86,7 @@ class Hub {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::map<std::string, RunModel> runs_;
-  std::map<std::string, double> start_anchor_;  // run -> wall time of its learner's start
+  std::map<std::string, double> start_anchor_;           // run -> wall time of its learner's start
   std::map<std::pair<std::string, int>, Source> owner_;  // (run, message kind) -> source
   std::map<std::string, bool> folder_runs_;
   uint64_t dropped_ = 0;

@@ -133,8 +133,8 @@ DashboardServer::DashboardServer(Hub& hub, const DashboardOptions& options)
     } else if (options_.port_fallback) {
       port_ = server_->bind_to_any_port(options_.host);
       if (port_ <= 0) throw std::runtime_error("dashboard: cannot bind to " + options_.host);
-      spdlog::warn("dashboard: port {} on {} is in use; serving on the free port {}",
-                   options_.port, options_.host, port_);
+      spdlog::warn("dashboard: port {} on {} is in use; serving on the free port {}", options_.port,
+                   options_.host, port_);
     } else {
       throw std::runtime_error("dashboard: cannot bind to " + options_.host + ":" +
                                std::to_string(options_.port) +
@@ -198,9 +198,9 @@ void DashboardServer::Routes() {
             out += SseEvent("tick", hub_.Tick(&st->sent).dump());
             st->next_tick = clock::now() + push;
           } else {
-            const auto wait = std::min<clock::duration>(std::chrono::milliseconds(250),
-                                                        std::max<clock::duration>(
-                                                            st->next_tick - clock::now(), {}));
+            const auto wait = std::min<clock::duration>(
+                std::chrono::milliseconds(250),
+                std::max<clock::duration>(st->next_tick - clock::now(), {}));
             bool stale = false;
             const auto events = hub_.WaitEvents(
                 st->last, std::chrono::duration_cast<std::chrono::milliseconds>(wait), &stale);

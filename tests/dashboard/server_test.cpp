@@ -42,9 +42,9 @@ TEST(DashboardServer, ServesThePageItsLibrariesAndMetrics) {
   ASSERT_TRUE(page);
   EXPECT_EQ(page->status, 200);
   EXPECT_NE(page->body.find("/static/chart.min.js"), std::string::npos);
-  for (const char* path : {"/app.js", "/charts.js", "/world.js", "/style.css",
-                           "/static/chart.min.js", "/static/three.min.js",
-                           "/static/OrbitControls.js"}) {
+  for (const char* path :
+       {"/app.js", "/charts.js", "/world.js", "/style.css", "/static/chart.min.js",
+        "/static/three.min.js", "/static/OrbitControls.js"}) {
     auto res = client.Get(path);
     ASSERT_TRUE(res) << path;
     EXPECT_EQ(res->status, 200) << path;
