@@ -133,12 +133,27 @@ std::vector<std::string> TrainArgsOf(const Job& job, const AppConfig& c, const C
   set("run.name=" + job.name);
   for (const auto& s : user.sets) set(s);
   if (!job.sweep_key.empty()) set(job.sweep_key + "=" + job.sweep_value);
+  // Over DDS the workers use Ape-X's fixed eps_i unless told otherwise: a sweep of an explore.*
+  // key (e.g. epsilon_decay, figs. 6.6/6.7) must reach them.
+  if (job.transport == "dds" && job.sweep_key.rfind("explore.", 0) == 0) set("launch.exploration=config");
   for (const auto& s : job.extra_sets) set(s);
   return a;
 }
 
-std::vector<Job> PlanJobs(const AppConfig& c, bool have_launch, const fs::path& scratch,
-                          std::vector<std::string>* absent) {
+// Why a row's resolved config cannot run over DDS ("" when it can). The distributed DQN learner
+// takes one-step transitions only (transport/learner_service.cpp refuses replay.n_step > 1).
+std::string WhyNotOverDds(const AppConfig& row) {
+  const bool dqn_family = row.train.algo == "dqn" || row.train.algo == "ddqn" || row.train.algo == "dueling";
+  if (dqn_family && row.replay.n_step != 1) {
+    return "replay.n_step = " + std::to_string(row.replay.n_step) +
+           ": the DDS learner takes one-step transitions only";
+  }
+  return "";
+}
+
+std::vector<Job> PlanJobs(const AppConfig& c, const ConfigArgs& user, bool have_launch,
+                          const fs::path& scratch, std::vector<std::string>* absent,
+                          std::vector<std::string>* notes) {
   std::vector<std::string> sweep_values = {""};
   std::string sweep_key, sweep_short;
   if (!c.compare.sweep.empty()) {
@@ -164,11 +179,24 @@ std::vector<Job> PlanJobs(const AppConfig& c, bool have_launch, const fs::path& 
   for (const Row& r : rows) {
     std::vector<std::string> probe = {"train", "--algo", r.algo};
     for (const auto& s : r.extra) probe.insert(probe.end(), {"--set", s});
-    const bool dqn_family = r.algo == "dqn" || r.algo == "ddqn" || r.algo == "dueling";
     const bool inproc_ok = Accepts(probe, scratch);
-    const bool dds_ok = have_launch && dqn_family;
+    std::vector<std::string> launch_probe = {"launch", "--algo", r.algo};
+    for (const auto& s : r.extra) launch_probe.insert(launch_probe.end(), {"--set", s});
+    std::vector<std::string> sets = user.sets;
+    sets.insert(sets.end(), r.extra.begin(), r.extra.end());
+    sets.push_back("train.algo=" + r.algo);
+    const std::string why_not = WhyNotOverDds(
+        ResolveConfig<AppConfig>(r.preset_file.empty() ? user.file : r.preset_file, sets));
+    const bool dds_ok = have_launch && why_not.empty() && Accepts(launch_probe, scratch);
     std::string transport = c.compare.transport;
-    if (transport == "auto") transport = dds_ok ? "dds" : "inproc";
+    if (transport == "auto") {
+      transport = dds_ok ? "dds" : "inproc";
+      if (have_launch && !why_not.empty()) notes->push_back(r.label + " in-process (" + why_not + ")");
+    }
+    if (transport == "dds" && !why_not.empty()) {
+      throw ConfigError("--transport dds: " + r.label + " cannot run over DDS: " + why_not +
+                        " (set it with --set replay.n_step=1, or use --transport auto)");
+    }
     if ((transport == "dds" && !dds_ok) || (transport == "inproc" && !inproc_ok)) {
       absent->push_back(r.label + " (`wingman " + (transport == "dds" ? "launch" : "train --algo " + r.algo) +
                         "` is not available in this build)");
@@ -264,7 +292,9 @@ int RunCompare(const CompareArgs& args, const std::string& command_line) {
   const fs::path scratch = runs / ".probe.log";
   const bool have_launch = Accepts({"launch"}, scratch);
   std::vector<std::string> absent;
-  const std::vector<Job> jobs = PlanJobs(c, have_launch, scratch, &absent);
+  std::vector<std::string> transport_notes;
+  const std::vector<Job> jobs = PlanJobs(c, args.config, have_launch, scratch, &absent, &transport_notes);
+  for (const auto& n : transport_notes) spdlog::warn("compare: {}", n);
   fs::remove(scratch);
   for (const auto& a : absent) spdlog::warn("compare: not run: {}", a);
   if (jobs.empty()) throw ConfigError("wingman compare: none of the requested algorithms can run in this build");
@@ -286,6 +316,7 @@ int RunCompare(const CompareArgs& args, const std::string& command_line) {
   for (const auto& [t, n] : by_transport)
     notes << " " << n << " " << (t == "dds" ? "over DDS (wingman launch, " + std::to_string(c.compare.workers) + " workers)" : "in-process (wingman train --transport inproc)");
   notes << ". Final evaluation: " << c.compare.eval_episodes << " held-out episodes per run (eval/held-out.json).";
+  for (const auto& n : transport_notes) notes << " " << n << ".";
   if (!absent.empty()) {
     notes << " Not run:";
     for (const auto& a : absent) notes << " " << a << ";";

@@ -39,14 +39,23 @@ class QPolicy : public EvalPolicy {
 
 class ActorCriticPolicy : public EvalPolicy {
  public:
-  ActorCriticPolicy(const nn::ActorCritic& net, int num_envs) : spec_(net.spec()), greedy_(net, num_envs) {}
+  ActorCriticPolicy(const nn::ActorCritic& net, int num_envs)
+      : spec_(net.spec()), envs_(num_envs), greedy_(net, num_envs) {}
   int obs_dim() const override { return spec_.obs_dim; }
-  void Act(const float* obs, int, int32_t* actions) override { greedy_.Act(obs, actions); }
+  void Act(const float* obs, int num_envs, int32_t* actions) override {
+    // The recurrent state is sized for envs_: another count would read and write past the buffers.
+    if (num_envs != envs_) {
+      throw std::invalid_argument("ActorCriticPolicy: made for " + std::to_string(envs_) +
+                                  " environments, asked to act for " + std::to_string(num_envs));
+    }
+    greedy_.Act(obs, actions);
+  }
   void EndEpisode(int env) override { greedy_.EndEpisode(env); }
   std::string architecture() const override { return spec_.ToString(); }
 
  private:
   nn::ActorCriticSpec spec_;
+  int envs_;
   learner::GreedyPolicy greedy_;
 };
 
@@ -248,9 +257,12 @@ nlohmann::json EvaluateCheckpoint(const EvalRequest& request, const fs::path& ou
 nlohmann::json EvaluateCheckpoint(const EvalRequest& request, planner::ScenarioLibrary& library,
                                   const fs::path& out_dir) {
   const std::vector<planner::Scenario> scenarios = ScenariosOfSet(library, request.set);
-  auto policy = LoadPolicy(request.checkpoint, request.envs);
-  const EvalReport report = EvaluateScenarios(*policy, scenarios, request.env, request.episodes,
-                                              request.envs, request.seed + 7777, request.set);
+  // EvaluateScenarios steps min(envs, episodes flown) environments: the policy is made for as many.
+  const int64_t flown = std::min<int64_t>(request.episodes, static_cast<int64_t>(scenarios.size()));
+  const int envs = static_cast<int>(std::clamp<int64_t>(request.envs, 1, std::max<int64_t>(flown, 1)));
+  auto policy = LoadPolicy(request.checkpoint, envs);
+  const EvalReport report = EvaluateScenarios(*policy, scenarios, request.env, request.episodes, envs,
+                                              request.seed + 7777, request.set);
   nlohmann::json j = report.ToJson(scenarios);
   j["checkpoint"] = request.checkpoint.string();
   j["architecture"] = policy->architecture();

@@ -117,6 +117,7 @@ void DrawBarPlot(const BarPlot& plot, const fs::path& file) {
   }
   std::ostringstream gp;
   gp << Preamble(plot.title, file);
+  gp << "set key below horizontal maxcols 4\n";  // beside the bars it squeezes the clusters
   gp << "set ylabel " << GnuplotQuote(plot.ylabel) << "\nset yrange [0:*]\n";
   const bool errors = plot.errors.size() == plot.groups.size();
   gp << "set style data histogram\nset style histogram " << (errors ? "errorbars gap 1 lw 1" : "clustered gap 1")

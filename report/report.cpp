@@ -120,6 +120,9 @@ GroupRow MakeRow(const Group& g) {
     row.interval_kind = "Wilson over " + std::to_string(episodes) + " episodes";
   } else if (rates.size() > 1) {
     row.success = MeanInterval(rates);
+    // A rate lies in [0, 1]: the t interval of a few seeds can reach past either end.
+    row.success->lo = std::max(0.0, row.success->lo);
+    row.success->hi = std::min(1.0, row.success->hi);
     row.interval_kind = "t over " + std::to_string(rates.size()) + " seeds";
   }
   row.collision_rate = Mean(collisions);

@@ -92,7 +92,8 @@ using SeriesOf = std::function<SeriesXY(const RunData&)>;
 
 // One band per group (mean and 95 % t interval over its runs).
 LinePlot Curves(const std::vector<GroupRow>& rows, const std::vector<std::vector<const RunData*>>& by_row,
-                const SeriesOf& series, const std::function<bool(const GroupRow&)>& keep) {
+                const SeriesOf& series, const std::function<bool(const GroupRow&)>& keep,
+                std::optional<std::pair<double, double>> clamp = std::nullopt) {
   LinePlot plot;
   for (size_t i = 0; i < rows.size(); ++i) {
     if (!keep(rows[i])) continue;
@@ -105,6 +106,10 @@ LinePlot Curves(const std::vector<GroupRow>& rows, const std::vector<std::vector
     line.x = band.x;
     line.y = band.mean;
     if (band.seeds > 1) line.lo = band.lo, line.hi = band.hi;
+    if (clamp) {  // e.g. a success rate's band stays in [0, 1]
+      for (double& v : line.lo) v = std::max(v, clamp->first);
+      for (double& v : line.hi) v = std::min(v, clamp->second);
+    }
     line.colour = PaletteColour(i);
     plot.lines.push_back(line);
   }
@@ -170,7 +175,8 @@ void DrawAll(const std::vector<RunData>& runs, const std::vector<GroupRow>& rows
   const auto all = [](const GroupRow&) { return true; };
   std::string source = rows.empty() ? "" : rows[0].curve_source;
 
-  LinePlot steps = Curves(rows, by_row, [](const RunData& r) { return SuccessSeries(r, false, nullptr); }, all);
+  const std::pair<double, double> unit{0.0, 1.0};
+  LinePlot steps = Curves(rows, by_row, [](const RunData& r) { return SuccessSeries(r, false, nullptr); }, all, unit);
   steps.title = "Learning curves: success rate against environment steps";
   steps.xlabel = "environment steps";
   steps.ylabel = "success rate";
@@ -179,7 +185,7 @@ void DrawAll(const std::vector<RunData>& runs, const std::vector<GroupRow>& rows
   figs.Line("curves_env_steps.svg", steps,
             "Learning curves per group: mean and 95 % t interval over seeds, against environment steps. "
             "Series: " + source + ".");
-  LinePlot wall = Curves(rows, by_row, [](const RunData& r) { return SuccessSeries(r, true, nullptr); }, all);
+  LinePlot wall = Curves(rows, by_row, [](const RunData& r) { return SuccessSeries(r, true, nullptr); }, all, unit);
   wall.title = "Learning curves: success rate against wall time";
   wall.xlabel = "wall time (s)";
   wall.ylabel = "success rate";
@@ -210,7 +216,7 @@ void DrawAll(const std::vector<RunData>& runs, const std::vector<GroupRow>& rows
   }
   for (const std::string& key : sweep_keys) {
     const auto swept = [&](const GroupRow& r) { return r.key.find(" " + key + "=") != std::string::npos; };
-    LinePlot s = Curves(rows, by_row, [](const RunData& r) { return SuccessSeries(r, false, nullptr); }, swept);
+    LinePlot s = Curves(rows, by_row, [](const RunData& r) { return SuccessSeries(r, false, nullptr); }, swept, unit);
     s.title = "Sweep " + key + ": success rate";
     s.xlabel = "environment steps";
     s.ylabel = "success rate";

@@ -142,8 +142,10 @@ TEST_F(ReportTest, GroupsSeedsAndUsesTheRightInterval) {
   EXPECT_EQ(rows[0].key, "ddqn");  // best first
   EXPECT_EQ(rows[0].interval_kind, "t over 2 seeds");
   EXPECT_NEAR(rows[0].success->centre, 0.85, 1e-12);
-  // t_{0.975,1} = 12.7062, s = 0.070711, half = 12.7062 * 0.070711 / sqrt(2) = 0.63531.
-  EXPECT_NEAR(rows[0].success->hi - 0.85, 0.63531, 1e-4);
+  // t_{0.975,1} = 12.7062, s = 0.070711, half = 12.7062 * 0.070711 / sqrt(2) = 0.63531; the
+  // interval 0.85 -+ 0.63531 is then cut to the rates' range [0, 1].
+  EXPECT_NEAR(rows[0].success->lo, 0.85 - 0.63531, 1e-4);
+  EXPECT_EQ(rows[0].success->hi, 1.0);
   EXPECT_EQ(rows[1].interval_kind, "Wilson over 1000 episodes");
   EXPECT_NEAR(rows[1].success->lo, 0.72121, 1e-5);
   EXPECT_NEAR(*rows[1].collision_rate, 0.251, 1e-12);
