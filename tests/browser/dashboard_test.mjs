@@ -22,7 +22,9 @@ if (!args.wingman || !args.out) {
   console.error('usage: node dashboard_test.mjs --wingman BIN --out DIR [--domain N]');
   process.exit(2);
 }
-const domain = String(args.domain || 90 + (process.pid % 60));  // a DDS domain of its own
+// A DDS domain of its own, fresh for each run (100..159: no other Wingman test uses them), so that
+// shared-memory ports a killed worker of an earlier run left behind are not reused.
+const domain = String(args.domain || 100 + (process.pid % 60));
 const out = path.resolve(args.out);
 fs.mkdirSync(out, {recursive: true});
 const work = fs.mkdtempSync(path.join(os.tmpdir(), 'wingman-browser-'));
@@ -65,7 +67,9 @@ async function main() {
     '--set', 'run.name=browser-run', '--set', 'dashboard.port=0',
     '--set', 'launch.restart_workers=false', '--set', 'launch.max_seconds=100',
     '--set', 'train.budget=100000000', '--set', 'launch.target_success=0',
-    '--set', 'launch.eval_period_s=1000', '--set', 'eval.episodes=20']);
+    '--set', 'launch.eval_period_s=1000', '--set', 'eval.episodes=20',
+    // Workers send one-step transitions over DDS: the learner refuses n-step returns there.
+    '--set', 'replay.n_step=1']);
   const launchLog = path.join(runDir, 'logs', 'launch.log');
   const runId = await waitFor('the run id in logs/launch.log', () => {
     if (launch.exitCode !== null) throw new Error('wingman launch exited with ' + launch.exitCode);
@@ -108,7 +112,11 @@ async function main() {
       const el = document.getElementById('chart-return');
       return el ? Number(el.dataset.points) : 0;
     });
-    const first = await waitFor('the first points of the return curve', points, 90000, 500);
+    const first = await waitFor('the first points of the return curve', points, 90000, 500)
+        .catch((e) => {  // say whether the run itself trained (DDS discovery) or only the page failed
+          const learner = fs.readFileSync(path.join(runDir, 'logs', 'learner.log'), 'utf8').trim().split('\n');
+          throw new Error(e.message + '; the learner last said: ' + learner[learner.length - 1]);
+        });
     log('return curve:', first, 'points');
     const later = await waitFor('more points on the return curve',
         async () => { const n = await points(); return n > first ? n : 0; }, 60000, 500);
