@@ -80,7 +80,7 @@ void DrawLinePlot(const LinePlot& plot, const fs::path& file) {
   gp << "set xlabel " << GnuplotQuote(plot.xlabel) << "\nset ylabel " << GnuplotQuote(plot.ylabel) << "\n";
   if (plot.yrange) gp << "set yrange [" << Num(plot.yrange->first) << ":" << Num(plot.yrange->second) << "]\n";
   gp << "set style fill transparent solid 0.18 noborder\n";
-  std::vector<std::string> parts;
+  std::vector<std::string> bands, parts;  // every band first, so no band hides another's line
   for (size_t i = 0; i < plot.lines.size(); ++i) {
     const PlotLine& l = plot.lines[i];
     if (l.x.empty()) continue;
@@ -94,7 +94,7 @@ void DrawLinePlot(const LinePlot& plot, const fs::path& file) {
     gp << "EOD\n";
     const std::string colour = l.colour.empty() ? PaletteColour(i) : l.colour;
     if (band) {
-      parts.push_back("$d" + std::to_string(i) + " using 1:3:4 with filledcurves lc rgb '" + colour +
+      bands.push_back("$d" + std::to_string(i) + " using 1:3:4 with filledcurves lc rgb '" + colour +
                       "' notitle");
     }
     parts.push_back("$d" + std::to_string(i) + " using 1:2 with " +
@@ -105,6 +105,7 @@ void DrawLinePlot(const LinePlot& plot, const fs::path& file) {
     parts.push_back(Num(y) + " with lines lw 1.5 dt 3 lc rgb '#555555' title " + GnuplotQuote(label));
   }
   if (parts.empty()) throw std::runtime_error("figure '" + plot.title + "': no data to draw");
+  parts.insert(parts.begin(), bands.begin(), bands.end());
   gp << "plot ";
   for (size_t i = 0; i < parts.size(); ++i) gp << (i ? ", \\\n     " : "") << parts[i];
   gp << "\n";
