@@ -208,9 +208,8 @@ int RunLaunch(const LaunchArgs& args) {
   if (run_id.empty()) run_id = NewRunId(name);
   WriteFileAtomic(dir.root() / "run_id", run_id + "\n");
   std::map<std::string, std::string> secure;  // role -> Fast DDS profile file with its identity
-  if (args.secure) {
+  if (args.secure) {  // (the dashboard is not given an identity yet: it sees nothing then)
     secure = PrepareSecureProfiles(dir, args.credentials, config.transport.qos_file);
-    ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", secure["dashboard"].c_str(), 1);  // the dashboard
   }
   auto role_args = [&](const std::string& role) -> std::vector<std::string> {
     if (secure.empty()) return {};
@@ -266,9 +265,9 @@ int RunLaunch(const LaunchArgs& args) {
     const pid_t pid = ::waitpid(-1, &status, WNOHANG);
     if (pid == learner) {
       live.erase(pid);
-      // Killed or crashed (not a clean stop, not bad input): a new learner resumes the run.
-      const bool crashed = WIFSIGNALED(status) || (WEXITSTATUS(status) != kExitOk &&
-                                                   WEXITSTATUS(status) != kExitBadInput);
+      // Killed (SIGKILL, OOM, a crash): a new learner resumes the run. An exit status is the
+      // learner's own verdict (done, bad input, an error that would repeat): not restarted.
+      const bool crashed = WIFSIGNALED(status);
       if (crashed && config.launch.restart_learner && learner_restarts < config.launch.max_restarts) {
         spdlog::warn("learner (pid {}) died ({} {}): resuming it from its last checkpoint", pid,
                      WIFSIGNALED(status) ? "signal" : "exit status",
