@@ -125,17 +125,23 @@ struct Sample {
 };
 
 json WorkerUsage(const std::vector<pid_t>& pids) {
-  double rss = 0;
+  double rss = 0, pss = 0, priv = 0;
   int threads = 0, n = 0;
   for (pid_t p : pids) {
     ProcessUsage u;
     if (ReadProcessUsage(p, &u)) {
       rss += u.rss_mb;
+      pss += u.pss_mb;
+      priv += u.private_mb;
       threads += u.threads;
       ++n;
     }
   }
+  // VmRSS counts the shared libraries (Fast DDS, OpenSSL, the binary: about 23 MB) in every
+  // process; PSS shares them out among the processes; private is the anonymous memory alone.
   return {{"rss_mb_per_worker", n ? rss / n : 0.0},
+          {"pss_mb_per_worker", n ? pss / n : 0.0},
+          {"private_mb_per_worker", n ? priv / n : 0.0},
           {"threads_per_worker", n ? static_cast<double>(threads) / n : 0.0}};
 }
 
@@ -230,7 +236,7 @@ std::string ScalingConfig(const fs::path& dir, int workers, int envs, double sec
       << "scenarios: {train_per_place: 10, held_out: 30, held_out_map_per_place: 1, "
          "held_out_maps: ['city:seed=1001'], starts_per_setup: 5}\n"
       << "train: {algo: ddqn, budget: 1000000000000, replay_ratio: 0.25, learning_starts: 2000}\n"
-      << "replay: {capacity: 200000}\n"
+      << "replay: {capacity: 200000, n_step: 1}\n"
       << "eval: {set: held_out, episodes: 30}\n"
       << "launch: {workers: " << workers << ", envs_per_worker: " << envs
       << ", max_seconds: " << seconds << ", eval_period_s: 1000000, target_success: 0}\n"
@@ -342,9 +348,10 @@ int main(int argc, char** argv) {
     if (!args.json) {
       std::printf(
           "transport only, %d workers x %d envs: %.0f transitions/s received, %s lost, "
-          "%.1f MB and %.0f threads per worker, idle CPU %.0f%%\n",
+          "RSS %.1f MB (PSS %.1f) and %.0f threads per worker, idle CPU %.0f%%\n",
           args.transport_only_workers, args.envs_per_worker, t["transitions_per_s"].get<double>(),
           t["lost"].dump().c_str(), t["rss_mb_per_worker"].get<double>(),
+          t["pss_mb_per_worker"].get<double>(),
           t["threads_per_worker"].get<double>(), 100 * t["idle_cpu"].get<double>());
     }
   }
@@ -356,11 +363,12 @@ int main(int argc, char** argv) {
       if (!args.json) {
         std::printf(
             "scaling, %2d workers x %d envs: %8.0f env steps/s, %8.0f transitions/s, "
-            "lost %s, %6.0f updates/s, %.1f MB and %.0f threads per worker, idle CPU "
-            "%.0f%%\n",
+            "lost %s, %6.0f updates/s, RSS %.1f MB (PSS %.1f, private %.1f) and %.0f threads "
+            "per worker, idle CPU %.0f%%\n",
             n, args.envs_per_worker, row["env_steps_per_s"].get<double>(),
             row["transitions_per_s"].get<double>(), row["lost"].dump().c_str(),
             row["updates_per_s"].get<double>(), row["rss_mb_per_worker"].get<double>(),
+            row["pss_mb_per_worker"].get<double>(), row["private_mb_per_worker"].get<double>(),
             row["threads_per_worker"].get<double>(), 100 * row["idle_cpu"].get<double>());
         std::fflush(stdout);
       }

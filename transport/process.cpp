@@ -44,7 +44,12 @@ bool ReadProcessUsage(pid_t pid, ProcessUsage* out) {
   std::string line;
   while (std::getline(status, line)) {
     if (line.rfind("VmRSS:", 0) == 0) out->rss_mb = std::stod(line.substr(6)) / 1024.0;  // kB
+    if (line.rfind("RssAnon:", 0) == 0) out->private_mb = std::stod(line.substr(8)) / 1024.0;
     if (line.rfind("Threads:", 0) == 0) out->threads = std::stoi(line.substr(8));
+  }
+  std::ifstream rollup("/proc/" + std::to_string(pid) + "/smaps_rollup");
+  while (std::getline(rollup, line)) {
+    if (line.rfind("Pss:", 0) == 0) out->pss_mb = std::stod(line.substr(4)) / 1024.0;
   }
   std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
   std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());

@@ -16,11 +16,13 @@ namespace wingman::transport {
 pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_file);
 
 struct ProcessUsage {
-  double rss_mb = 0;
+  double rss_mb = 0;  // VmRSS: counts every shared-library page the process touched in full
+  double private_mb = 0;  // RssAnon: the process's own heap, stacks and anonymous maps
+  double pss_mb = 0;      // proportional set size: shared pages divided among their users
   int threads = 0;
   double cpu_s = 0;  // user + system time so far
 };
-// From /proc/<pid>/status and /proc/<pid>/stat; false if the process is gone.
+// From /proc/<pid>/status, smaps_rollup and stat; false if the process is gone.
 bool ReadProcessUsage(pid_t pid, ProcessUsage* out);
 
 // Machine-wide idle fraction between two samples of /proc/stat.
