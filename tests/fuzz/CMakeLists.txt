@@ -47,3 +47,11 @@ wingman_add_fuzzer(config
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/config_fuzz.cpp ${PROJECT_SOURCE_DIR}/common/config.cpp
   LIBS -lyaml-cpp
   TARGETS wingman_common Eigen3::Eigen)
+
+# The map readers: box lists (YAML, JSON), OctoMap .bt, Wingman raw (planner/maps.h).
+wingman_add_fuzzer(map
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/map_fuzz.cpp ${PROJECT_SOURCE_DIR}/planner/maps.cpp
+          ${PROJECT_SOURCE_DIR}/planner/voxel_map.cpp
+  LIBS -lyaml-cpp -loctomap -loctomath
+  TARGETS wingman_common Eigen3::Eigen)
+
