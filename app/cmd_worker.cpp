@@ -31,7 +31,8 @@ void OnSignal(int) { g_stop = true; }
 class UavVectorEnv final : public transport::VectorEnv {
  public:
   UavVectorEnv(std::shared_ptr<const worker::EnvScenarios> scenarios, int num_envs, uint64_t seed)
-      : batch_(std::move(scenarios), num_envs, seed, worker::ScenarioOrder::kRandom) {}
+      : scenarios_(scenarios),
+        batch_(std::move(scenarios), num_envs, seed, worker::ScenarioOrder::kRandom) {}
   int num_envs() const override { return batch_.num_envs(); }
   int obs_dim() const override { return batch_.obs_dim(); }
   int num_actions() const override { return worker::kNumActions; }
@@ -62,11 +63,22 @@ class UavVectorEnv final : public transport::VectorEnv {
       end.length = r.length;
       end.min_separation = r.min_separation;
       end.path = std::move(r.path);
+      const planner::Scenario& sc = *(*scenarios_)[r.scenario_index].source;
+      end.planned_path = Flat(sc.slave_path);
+      if (!sc.masters.empty()) end.master_path = Flat(sc.masters.front().path);
       ended->push_back(std::move(end));
     }
   }
 
  private:
+  static std::vector<float> Flat(const planner::Path& path) {  // [n, 3]
+    std::vector<float> out;
+    out.reserve(3 * path.size());
+    for (const auto& p : path) out.insert(out.end(), {float(p.x()), float(p.y()), float(p.z())});
+    return out;
+  }
+
+  std::shared_ptr<const worker::EnvScenarios> scenarios_;  // the scenarios flown, for their paths
   worker::EnvBatch batch_;
 };
 

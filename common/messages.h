@@ -67,6 +67,9 @@ struct EpisodeSummaryMessage {
   uint32_t length = 0;
   float min_separation = 0;
   std::vector<float> path;  // [n, 3]
+  // The scenario flown, for the dashboard's world view (empty when the environment has none).
+  std::vector<float> planned_path;  // [m, 3] the slave's smoothed FM² global path
+  std::vector<float> master_path;   // [k, 3] the first master's FM² path
 };
 
 struct WorkerStatusMessage {

@@ -39,24 +39,25 @@ std::string Kind(const json& line) {
   return "";
 }
 
-std::vector<float> PathFromJson(const json& path) {
+// A path field ("path", "planned_path", "master_path"): [[x, y, z], ...] or flat [x, y, z, ...].
+std::vector<float> PathFromJson(const json& path, const std::string& field) {
   std::vector<float> out;
   if (path.is_null()) return out;
-  if (!path.is_array()) throw std::invalid_argument("field 'path' must be a list, got " + path.dump());
+  if (!path.is_array()) throw std::invalid_argument("field '" + field + "' must be a list, got " + path.dump());
   for (const auto& item : path) {
     if (item.is_array()) {
       if (item.size() != 3) {
-        throw std::invalid_argument("a path point must be [x, y, z], got " + item.dump());
+        throw std::invalid_argument("a point of '" + field + "' must be [x, y, z], got " + item.dump());
       }
       for (const auto& v : item) out.push_back(v.get<float>());
     } else if (item.is_number()) {
       out.push_back(item.get<float>());
     } else {
-      throw std::invalid_argument("field 'path' holds a non-number: " + item.dump());
+      throw std::invalid_argument("field '" + field + "' holds a non-number: " + item.dump());
     }
   }
   if (out.size() % 3 != 0) {
-    throw std::invalid_argument("field 'path' must hold [n, 3] numbers, got " +
+    throw std::invalid_argument("field '" + field + "' must hold [n, 3] numbers, got " +
                                 std::to_string(out.size()));
   }
   return out;
@@ -121,7 +122,13 @@ EpisodeSummaryMessage EpisodeFromJson(const json& line, const std::string& run_i
   e.episode_return = Get<float>(line, {"return", "episode_return"}, 0.0f);
   e.length = Get<uint32_t>(line, {"length"}, 0);
   e.min_separation = Get<float>(line, {"min_separation"}, 0.0f);
-  if (const auto it = line.find("path"); it != line.end()) e.path = PathFromJson(*it);
+  if (const auto it = line.find("path"); it != line.end()) e.path = PathFromJson(*it, "path");
+  if (const auto it = line.find("planned_path"); it != line.end()) {
+    e.planned_path = PathFromJson(*it, "planned_path");
+  }
+  if (const auto it = line.find("master_path"); it != line.end()) {
+    e.master_path = PathFromJson(*it, "master_path");
+  }
   return e;
 }
 
@@ -177,6 +184,8 @@ json ToJson(const EpisodeSummaryMessage& e, double wall_time) {
           {"length", e.length},
           {"min_separation", e.min_separation},
           {"path", e.path},
+          {"planned_path", e.planned_path},
+          {"master_path", e.master_path},
           {"wall_time", wall_time}};
 }
 

@@ -257,7 +257,9 @@ json RunModel::RecentJson() const {
                    {"scenario", e.scenario},
                    {"policy_version", e.policy_version},
                    {"wall_time", rec.wall_time},
-                   {"path", PathJson(e.path)}});
+                   {"path", PathJson(e.path)},
+                   {"planned_path", PathJson(e.planned_path)},
+                   {"master_path", PathJson(e.master_path)}});
   }
   return out;
 }

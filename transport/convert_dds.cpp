@@ -103,6 +103,8 @@ void ToIdl(const EpisodeSummaryMessage& in, idl::EpisodeSummary* out) {
   out->length(in.length);
   out->min_separation(in.min_separation);
   out->path(in.path);
+  out->planned_path(in.planned_path);
+  out->master_path(in.master_path);
 }
 
 void FromIdl(idl::EpisodeSummary&& in, EpisodeSummaryMessage* out) {
@@ -116,6 +118,8 @@ void FromIdl(idl::EpisodeSummary&& in, EpisodeSummaryMessage* out) {
   out->length = in.length();
   out->min_separation = in.min_separation();
   out->path = std::move(in.path());
+  out->planned_path = std::move(in.planned_path());
+  out->master_path = std::move(in.master_path());
 }
 
 void ToIdl(const WorkerStatusMessage& in, idl::WorkerStatus* out) {

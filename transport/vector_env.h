@@ -20,6 +20,8 @@ struct EpisodeEnd {
   uint32_t length = 0;
   float min_separation = 0;
   std::vector<float> path;  // [n, 3] flown path (the worker loop downsamples it)
+  // The scenario's planned path and first master path ([m, 3], [k, 3]; downsampled likewise).
+  std::vector<float> planned_path, master_path;
 };
 
 // E environments stepped together; finished environments reset themselves.

@@ -194,6 +194,8 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
       m.length = end.length;
       m.min_separation = end.min_separation;
       m.path = DownsamplePath(end.path, o.path_points);
+      m.planned_path = DownsamplePath(end.planned_path, o.path_points);
+      m.master_path = DownsamplePath(end.master_path, o.path_points);
       if (!transport.PublishEpisode(m)) ++s.publish_failures;
     }
     const auto now = std::chrono::steady_clock::now();

@@ -34,6 +34,16 @@ function extentOf(world, recent) {
   return e;
 }
 
+// The latest episode that carries its scenario's paths (workers send the planned FM² path and
+// the first master's path with every episode): its master path and planned path are drawn.
+function latestScenario(recent) {
+  for (let i = recent.length - 1; i >= 0; --i) {
+    const ep = recent[i];
+    if ((ep.planned_path && ep.planned_path.length >= 6) || (ep.master_path && ep.master_path.length >= 6)) return ep;
+  }
+  return null;
+}
+
 class WorldView {
   constructor(el, note) {
     this.el = el;
@@ -94,7 +104,9 @@ class WorldView {
     const n = this.recent.length;
     this.note.textContent = (world ? world.nx + '×' + world.ny + '×' + world.nz + ' cells, ' +
         world.buildings.length + ' buildings; ' : 'no map for this run (paths only); ') +
-        n + ' recent episode' + (n === 1 ? '' : 's') + (this.mode === '2d' ? ' (no WebGL: top and side views)' : '');
+        n + ' recent episode' + (n === 1 ? '' : 's') +
+        (latestScenario(this.recent) ? '; master and planned path: the latest episode\'s scenario' : '') +
+        (this.mode === '2d' ? ' (no WebGL: top and side views)' : '');
     if (this.mode === '3d') this.build3d();
     else this.draw2d();
   }
@@ -132,6 +144,11 @@ class WorldView {
     if (w) {
       (w.master_paths || []).forEach((p) => line(p, MASTER_COLOUR, 2));
       line(w.planned_path, PLANNED_COLOUR, 1);
+    }
+    const last = latestScenario(this.recent);
+    if (last) {
+      line(last.master_path, MASTER_COLOUR, 2);
+      line(last.planned_path, PLANNED_COLOUR, 1);
     }
     this.recent.forEach((ep) => line(ep.path, PATH_COLOURS[ep.class] || PATH_COLOURS.other, 2));
     this.scene.add(this.content);
@@ -184,6 +201,11 @@ class WorldView {
       if (this.world) {
         (this.world.master_paths || []).forEach((p) => stroke(p, MASTER_COLOUR, 2));
         stroke(this.world.planned_path, PLANNED_COLOUR, 1);
+      }
+      const last = latestScenario(this.recent);
+      if (last) {
+        stroke(last.master_path, MASTER_COLOUR, 2);
+        stroke(last.planned_path, PLANNED_COLOUR, 1.5);
       }
       this.recent.forEach((ep) => stroke(ep.path, PATH_COLOURS[ep.class] || PATH_COLOURS.other, 1.5));
       g.fillStyle = '#687083';

@@ -127,6 +127,12 @@ async function main() {
     await waitFor('two alive workers', async () => (await alive()) >= 2, 60000);
     const snap = await (await fetch(url + 'api/snapshot')).json();
     const run = snap.runs.find((r) => r.id === runId);
+    // The world view's data: the map's buildings, and recent episodes with their flown path and
+    // their scenario's planned FM² path and master path (sent by the workers).
+    check(run.world && run.world.buildings.length > 0, `the world has the map's buildings (${run.world ? run.world.buildings.length : 0})`);
+    const withPaths = run.recent.filter((e) => e.path.length >= 6 && e.planned_path.length >= 6 &&
+        e.master_path.length >= 6);
+    check(withPaths.length > 0, `recent episodes carry flown, planned and master paths (${withPaths.length}/${run.recent.length})`);
     const victim = run.workers.find((w) => w.state === 'alive' && w.pid > 0);
     log('killing worker', victim.worker, 'pid', victim.pid);
     process.kill(victim.pid, 'SIGKILL');

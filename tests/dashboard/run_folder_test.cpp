@@ -146,6 +146,27 @@ TEST(RunFolder, ConvertsLinesToMessages) {
   EXPECT_EQ(m->names, (std::vector<std::string>{"a.b", "ok"}));
 }
 
+// The world view's scenario paths (planned FM² path, first master path) survive a recorded
+// episode line; a malformed one is an error naming its field.
+TEST(RunFolder, EpisodeLinesKeepTheScenarioPaths) {
+  EpisodeSummaryMessage e;
+  e.outcome = "goal";
+  e.path = {0, 0, 1, 2, 2, 1};
+  e.planned_path = {0, 0, 1, 1, 1, 1, 2, 2, 1};
+  e.master_path = {5, 0, 2, 0, 5, 2};
+  const auto back = EpisodeFromJson(ToJson(e, 3.0), "r");
+  EXPECT_EQ(back.planned_path, e.planned_path);
+  EXPECT_EQ(back.master_path, e.master_path);
+  const auto old = EpisodeFromJson(json::parse(R"({"outcome":"goal","path":[0,0,0,1,1,1]})"), "r");
+  EXPECT_TRUE(old.planned_path.empty());  // lines recorded before the field existed
+  try {
+    EpisodeFromJson(json::parse(R"({"outcome":"goal","planned_path":[[1,2]]})"), "r");
+    FAIL() << "a two-number point was accepted";
+  } catch (const std::invalid_argument& err) {
+    EXPECT_NE(std::string(err.what()).find("planned_path"), std::string::npos) << err.what();
+  }
+}
+
 TEST(RunFolder, FindsRunFoldersUnderAParent) {
   TempDir dir;
   fs::create_directories(dir.path() / "b");

@@ -73,6 +73,14 @@ TEST(RunModel, RecentEpisodesKeepTheNewestPaths) {
   EXPECT_FLOAT_EQ(m.recent().back().episode.episode_return, 4.0f);
   EXPECT_EQ(m.recent_version(), 5u);
   EXPECT_EQ(m.RecentJson()[1]["path"].size(), 6u);
+  // The scenario's planned and master paths go to the page with the flown one.
+  EpisodeSummaryMessage e = Episode(0, "goal", 5.0f, 5);
+  e.planned_path = {0, 0, 1, 4, 4, 1, 8, 8, 1};
+  e.master_path = {8, 0, 2, 0, 8, 2};
+  m.OnEpisode(e, 5);
+  EXPECT_EQ(m.RecentJson()[1]["planned_path"], nlohmann::json::parse("[0,0,1,4,4,1,8,8,1]"));
+  EXPECT_EQ(m.RecentJson()[1]["master_path"].size(), 6u);
+  EXPECT_TRUE(m.RecentJson()[0]["planned_path"].empty());
 }
 
 TEST(RunModel, WorkerTurnsLostAfterSilenceAndBackOnAHeartbeat) {
