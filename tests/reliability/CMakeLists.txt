@@ -5,3 +5,19 @@ wingman_add_test(reliability_unit_tests
   SOURCES learner_state_test.cpp
   LIBS wingman_learner
   LABELS unit TIMEOUT 60)
+
+if(TARGET wingman_dds AND TARGET wingman)
+  # A hostile participant: the workers' own DDS writer publishing bad samples and a flood.
+  add_executable(wingman_rogue rogue_publisher.cpp)
+  target_link_libraries(wingman_rogue PRIVATE wingman_dds)
+  set_target_properties(wingman_rogue PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+  wingman_add_test(reliability_fault_tests
+    SOURCES fault_test.cpp
+    LIBS wingman_learner wingman_transport
+    LABELS dds slow
+    TIMEOUT 400)
+  target_compile_definitions(reliability_fault_tests PRIVATE
+    WINGMAN_BINARY="${WINGMAN_BINARY}" WINGMAN_ROGUE="$<TARGET_FILE:wingman_rogue>")
+  add_dependencies(reliability_fault_tests wingman wingman_rogue)
+endif()
