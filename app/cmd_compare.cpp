@@ -11,6 +11,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -213,6 +214,20 @@ std::vector<Job> PlanJobs(const AppConfig& c, const ConfigArgs& user, bool have_
   return jobs;
 }
 
+// A run trained to its end: summary.json written, and not by a launcher stopped with a signal
+// (`wingman launch` writes one on Ctrl-C too, with stop_reason "signal").
+bool Finished(const fs::path& dir) {
+  if (!fs::exists(dir / "summary.json")) return false;
+  try {
+    std::ifstream in(dir / "summary.json");
+    const nlohmann::json s = nlohmann::json::parse(in);
+    const std::string reason = s.value("stop_reason", "budget");
+    return reason != "signal" && reason != "stopped";
+  } catch (const nlohmann::json::exception&) {
+    return false;
+  }
+}
+
 // Trains (unless done) and evaluates (unless done) one job; writes compare.json.
 void RunJob(const Job& job, const AppConfig& c, const ConfigArgs& user, const fs::path& runs,
             std::map<std::string, std::unique_ptr<planner::ScenarioLibrary>>* libraries) {
@@ -221,9 +236,10 @@ void RunJob(const Job& job, const AppConfig& c, const ConfigArgs& user, const fs
     spdlog::info("compare: {} already evaluated, skipped", job.name);
     return;
   }
-  if (!fs::exists(dir / "summary.json")) {
+  if (!Finished(dir)) {
     if (fs::exists(dir)) {  // a run that did not finish: its metrics would mix with the new ones
-      spdlog::warn("compare: {} did not finish before (no summary.json): trained again", job.name);
+      spdlog::warn("compare: {} did not finish before (no summary.json, or stopped by a signal): "
+                   "trained again", job.name);
       fs::remove_all(dir);
     }
     std::vector<std::string> argv = {SelfExe().string()};
