@@ -142,6 +142,9 @@ DashboardServer::DashboardServer(Hub& hub, const DashboardOptions& options)
     }
   }
   thread_ = std::thread([this] { server_->listen_after_bind(); });
+  // httplib's stop() before its listen loop has started is lost (the loop then runs forever and
+  // Stop() would hang joining it): return only once the server is running.
+  while (!server_->is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
 DashboardServer::~DashboardServer() { Stop(); }
