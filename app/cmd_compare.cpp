@@ -141,16 +141,10 @@ std::vector<std::string> TrainArgsOf(const Job& job, const AppConfig& c, const C
   return a;
 }
 
-// Why a row's resolved config cannot run over DDS ("" when it can). The distributed DQN learner
-// takes one-step transitions only (transport/learner_service.cpp refuses replay.n_step > 1).
-std::string WhyNotOverDds(const AppConfig& row) {
-  const bool dqn_family = row.train.algo == "dqn" || row.train.algo == "ddqn" || row.train.algo == "dueling";
-  if (dqn_family && row.replay.n_step != 1) {
-    return "replay.n_step = " + std::to_string(row.replay.n_step) +
-           ": the DDS learner takes one-step transitions only";
-  }
-  return "";
-}
+// Why a row's resolved config cannot run over DDS ("" when it can). Every config the learner
+// accepts runs over DDS now (the workers compute n-step returns, as Ape-X actors do); kept as the
+// one place a future restriction goes.
+std::string WhyNotOverDds(const AppConfig&) { return ""; }
 
 std::vector<Job> PlanJobs(const AppConfig& c, const ConfigArgs& user, bool have_launch,
                           const fs::path& scratch, std::vector<std::string>* absent,
@@ -196,7 +190,7 @@ std::vector<Job> PlanJobs(const AppConfig& c, const ConfigArgs& user, bool have_
     }
     if (transport == "dds" && !why_not.empty()) {
       throw ConfigError("--transport dds: " + r.label + " cannot run over DDS: " + why_not +
-                        " (set it with --set replay.n_step=1, or use --transport auto)");
+                        " (use --transport auto)");
     }
     if ((transport == "dds" && !dds_ok) || (transport == "inproc" && !inproc_ok)) {
       absent->push_back(r.label + " (`wingman " + (transport == "dds" ? "launch" : "train --algo " + r.algo) +

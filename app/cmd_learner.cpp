@@ -255,11 +255,6 @@ int RunLearner(const LearnerArgs& args) {
                       "': the learner process talks to workers over DDS (inproc is `wingman "
                       "train`)");
   }
-  if (!IsOnPolicyAlgo(config.train.algo) && config.replay.n_step != 1) {
-    throw ConfigError("replay.n_step = " + std::to_string(config.replay.n_step) +
-                      ": n-step returns are not computed over DDS (workers send one-step "
-                      "transitions); use 1");
-  }
   const fs::path root = !args.resume.empty()    ? fs::path(args.resume)
                         : args.run_dir.empty() ? fs::path(config.run.dir) / RunDir::NewRunName("learner")
                                                : fs::path(args.run_dir);

@@ -170,6 +170,8 @@ int RunWorker(const WorkerArgs& args) {
     o.epsilon_decay = ex.epsilon_decay;
     o.epsilon_min = ex.epsilon_min;
   }
+  o.n_step = config.replay.n_step;  // Ape-X: the actors compute the n-step returns
+  o.gamma = config.dqn.gamma;
   auto transport = transport::MakeDdsWorkerTransport(config.transport, args.run_id);
   spdlog::info(
       "worker {} (pid {}): {} training scenarios, {} envs, epsilon {:.4f}..{:.4f}, "

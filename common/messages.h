@@ -25,6 +25,9 @@ struct TransitionBatch {
   std::vector<float> rewards;   // [count]
   std::vector<uint8_t> terminal;   // [count] episode ended in a terminal state (goal, collision)
   std::vector<uint8_t> truncated;  // [count] episode cut by the step limit (bootstrap from next_obs)
+  // [count], or empty for one-step transitions: m of each n-step transition (1..255; workers
+  // with replay.n_step > 1 send R = sum_k gamma^k r_{t+k} over m steps and s_{t+m}).
+  std::vector<uint8_t> steps;
 };
 
 // T steps of E environments for the on-policy learners (A3C, PPO).

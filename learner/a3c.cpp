@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "learner/a3c.h"
 
 #include <cmath>
@@ -104,6 +105,12 @@ A3cMetrics A3cLearner::Update(const RolloutSegment& seg) {
   ++version_;
   m.accepted = true;
   return m;
+}
+
+void A3cLearner::SetProgress(double done) {
+  if (!options_.anneal_lr) return;
+  const double left = std::clamp(1.0 - done, 1e-3, 1.0);
+  optimizer_.set_learning_rate(static_cast<float>(options_.learning_rate * left));
 }
 
 }  // namespace wingman::learner

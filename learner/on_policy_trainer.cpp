@@ -51,6 +51,10 @@ class Bookkeeping {
     next_eval_ = config.train.eval_every > 0 ? config.train.eval_every : -1;
   }
   bool Done() const { return r_.progress.env_steps >= config_.train.budget; }
+  // The share of the budget done (the learning-rate schedules).
+  double Fraction() const {
+    return static_cast<double>(r_.progress.env_steps) / static_cast<double>(config_.train.budget);
+  }
   void Segment(const RolloutSegment& seg, std::vector<EpisodeEnd>* ended) {
     r_.progress.env_steps += static_cast<int64_t>(seg.rewards.size());
     ++r_.segments;
@@ -149,6 +153,7 @@ void TrainPpo(const OnPolicyConfig& config, Actor& a, const nn::ActorCriticSpec&
     r->stale_segments = learner.stale();
     r->rejected_segments = learner.rejected();
     if (learner.Ready()) {
+      learner.SetProgress(book.Fraction());
       last = learner.Update();
       ++r->progress.updates;
       w.Add(last.loss, last.explained_variance, last.grad_norm, 0.0, 1.0f);
@@ -183,6 +188,7 @@ void TrainA3c(const OnPolicyConfig& config, std::vector<Actor>& actors,
     }
     for (Actor& a : actors) {
       book.Segment(a.segment, &ended);
+      learner.SetProgress(book.Fraction());
       const A3cMetrics m = learner.Update(a.segment);
       r->rejected_segments = learner.rejected();
       if (!m.accepted) continue;

@@ -206,4 +206,10 @@ PpoMetrics PpoLearner::Update() {
   return m;
 }
 
+void PpoLearner::SetProgress(double done) {
+  if (!options_.anneal_lr) return;
+  const double left = std::clamp(1.0 - done, 1e-3, 1.0);
+  optimizer_.set_learning_rate(static_cast<float>(options_.learning_rate * left));
+}
+
 }  // namespace wingman::learner

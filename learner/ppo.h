@@ -36,8 +36,9 @@ struct PpoOptions {
   int segments_per_update = 1;       // segments in one update batch
   int epochs = 4;                    // passes over the batch
   int minibatches = 4;               // mini-batches per epoch
-  double learning_rate = 2.5e-4;     // Adam step size
+  double learning_rate = 5e-4;       // Adam step size (annealed to 0 with anneal_lr)
   double adam_eps = 1e-5;            // Adam epsilon
+  bool anneal_lr = true;             // learning rate decays linearly to 0 over the budget
   double clip_eps = 0.2;             // epsilon of eq. 4.8
   double value_coef = 0.5;           // c_1: value loss weight
   double entropy_coef = 0.01;        // c_2 (beta): entropy bonus
@@ -60,6 +61,8 @@ struct PpoOptions {
     v.Field("minibatches", minibatches, "mini-batches per epoch", 1, 100000);
     v.Field("learning_rate", learning_rate, "Adam step size", 1e-8, 1.0);
     v.Field("adam_eps", adam_eps, "Adam epsilon", 1e-12, 1.0);
+    v.Field("anneal_lr", anneal_lr,
+            "decay the learning rate linearly to 0 over the training budget (CleanRL's anneal_lr)");
     v.Field("clip_eps", clip_eps, "clip range epsilon (eq. 4.8)", 0.0, 10.0);
     v.Field("value_coef", value_coef, "value loss weight c_1", 0.0, 100.0);
     v.Field("entropy_coef", entropy_coef, "entropy bonus c_2", 0.0, 10.0);
@@ -91,6 +94,9 @@ class PpoLearner {
   bool Ready() const { return static_cast<int>(queue_.size()) >= options_.segments_per_update; }
   // Runs the update on the queued segments (version() + 1 afterwards) and clears the queue.
   PpoMetrics Update();
+  // The share of the training budget done, in [0, 1]: with anneal_lr the next updates use
+  // learning_rate * (1 - done) (kept above 1e-3 of it so the step size stays > 0).
+  void SetProgress(double done);
 
   uint64_t version() const { return version_; }
   uint64_t stale() const { return stale_; }

@@ -21,9 +21,14 @@ namespace wingman::learner {
 
 struct DqnOptions {
   double gamma = 0.95;            // table 4.1: discount factor
-  double reward_scale = 1.0;      // r is multiplied by this in the TD target (Q is scaled alike)
+  // r is multiplied by this in the TD target (Q is scaled alike). 0.01 keeps Q near 1 with the
+  // +150/-100 rewards, so Huber's unit threshold does not clip nearly every gradient (measured on
+  // the small set: held-out goal 0.33 with 1, 0.87 with 0.01). The thesis preset sets 1.
+  double reward_scale = 0.01;
   int batch_size = 32;            // table 4.1: mini-batch size
-  double learning_rate = 1e-3;    // Adam / RMSProp step size
+  // Adam / RMSProp step size. 3e-4: with 1e-3 the held-out success swings between evaluations
+  // (0.61-0.98 on one seed) and ends lower on 2 of 3 seeds (README, Learner).
+  double learning_rate = 3e-4;
   std::string optimizer = "adam"; // adam | rmsprop
   std::string loss = "huber";     // huber | mse (eq. 4.1 is the squared error)
   double huber_delta = 1.0;       // Huber threshold kappa

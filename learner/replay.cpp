@@ -118,7 +118,7 @@ int64_t ReplayBuffer::Add(const TransitionBatch& b) {
   const size_t n = b.count, d = b.obs_dim;
   if (static_cast<int>(d) != obs_dim_ || b.obs.size() != n * d || b.next_obs.size() != n * d ||
       b.actions.size() != n || b.rewards.size() != n || b.terminal.size() != n ||
-      (!b.truncated.empty() && b.truncated.size() != n)) {
+      (!b.truncated.empty() && b.truncated.size() != n) || (!b.steps.empty() && b.steps.size() != n)) {
     throw std::invalid_argument(
         "replay: malformed TransitionBatch from worker " + std::to_string(b.worker_id) +
         " (count " + std::to_string(n) + ", obs_dim " + std::to_string(d) + " vs replay " +
@@ -128,8 +128,10 @@ int64_t ReplayBuffer::Add(const TransitionBatch& b) {
   int64_t stored = 0;
   for (size_t i = 0; i < n; ++i) {
     // Truncated transitions are stored as non-terminal: the target bootstraps from next_obs.
+    // steps (the n-step transitions of workers with replay.n_step > 1): m of R and gamma^m.
+    const int m = b.steps.empty() ? 1 : static_cast<int>(b.steps[i]);
     stored += Add({b.obs.data() + i * d, d}, b.actions[i], b.rewards[i],
-                  {b.next_obs.data() + i * d, d}, b.terminal[i] != 0)
+                  {b.next_obs.data() + i * d, d}, b.terminal[i] != 0, m)
                   ? 1
                   : 0;
   }
@@ -338,6 +340,14 @@ NStepAccumulator::NStepAccumulator(int streams, int n, double gamma, int obs_dim
 void NStepAccumulator::Push(int stream, std::span<const float> obs, int32_t action, float reward,
                             std::span<const float> next_obs, bool terminal, bool truncated,
                             ReplayBuffer* replay) {
+  Push(stream, obs, action, reward, next_obs, terminal, truncated,
+       [replay](std::span<const float> o, int32_t a, float ret, std::span<const float> next,
+                bool term, int m) { replay->Add(o, a, ret, next, term, m); });
+}
+
+void NStepAccumulator::Push(int stream, std::span<const float> obs, int32_t action, float reward,
+                            std::span<const float> next_obs, bool terminal, bool truncated,
+                            const Sink& sink) {
   const int slot = (head_[stream] + count_[stream]) % n_;
   const size_t base = static_cast<size_t>(stream) * n_;
   std::copy(obs.begin(), obs.end(), obs_.begin() + (base + slot) * obs_dim_);
@@ -345,13 +355,13 @@ void NStepAccumulator::Push(int stream, std::span<const float> obs, int32_t acti
   rewards_[base + slot] = reward;
   ++count_[stream];
   if (count_[stream] == n_) {
-    Emit(stream, head_[stream], next_obs, terminal, replay);  // the full n-step transition
+    Emit(stream, head_[stream], next_obs, terminal, sink);  // the full n-step transition
     head_[stream] = (head_[stream] + 1) % n_;
     --count_[stream];
   }
   if (terminal || truncated) {
     while (count_[stream] > 0) {  // flush with m < n steps
-      Emit(stream, head_[stream], next_obs, terminal, replay);
+      Emit(stream, head_[stream], next_obs, terminal, sink);
       head_[stream] = (head_[stream] + 1) % n_;
       --count_[stream];
     }
@@ -360,7 +370,7 @@ void NStepAccumulator::Push(int stream, std::span<const float> obs, int32_t acti
 }
 
 void NStepAccumulator::Emit(int stream, int first, std::span<const float> next_obs, bool terminal,
-                            ReplayBuffer* replay) {
+                            const Sink& sink) {
   // R = sum_{k < m} gamma^k r_{t+k} over the m pending steps from `first`.
   const size_t base = static_cast<size_t>(stream) * n_;
   const int m = count_[stream];
@@ -369,8 +379,8 @@ void NStepAccumulator::Emit(int stream, int first, std::span<const float> next_o
     ret += discount * rewards_[base + (first + k) % n_];
     discount *= gamma_;
   }
-  replay->Add({obs_.data() + (base + first) * obs_dim_, static_cast<size_t>(obs_dim_)},
-              actions_[base + first], static_cast<float>(ret), next_obs, terminal, m);
+  sink({obs_.data() + (base + first) * obs_dim_, static_cast<size_t>(obs_dim_)},
+       actions_[base + first], static_cast<float>(ret), next_obs, terminal, m);
 }
 
 }  // namespace wingman::learner

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <random>
 #include <span>
@@ -24,7 +25,8 @@ namespace wingman::learner {
 
 struct ReplayOptions {
   int64_t capacity = 1000000;  // table 4.1: experience buffer length
-  int n_step = 1;              // n of the n-step return (1: the one-step target of eq. 4.1)
+  int n_step = 3;              // n of the n-step return (1: the one-step target of eq. 4.1;
+                               // 3 measured better: 0.87 -> 0.97 held-out goal; thesis preset: 1)
   bool prioritized = false;    // proportional prioritised replay
   double alpha = 0.6;          // priority exponent: p_i = (|delta_i| + eps)^alpha
   double beta0 = 0.4;          // importance-weight exponent at the start, annealed to 1
@@ -127,15 +129,23 @@ class ReplayBuffer {
 // Turns per-environment one-step transitions into n-step ones. Stream k is environment k; on a
 // terminal or truncated step the stream is flushed with shorter returns (m < n steps), which
 // bootstrap from the last next state on truncation and not at all on termination.
+// The in-process trainer feeds the replay directly; a DDS worker (Ape-X: actors compute the
+// n-step returns) feeds its outgoing TransitionBatch through a Sink.
 class NStepAccumulator {
  public:
+  // Receives each finished transition: (s_t, a_t, R, s_{t+m}, terminal, m).
+  using Sink = std::function<void(std::span<const float> obs, int32_t action, float ret,
+                                  std::span<const float> next_obs, bool terminal, int m)>;
   NStepAccumulator(int streams, int n, double gamma, int obs_dim);
   void Push(int stream, std::span<const float> obs, int32_t action, float reward,
             std::span<const float> next_obs, bool terminal, bool truncated, ReplayBuffer* replay);
+  void Push(int stream, std::span<const float> obs, int32_t action, float reward,
+            std::span<const float> next_obs, bool terminal, bool truncated, const Sink& sink);
+  int n() const { return n_; }
 
  private:
   void Emit(int stream, int first, std::span<const float> next_obs, bool terminal,
-            ReplayBuffer* replay);
+            const Sink& sink);
   int n_, obs_dim_;
   double gamma_;
   std::vector<float> obs_;        // [streams, n, obs_dim] ring of pending states

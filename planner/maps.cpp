@@ -304,6 +304,44 @@ VoxelMap LoadBoxesFile(const std::string& path) {
   throw MapError(path + ": a box list must be a .yaml, .yml or .json file");
 }
 
+// OctoMap's reader recurses once per tree level as the file's child bits say, unbounded: a hostile
+// .bt file overflows the stack (found by tests/fuzz/map_fuzz.cpp). Walks the node stream first,
+// without recursion, and refuses a tree deeper than OctoMap's 16 levels or a truncated stream.
+void CheckOctomapDepth(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line == "data" || line == "data\r") break;
+  }
+  if (!in) throw MapError(path + ": no 'data' line: the OctoMap header is truncated");
+  constexpr int kMaxDepth = 16;
+  std::vector<int> pending = {0};  // depths of the nodes still to read (depth-first)
+  int64_t nodes = 0;
+  while (!pending.empty()) {
+    const int depth = pending.back();
+    pending.pop_back();
+    char bits[2];
+    if (!in.read(bits, 2)) {
+      throw MapError(path + ": the OctoMap tree data is truncated after " + std::to_string(nodes) +
+                     " nodes");
+    }
+    ++nodes;
+    for (int half = 0; half < 2; ++half) {
+      const unsigned b = static_cast<unsigned char>(bits[half]);
+      for (int i = 0; i < 4; ++i) {
+        if (((b >> (2 * i)) & 3u) != 3u) continue;  // 11: an inner child with its own node
+        if (depth + 1 >= kMaxDepth) {
+          throw MapError(path + ": the OctoMap tree is deeper than " + std::to_string(kMaxDepth) +
+                         " levels (node " + std::to_string(nodes) + ")");
+        }
+        pending.push_back(depth + 1);
+      }
+    }
+  }
+}
+
 VoxelMap LoadOctomapFile(const std::string& path) {
   {
     std::ifstream probe(path, std::ios::binary);
@@ -314,6 +352,7 @@ VoxelMap LoadOctomapFile(const std::string& path) {
       throw MapError(path + ": line 1: not an OctoMap binary (.bt) file (expected the header '# Octomap OcTree binary file')");
     }
   }
+  CheckOctomapDepth(path);
   octomap::OcTree tree(0.1);
   std::ifstream in(path, std::ios::binary);
   if (!tree.readBinary(in)) throw MapError(path + ": the OctoMap tree data is malformed or truncated");

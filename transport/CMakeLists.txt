@@ -4,7 +4,7 @@ add_library(wingman_transport STATIC learner_inbox.cpp inproc_transport.cpp dumm
             worker_loop.cpp segment_worker_loop.cpp learner_service.cpp segment_service.cpp
             process.cpp)
 target_include_directories(wingman_transport PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(wingman_transport PUBLIC wingman_common Threads::Threads)
+target_link_libraries(wingman_transport PUBLIC wingman_common wingman_learner Threads::Threads)
 
 # wingman_dds: the DDS edge, only *_dds.* files (Fast DDS, generated types, IDL <-> plain).
 file(GLOB WINGMAN_DDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_dds.cpp)

@@ -18,6 +18,7 @@ void ToIdl(const TransitionBatch& in, idl::TransitionBatch* out) {
   out->rewards(in.rewards);
   out->terminal(in.terminal);
   out->truncated(in.truncated);
+  out->steps(in.steps);
 }
 
 void FromIdl(idl::TransitionBatch&& in, TransitionBatch* out) {
@@ -34,6 +35,7 @@ void FromIdl(idl::TransitionBatch&& in, TransitionBatch* out) {
   out->rewards = std::move(in.rewards());
   out->terminal = std::move(in.terminal());
   out->truncated = std::move(in.truncated());
+  out->steps = std::move(in.steps());
 }
 
 void ToIdl(const RolloutSegment& in, idl::RolloutSegment* out) {

@@ -37,9 +37,16 @@ bool ValidateBatch(const TransitionBatch& b, const TransitionSpec& spec, RejectR
   const size_t obs = static_cast<size_t>(b.count) * spec.obs_dim;
   if (b.obs_dim != spec.obs_dim || n == 0 || n > spec.max_count || b.obs.size() != obs ||
       b.next_obs.size() != obs || b.actions.size() != n || b.rewards.size() != n ||
-      b.terminal.size() != n || b.truncated.size() != n) {
+      b.terminal.size() != n || b.truncated.size() != n ||
+      (!b.steps.empty() && b.steps.size() != n)) {
     *reason = RejectReason::kBadShape;
     return false;
+  }
+  for (uint8_t m : b.steps) {
+    if (m < 1) {
+      *reason = RejectReason::kBadShape;
+      return false;
+    }
   }
   if (!AllFinite(b.obs) || !AllFinite(b.next_obs) || !AllFinite(b.rewards)) {
     *reason = RejectReason::kNonFinite;

@@ -1,10 +1,13 @@
 #include "transport/worker_loop.h"
 
+#include "learner/replay.h"
+
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <thread>
@@ -34,7 +37,8 @@ class BatchBuilder {
  public:
   BatchBuilder(const WorkerLoopOptions& o, int obs_dim) : o_(o), obs_dim_(obs_dim) { Clear(); }
   void Add(const float* obs, const float* next_obs, int32_t action, float reward, uint8_t terminal,
-           uint8_t truncated) {
+           uint8_t truncated, int steps = 0) {
+    if (steps > 0) b_.steps.push_back(static_cast<uint8_t>(steps));
     b_.obs.insert(b_.obs.end(), obs, obs + obs_dim_);
     b_.next_obs.insert(b_.next_obs.end(), next_obs, next_obs + obs_dim_);
     b_.actions.push_back(action);
@@ -58,6 +62,7 @@ class BatchBuilder {
     b_.rewards.clear();
     b_.terminal.clear();
     b_.truncated.clear();
+    b_.steps.clear();
   }
 
  private:
@@ -91,8 +96,14 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   std::uniform_int_distribution<int32_t> random_action(0, A - 1);
 
+  if (o.n_step < 1 || o.n_step > 255) {
+    throw std::invalid_argument("RunWorkerLoop: n_step must be in [1, 255], got " +
+                                std::to_string(o.n_step));
+  }
   WorkerLoopStats s;
   BatchBuilder builder(o, D);
+  std::unique_ptr<learner::NStepAccumulator> nstep;
+  if (o.n_step > 1) nstep = std::make_unique<learner::NStepAccumulator>(E, o.n_step, o.gamma, D);
   uint64_t sequence = 0;
   bool have_weights = false;
   WeightsMessage weights;
@@ -169,8 +180,23 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
              truncated.data(), &ended);
     s.env_steps += E;
     for (int e = 0; e < E; ++e) {
-      builder.Add(&acted_obs[static_cast<size_t>(e) * D], &next_obs[static_cast<size_t>(e) * D],
-                  actions[e], reward[e], terminal[e], truncated[e]);
+      const float* acted = &acted_obs[static_cast<size_t>(e) * D];
+      const float* next = &next_obs[static_cast<size_t>(e) * D];
+      if (nstep) {
+        // Finished n-step transitions (m <= n steps; flushed at episode ends) go out as they come.
+        nstep->Push(e, {acted, static_cast<size_t>(D)}, actions[e], reward[e],
+                    {next, static_cast<size_t>(D)}, terminal[e] != 0, truncated[e] != 0,
+                    [&](std::span<const float> o_t, int32_t a, float ret,
+                        std::span<const float> o_tm, bool term, int m) {
+                      builder.Add(o_t.data(), o_tm.data(), a, ret, term, !term && truncated[e], m);
+                      if (builder.full()) {
+                        publish_batch();
+                        builder.Clear();
+                      }
+                    });
+        continue;
+      }
+      builder.Add(acted, next, actions[e], reward[e], terminal[e], truncated[e]);
       if (builder.full()) {
         publish_batch();
         builder.Clear();

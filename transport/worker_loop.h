@@ -27,6 +27,9 @@ struct WorkerLoopOptions {
   uint64_t max_env_steps = 0;  // stop after this many env steps (0: until stopped)
   uint32_t path_points = 32;   // flown path downsampled to at most this many points
   bool act_randomly = false;   // transport-only runs: no policy inference
+  // n-step returns computed here, as Ape-X actors do (replay.n_step; 1: one-step transitions).
+  int n_step = 1;
+  double gamma = 0.95;         // discount of the n-step return (dqn.gamma)
   uint64_t seed = 1;
 };
 

@@ -23,7 +23,10 @@ NetworkSpec NetworkSpec::From(const NetworkOptions& options, int obs_dim, int nu
   NetworkSpec spec;
   spec.obs_dim = obs_dim;
   spec.num_actions = num_actions;
-  if (options.preset == "thesis") {
+  if (options.preset == "wingman") {
+    spec.hidden = {128, 128};
+    spec.activation = Activation::kReLU;
+  } else if (options.preset == "thesis") {
     spec.hidden = {84, 32};
     spec.activation = Activation::kReLU;
   } else if (options.preset == "custom") {
@@ -31,7 +34,7 @@ NetworkSpec NetworkSpec::From(const NetworkOptions& options, int obs_dim, int nu
     spec.activation = ParseActivation(options.activation);
   } else {
     throw std::invalid_argument("network.preset: unknown preset '" + options.preset +
-                                "' (allowed: thesis, custom)");
+                                "' (allowed: wingman, thesis, custom)");
   }
   for (int h : spec.hidden) {
     if (h < 1) throw std::invalid_argument("network.hidden: sizes must be >= 1, got " + std::to_string(h));

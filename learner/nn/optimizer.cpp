@@ -70,4 +70,12 @@ void Optimizer::Step(std::span<float> params, std::span<const float> grads) {
   }
 }
 
+void Optimizer::set_learning_rate(float learning_rate) {
+  if (!(learning_rate > 0.0f) || !std::isfinite(learning_rate)) {
+    throw std::invalid_argument("optimizer learning_rate must be > 0, got " +
+                                std::to_string(learning_rate));
+  }
+  options_.learning_rate = learning_rate;
+}
+
 }  // namespace wingman::learner::nn

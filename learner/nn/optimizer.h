@@ -33,6 +33,8 @@ class Optimizer {
   Optimizer(int64_t parameter_count, const OptimizerOptions& options);  // throws on bad options
   void Step(std::span<float> params, std::span<const float> grads);
   int64_t steps() const { return t_; }
+  // Changes the step size from the next Step on (learning-rate schedules); throws unless > 0.
+  void set_learning_rate(float learning_rate);
   const OptimizerOptions& options() const { return options_; }
   // The state a training checkpoint keeps (learner/learner_state.h): t and the moments.   [P]
   std::span<const float> first_moment() const { return {m_.data(), m_.size()}; }

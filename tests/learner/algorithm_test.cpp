@@ -43,6 +43,7 @@ void SetLinearNets(QLearner& learner) {
 
 DqnOptions TestOptions() {
   DqnOptions o;
+  o.reward_scale = 1.0;  // the hand-made targets below are in raw reward units
   o.gamma = 0.95;
   o.batch_size = 3;
   o.loss = "mse";

@@ -231,7 +231,8 @@ TEST(Network, BackwardOnFirstColumnsOfAFusedForward) {
 }
 
 TEST(Network, ThesisPresetShapes) {
-  NetworkOptions o;  // preset thesis
+  NetworkOptions o;
+  o.preset = "thesis";
   const NetworkSpec spec = NetworkSpec::From(o, 3, 5);
   EXPECT_EQ(spec.hidden, (std::vector<int>{84, 32}));
   EXPECT_EQ(spec.ParameterCount(), 3 * 84 + 84 + 84 * 32 + 32 + 32 * 5 + 5);

@@ -25,6 +25,12 @@ OnPolicyConfig CueConfig(const std::string& algo, bool lstm, int64_t budget) {
   c.ppo.rollout_steps = 16;
   c.ppo.learning_rate = 2e-3;
   c.a3c.learning_rate = 2e-3;
+  // The settings these cue tests were measured with (before the UAV-tuned defaults).
+  c.a3c.optimizer = "rmsprop";
+  c.a3c.rollout_steps = 5;
+  c.a3c.entropy_coef = 0.01;
+  c.a3c.anneal_lr = false;
+  c.ppo.anneal_lr = false;
   for (nn::ActorCriticOptions* o : {&c.ppo.network, &c.a3c.network}) {
     o->hidden = {32};
     o->memory = lstm ? "lstm" : "none";

@@ -3,6 +3,7 @@
 // tests, trained and evaluated through the pieces `wingman train --algo a2c|ppo` uses.
 #pragma once
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -25,6 +26,22 @@ inline AppConfig SmallSetConfig(const std::string& algo, const std::string& obse
   return config;
 }
 
+// The fixed scenario set of the learning tests of issues 5 and 6: the default scenario library on
+// its one training city (300 training scenarios: 100 per conflict place, 25 starts per master
+// path and goal) and 200 held-out starts on the same setups, disjoint from the training starts;
+// no held-out maps. Everything else is the default config.
+inline AppConfig LearningSetConfig(const std::string& algo) {
+  AppConfig config;
+  config.seed = 1;
+  config.scenarios.held_out = 200;
+  config.scenarios.held_out_maps = {};
+  config.train.algo = algo;
+  config.train.envs = 16;
+  config.eval.set = "held_out";
+  config.eval.episodes = 200;
+  return config;
+}
+
 struct Outcome {
   learner::EvalResult before, after;
   learner::OnPolicyResult result;
@@ -34,7 +51,7 @@ inline Outcome TrainAndEvaluate(const AppConfig& config) {
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
   auto train_set = MakeScenarioSet(library, config, "train");
   auto held_out = MakeScenarioSet(library, config, "held_out");
-  WorkerVecEnv eval_env(held_out, config.eval.episodes, config.seed + 1000003,
+  WorkerVecEnv eval_env(held_out, std::min(config.eval.envs, config.eval.episodes), config.seed + 1000003,
                         worker::ScenarioOrder::kCycle);
   const learner::OnPolicyConfig c = OnPolicyConfigOf(config);
   Outcome out;

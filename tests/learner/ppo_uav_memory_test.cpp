@@ -23,6 +23,7 @@ TEST(UavOnPolicyLearning, RecurrentPpoBeatsFeedForwardOnTheThesisObservation) {
     config.train.envs = 64;         // 64 sequences of 32 steps per update: BPTT over 32 steps,
     config.ppo.rollout_steps = 32;  // mini-batches of 16 whole sequences
     config.ppo.learning_rate = 1e-3;
+    config.ppo.anneal_lr = false;   // as measured (0.70 lstm against 0.45 feed-forward)
     const double ff = TrainAndEvaluate(config).after.success_rate();
     config.ppo.network.memory = "lstm";
     const double rnn = TrainAndEvaluate(config).after.success_rate();

@@ -230,5 +230,48 @@ TEST(NStep, ReturnsTerminationAndTruncation) {
   }
 }
 
+// A DDS worker runs the accumulator into its outgoing TransitionBatch (steps = m per transition);
+// the learner's replay then holds exactly what the in-process trainer's replay holds.
+TEST(NStep, WorkerBatchesCarryTheStepsTheReplayStores) {
+  const double gamma = 0.9;
+  ReplayOptions o;
+  o.capacity = 100;
+  NStepAccumulator direct_acc(1, 3, gamma, 1), worker_acc(1, 3, gamma, 1);
+  ReplayBuffer direct(1, o), learner(1, o);
+  TransitionBatch batch;
+  batch.obs_dim = 1;
+  auto sink = [&](std::span<const float> s, int32_t a, float ret, std::span<const float> s2,
+                  bool term, int m) {
+    batch.obs.push_back(s[0]);
+    batch.next_obs.push_back(s2[0]);
+    batch.actions.push_back(a);
+    batch.rewards.push_back(ret);
+    batch.terminal.push_back(term);
+    batch.truncated.push_back(0);
+    batch.steps.push_back(static_cast<uint8_t>(m));
+    ++batch.count;
+  };
+  for (int t = 0; t < 4; ++t) {  // terminal at t = 3: 4 transitions with m = 3, 3, 2, 1
+    const std::vector<float> s{float(t)}, s2{float(t + 1)};
+    direct_acc.Push(0, s, 1, float(t + 1), s2, t == 3, false, &direct);
+    worker_acc.Push(0, s, 1, float(t + 1), s2, t == 3, false, sink);
+  }
+  ASSERT_EQ(batch.count, 4u);
+  EXPECT_EQ(batch.steps, (std::vector<uint8_t>{3, 3, 2, 1}));
+  EXPECT_EQ(learner.Add(batch), 4);
+  std::mt19937_64 r1(3), r2(3);
+  Batch a, b;
+  direct.Sample(16, 0.4, r1, &a);
+  learner.Sample(16, 0.4, r2, &b);
+  for (int j = 0; j < 16; ++j) {
+    EXPECT_EQ(a.states(0, j), b.states(0, j));
+    EXPECT_EQ(a.rewards[j], b.rewards[j]);
+    EXPECT_EQ(a.nsteps[j], b.nsteps[j]);
+    EXPECT_EQ(a.terminal[j], b.terminal[j]);
+  }
+  batch.steps.pop_back();  // steps of the wrong length: a shape error
+  EXPECT_THROW(learner.Add(batch), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace wingman::learner

@@ -19,6 +19,11 @@ DqnTrainConfig ChainConfig(const std::string& algo) {
   c.replay.capacity = 20000;
   c.dqn.gamma = 0.95;
   c.dqn.tau = 0.01;
+  // The settings the corridor tests were measured with (before the UAV-tuned defaults).
+  c.dqn.reward_scale = 1.0;
+  c.dqn.learning_rate = 1e-3;
+  c.replay.n_step = 1;
+  c.network.preset = "thesis";
   c.exploration.epsilon_decay = 0.01;
   return c;
 }

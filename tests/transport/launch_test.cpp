@@ -141,14 +141,14 @@ void ExpectCleanTransport(const json& s) {
 }
 
 // Issue 7 asks for >= 90% on the held-out starts; the lead is retuning the learning defaults and
-// will raise the bars below to it. replay.n_step stays 1 (workers send one-step transitions).
+// will raise the bars below to it. The default replay.n_step (3) runs: the workers compute the
+// n-step returns (Ape-X) and send m with each transition.
 TEST(Launch, DdqnWithTwoWorkerProcessesLearnsFarAboveUntrained) {
   const double untrained = UntrainedQSuccess();
   const fs::path dir = TempRunDir("ddqn");
   const std::string config = WriteConfig(
       dir, 171,
-      "replay: {capacity: 200000, n_step: 1}\n"
-      "dqn: {reward_scale: 0.01}\n"
+      "replay: {capacity: 200000}\n"
       "train: {algo: ddqn, budget: 400000, replay_ratio: 0.25, learning_starts: 2000}\n"
       "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 5, target_success: 0.9, "
       "max_seconds: 600}\n");
