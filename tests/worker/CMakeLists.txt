@@ -7,3 +7,9 @@ wingman_add_test(worker_baseline_tests
   LIBS wingman_worker
   LABELS integration
   TIMEOUT 600)
+wingman_add_test(worker_play_cli_tests
+  SOURCES cmd_play_test.cpp
+  LIBS wingman_common
+  LABELS integration)
+target_compile_definitions(worker_play_cli_tests PRIVATE WINGMAN_BINARY="$<TARGET_FILE:wingman>")
+add_dependencies(worker_play_cli_tests wingman)
