@@ -11,4 +11,4 @@ add_test(NAME dashboard_browser
           --wingman ${WINGMAN_BINARY} --out ${CMAKE_CURRENT_BINARY_DIR}/dashboard_browser
   WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 # A training run with several processes: not alongside other heavy tests on a small machine.
-set_tests_properties(dashboard_browser PROPERTIES LABELS "browser" TIMEOUT 240 RUN_SERIAL TRUE)
+set_tests_properties(dashboard_browser PROPERTIES LABELS "browser" TIMEOUT 420 RUN_SERIAL TRUE)

@@ -145,7 +145,9 @@ async function main() {
 
     await sleep(1500);  // one more redraw of the curves and the world
     const shot = path.join(out, 'dashboard.png');
-    await page.screenshot({path: shot, fullPage: true});
+    // The viewport only, with time to spare: with software GL on a loaded 2-core machine the live
+    // page can take longer than Playwright's default 30 s to give a frame (seen once in CI).
+    await page.screenshot({path: shot, timeout: 120000});
     check(fs.statSync(shot).size > 10000, 'screenshot saved: ' + shot);
     check(errors.length === 0, 'no console errors' + (errors.length ? ': ' + errors.join(' | ') : ''));
   } finally {
