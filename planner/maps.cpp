@@ -175,7 +175,20 @@ std::vector<int> YamlInts(const YAML::Node& node, const std::string& what) {
   return out;
 }
 
+VoxelMap LoadBoxesYamlChecked(const std::string& path);
+
+// Any yaml-cpp conversion error a hostile file still reaches (a key or value of the wrong kind:
+// found by tests/fuzz/map_fuzz.cpp) becomes a MapError naming the file, line and column.
 VoxelMap LoadBoxesYaml(const std::string& path) {
+  try {
+    return LoadBoxesYamlChecked(path);
+  } catch (const YAML::Exception& e) {
+    throw MapError(path + ": line " + std::to_string(e.mark.line + 1) + ", column " +
+                   std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+}
+
+VoxelMap LoadBoxesYamlChecked(const std::string& path) {
   YAML::Node root;
   try {
     root = YAML::Load(ReadFile(path));
@@ -239,6 +252,11 @@ VoxelMap LoadBoxesJson(const std::string& path) {
     const auto pos = msg.find("] ");
     if (pos != std::string::npos) msg = msg.substr(pos + 2);
     throw MapError(path + ": byte " + std::to_string(e.byte) + ": " + msg);
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number too large (found by the fuzzer)
+    std::string msg = e.what();
+    const auto pos = msg.find("] ");
+    if (pos != std::string::npos) msg = msg.substr(pos + 2);
+    throw MapError(path + ": " + msg);
   }
   if (!root.is_object()) throw MapError(path + ": expected an object with 'size' and 'boxes'");
   for (auto it = root.begin(); it != root.end(); ++it) {
