@@ -16,7 +16,7 @@ if(TARGET wingman_dds AND TARGET wingman)
     SOURCES fault_test.cpp
     LIBS wingman_learner wingman_transport
     LABELS dds slow
-    TIMEOUT 400)
+    TIMEOUT 900)
   target_compile_definitions(reliability_fault_tests PRIVATE
     WINGMAN_BINARY="${WINGMAN_BINARY}" WINGMAN_ROGUE="$<TARGET_FILE:wingman_rogue>")
   add_dependencies(reliability_fault_tests wingman wingman_rogue)

@@ -191,9 +191,11 @@ TEST(Faults, KilledLearnerResumesFromAWholeCheckpointEveryTime) {
   int during_write = 0, stale_seen = 0;
   for (int k = 0; k < kKills; ++k) {
     SCOPED_TRACE("kill " + std::to_string(k));
-    // Training again, past two checkpoint intervals since the (re)start.
+    // Training again, past two checkpoint intervals since the (re)start. A restart costs about
+    // 20 s of stalled workers (Fast DDS notices the dead learner late); one CI run needed more
+    // than 120 s at the fourth kill, so the wait is 300 s.
     ASSERT_TRUE(
-        WaitFor([&] { return LastUpdates(metrics) >= resumed_updates + 2 * kEvery; }, 120s));
+        WaitFor([&] { return LastUpdates(metrics) >= resumed_updates + 2 * kEvery; }, 300s));
     const std::vector<pid_t> learner = Children(launch, "learner");
     ASSERT_EQ(learner.size(), 1u);
     if (k % 2 == 1) {  // right while a checkpoint's temporary file is being written
