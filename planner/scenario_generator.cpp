@@ -230,9 +230,13 @@ std::vector<Scenario> Generate(MapContext& ctx, ConflictPlace place, int count, 
       used.insert({cell, goal_cell});
       ++made;
     }
-    if (made == 0 && ++failed_setups > 20) {
+    // Twenty setups in a row without a start mean the place cannot be filled here; failures
+    // spread over a long set (1000 held-out starts need dozens of setups) do not.
+    if (made > 0) {
+      failed_setups = 0;
+    } else if (++failed_setups > 20) {
       throw ScenarioError("scenarios on '" + ctx.id + "': could not place " + ToString(place) +
-                          " conflicts (20 setups without a single accepted start)");
+                          " conflicts (20 setups in a row without a single accepted start)");
     }
   }
   return out;

@@ -11,3 +11,9 @@ wingman_add_test(planner_cli_tests
 target_compile_definitions(planner_cli_tests PRIVATE WINGMAN_TEST_MAPS="${WINGMAN_TEST_DATA}/maps"
                                                      WINGMAN_BINARY="$<TARGET_FILE:wingman>")
 add_dependencies(planner_cli_tests wingman)
+
+# The default 1000 held-out starts for seed 2 (about 10 s: the FM² waves of the default set).
+wingman_add_test(planner_default_set_tests
+  SOURCES scenario_default_set_test.cpp
+  LIBS wingman_planner
+  LABELS integration)
