@@ -63,6 +63,8 @@ class DqnTrainer final : public transport::Trainer {
     return {p.begin(), p.end()};
   }
   std::string Architecture() const override { return learner_->online().spec().ToString(); }
+  // The learner's network, which may differ from config.network (dueling sets the head).
+  const learner::nn::NetworkSpec& spec() const { return learner_->online().spec(); }
   std::vector<std::pair<std::string, double>> TakeMetrics() override {
     const learner::UpdateMetrics m = window_.Mean();
     std::vector<std::pair<std::string, double>> out = {
@@ -281,7 +283,7 @@ int RunLearner(const LearnerArgs& args) {
     resumed = ResumeTrainer(dir, config, &run_id, &trainer);
     metrics.Write(resumed.record);
   }
-  learner::nn::QNetwork eval_net(spec);
+  learner::nn::QNetwork eval_net(trainer.spec());  // not `spec`: dueling has its own head
   transport::Evaluator evaluate = [&](const std::vector<float>& params) {
     eval_net.SetParameters(params);
     nlohmann::json j = learner::Evaluate(eval_net, eval_env, config.eval.episodes).ToJson();

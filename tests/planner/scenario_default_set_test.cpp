@@ -1,7 +1,7 @@
 // The default scenario set builds for the seeds a comparison uses. With seed 2 the default library
-// threw "could not place
-// near-goal conflicts" on 'city:seed=1' before: the generator counted failed setups over the whole
-// place (1000 held-out starts need dozens of setups) instead of failed setups in a row.
+// threw "could not place near-goal conflicts" on 'city:seed=1' before: the generator counted
+// failed setups over the whole place (1000 held-out starts need dozens of setups) instead of
+// failed setups in a row.
 #include <gtest/gtest.h>
 
 #include "planner/scenario_generator.h"

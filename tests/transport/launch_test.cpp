@@ -167,6 +167,28 @@ TEST(Launch, DdqnWithTwoWorkerProcessesLearnsFarAboveUntrained) {
   fs::remove_all(dir);
 }
 
+// Dueling over DDS: the learner's periodic evaluation network must have the dueling head the
+// learner trains (it was built from config.network, head q, and the first evaluation threw
+// "QNetwork::SetParameters: expected 19077 values ..., got 19206").
+TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
+  const fs::path dir = TempRunDir("dueling");
+  const std::string config = WriteConfig(
+      dir, 174,
+      "replay: {capacity: 100000}\n"
+      "train: {algo: dueling, budget: 60000, replay_ratio: 0.25, learning_starts: 2000}\n"
+      "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 0.5, target_success: 0, "
+      "max_seconds: 600}\n");
+  const json s = RunLaunch(dir, config);
+  EXPECT_EQ(s["algo"], "dueling");
+  EXPECT_EQ(s["stop_reason"], "budget");
+  ExpectCleanTransport(s);
+  int periodic = 0;
+  std::ifstream in(dir / "run" / "metrics.jsonl");
+  for (std::string line; std::getline(in, line);) periodic += line.find("\"type\":\"eval\"") != std::string::npos;
+  EXPECT_GE(periodic, 1);
+  fs::remove_all(dir);
+}
+
 // PPO: each worker acts one 128-step segment of 8 envs per version; the learner's batch is the
 // two segments of the current version (16 envs x 128 steps, as the in-process PPO test).
 TEST(Launch, PpoWithTwoWorkerProcessesLearnsFarAboveUntrained) {
