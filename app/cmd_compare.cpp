@@ -9,13 +9,22 @@
 // its own algorithm and settings, labelled by the file's stem, with the same seeds and budget.
 #include <spdlog/spdlog.h>
 
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
+#include <thread>
 
 #include "app/command.h"
 #include "common/run_dir.h"
@@ -63,13 +72,65 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 
 fs::path SelfExe() { return fs::read_symlink("/proc/self/exe"); }
 
-int RunChild(const std::vector<std::string>& argv, const fs::path& log) {
-  std::string cmd;
-  for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + Quote(a);
-  cmd += " > " + Quote(log.string()) + " 2>&1";
-  spdlog::debug("compare: {}", cmd);
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+volatile std::sig_atomic_t g_interrupted = 0;
+void OnInterrupt(int) { g_interrupted = 1; }
+
+struct ChildResult {
+  int exit_code = 0;       // the exit status, 128 + signal if killed
+  bool timed_out = false;  // stopped by compare at the wall-clock limit
+};
+
+// Runs argv (stdout and stderr to `log`) in its own process group, so that at `limit_s` (0: none)
+// the whole run (a launcher and its learner and workers) can be stopped: SIGINT first (the
+// launcher then stops its children and writes its summary), SIGKILL to the group 30 s later.
+// A Ctrl-C of compare is passed on the same way and then rethrown as an error.
+ChildResult RunChild(const std::vector<std::string>& argv, const fs::path& log, double limit_s = 0) {
+  std::string line;
+  for (const auto& a : argv) line += (line.empty() ? "" : " ") + Quote(a);
+  spdlog::debug("compare: {} > {}", line, log.string());
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("compare: fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+      ::close(fd);
+    }
+    std::vector<char*> cargv;
+    for (const auto& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
+    cargv.push_back(nullptr);
+    ::execv(cargv[0], cargv.data());
+    ::_exit(127);
+  }
+  ::setpgid(pid, pid);  // also here: the child may not have run yet when we signal it
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  std::optional<Clock::time_point> sent_int;
+  ChildResult result;
+  bool interrupted = false;
+  int status = 0;
+  for (;;) {
+    const pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (r == pid) break;
+    if (r < 0 && errno != EINTR) throw std::runtime_error("compare: waitpid failed");
+    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (!sent_int && (g_interrupted || (limit_s > 0 && elapsed >= limit_s))) {
+      interrupted = g_interrupted != 0;
+      result.timed_out = !interrupted;
+      if (result.timed_out) spdlog::warn("compare: {} still running after {:.0f} s: stopped", log.string(), limit_s);
+      ::kill(-pid, SIGINT);
+      sent_int = Clock::now();
+    } else if (sent_int && Clock::now() - *sent_int > std::chrono::seconds(30)) {
+      ::kill(-pid, SIGKILL);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  ::kill(-pid, SIGKILL);  // anything of the run's group still left (a worker that ignored SIGINT)
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  if (interrupted) throw std::runtime_error("compare: interrupted (the current run was stopped)");
+  return result;
 }
 
 // Does this build's `wingman <command> [args] --print-config` accept these arguments?
@@ -77,7 +138,7 @@ bool Accepts(const std::vector<std::string>& args, const fs::path& scratch) {
   std::vector<std::string> argv = {SelfExe().string()};
   argv.insert(argv.end(), args.begin(), args.end());
   argv.push_back("--print-config");
-  return RunChild(argv, scratch) == 0;
+  return RunChild(argv, scratch, 120).exit_code == 0;
 }
 
 // The full key of a sweep key: itself if it is a config key, else the unique key ending in it.
@@ -111,15 +172,16 @@ std::vector<std::string> TrainArgsOf(const Job& job, const AppConfig& c, const C
   std::vector<std::string> a;
   auto set = [&](const std::string& kv) { a.push_back("--set"); a.push_back(kv); };
   if (job.transport == "dds") {
-    // `wingman launch` stops at train.budget env steps; no wall-clock or target-success stop, so
-    // every run of the comparison gets the same budget.
+    // `wingman launch` stops at train.budget env steps, no target-success stop, so every run of
+    // the comparison gets the same budget; its wall-clock stop is compare's run limit (the learner
+    // then stops cleanly, writes its final checkpoint and stop_reason "time").
     a = {"launch"};
     const std::string file = job.preset_file.empty() ? user.file : job.preset_file;
     if (!file.empty()) a.insert(a.end(), {"--config", file});
     a.insert(a.end(), {"--algo", job.algo, "--workers", std::to_string(c.compare.workers)});
     set("transport.kind=dds");
     set("train.budget=" + std::to_string(c.compare.budget));
-    set("launch.max_seconds=0");
+    set("launch.max_seconds=" + std::to_string(c.compare.RunTimeout()));
     set("launch.target_success=0");
   } else {
     a = {"train", "--transport", "inproc"};
@@ -128,6 +190,8 @@ std::vector<std::string> TrainArgsOf(const Job& job, const AppConfig& c, const C
     a.insert(a.end(), {"--algo", job.algo, "--budget", std::to_string(c.compare.budget)});
     set("train.eval_every=" + std::to_string(eval_every));
   }
+  // A run stopped at the wall-clock limit is evaluated from its newest checkpoint.
+  set("train.checkpoint_every=" + std::to_string(eval_every));
   set("eval.episodes=" + std::to_string(c.compare.periodic_episodes));
   set("seed=" + std::to_string(job.seed));
   set("run.dir=" + runs.string());
@@ -208,6 +272,17 @@ std::vector<Job> PlanJobs(const AppConfig& c, const ConfigArgs& user, bool have_
   return jobs;
 }
 
+// summary.json's stop_reason ("" without one): budget | time | target | signal | stopped.
+std::string StopReason(const fs::path& dir) {
+  try {
+    std::ifstream in(dir / "summary.json");
+    if (!in) return "";
+    return nlohmann::json::parse(in).value("stop_reason", "budget");
+  } catch (const nlohmann::json::exception&) {
+    return "";
+  }
+}
+
 // A run trained to its end: summary.json written, and not by a launcher stopped with a signal
 // (`wingman launch` writes one on Ctrl-C too, with stop_reason "signal").
 bool Finished(const fs::path& dir) {
@@ -230,6 +305,7 @@ void RunJob(const Job& job, const AppConfig& c, const ConfigArgs& user, const fs
     spdlog::info("compare: {} already evaluated, skipped", job.name);
     return;
   }
+  bool timed_out = false;
   if (!Finished(dir)) {
     if (fs::exists(dir)) {  // a run that did not finish: its metrics would mix with the new ones
       spdlog::warn("compare: {} did not finish before (no summary.json, or stopped by a signal): "
@@ -238,15 +314,33 @@ void RunJob(const Job& job, const AppConfig& c, const ConfigArgs& user, const fs
     }
     std::vector<std::string> argv = {SelfExe().string()};
     for (const auto& a : TrainArgsOf(job, c, user, runs)) argv.push_back(a);
-    spdlog::info("compare: training {} ({}, {} env steps)", job.name, job.transport, c.compare.budget);
-    const int rc = RunChild(argv, runs / (job.name + ".log"));
-    if (rc != 0 || !fs::exists(dir / "summary.json")) {
-      throw std::runtime_error("compare: run " + job.name + " failed (exit " + std::to_string(rc) + "), see " +
-                               (runs / (job.name + ".log")).string());
+    spdlog::info("compare: training {} ({}, {} env steps, limit {:.0f} s)", job.name, job.transport,
+                 c.compare.budget, c.compare.RunTimeout());
+    // Over DDS the learner itself stops at the limit (launch.max_seconds); compare stops the
+    // launcher only if it is still there 120 s later (final evaluation, a hung process).
+    const double limit = c.compare.RunTimeout() + (job.transport == "dds" ? 120.0 : 0.0);
+    const ChildResult rc = RunChild(argv, runs / (job.name + ".log"), limit);
+    timed_out = rc.timed_out || StopReason(dir) == "time";
+    if (!timed_out && (rc.exit_code != 0 || !fs::exists(dir / "summary.json"))) {
+      throw std::runtime_error("compare: run " + job.name + " failed (exit " + std::to_string(rc.exit_code) +
+                               "), see " + (runs / (job.name + ".log")).string());
     }
+  } else {
+    timed_out = StopReason(dir) == "time";
   }
+  nlohmann::json meta = {{"label", job.label}, {"algo", job.algo}, {"seed", job.seed},
+                         {"transport", job.transport}, {"preset", job.preset},
+                         {"budget", c.compare.budget}, {"timed_out", timed_out}};
+  if (timed_out) meta["run_timeout_s"] = c.compare.RunTimeout();
+  if (!job.sweep_key.empty()) meta["sweep"] = {{job.sweep_key.substr(job.sweep_key.rfind('.') + 1), job.sweep_value}};
   const fs::path ckpt = report::FindCheckpoint(dir);
+  if (ckpt.empty() && timed_out) {
+    spdlog::warn("compare: {} timed out before its first checkpoint: not evaluated", job.name);
+    WriteFileAtomic(dir / "compare.json", meta.dump(2) + "\n");
+    return;
+  }
   if (ckpt.empty()) throw std::runtime_error("compare: run " + job.name + " wrote no checkpoint");
+  if (timed_out) spdlog::warn("compare: {} timed out: evaluated from {}", job.name, ckpt.string());
   AppConfig rc = ResolveConfig<AppConfig>((dir / "config.yaml").string(), {});
   report::EvalRequest req;
   req.checkpoint = ckpt;
@@ -262,9 +356,7 @@ void RunJob(const Job& job, const AppConfig& c, const ConfigArgs& user, const fs
   const nlohmann::json e = report::EvaluateCheckpoint(req, *lib, dir / "eval");
   spdlog::info("compare: {} held-out success {:.3f} ({} episodes)", job.name, e["success_rate"].get<double>(),
                e["episodes"].get<int64_t>());
-  nlohmann::json meta = {{"label", job.label}, {"algo", job.algo}, {"seed", job.seed},
-                         {"transport", job.transport}, {"preset", job.preset}};
-  if (!job.sweep_key.empty()) meta["sweep"] = {{job.sweep_key.substr(job.sweep_key.rfind('.') + 1), job.sweep_value}};
+  meta["checkpoint"] = ckpt.filename().string();
   WriteFileAtomic(dir / "compare.json", meta.dump(2) + "\n");
 }
 
@@ -299,6 +391,8 @@ int RunCompare(const CompareArgs& args, const std::string& command_line) {
   }
   const fs::path out = c.report.out, runs = out / "runs";
   fs::create_directories(runs);
+  std::signal(SIGINT, OnInterrupt);  // passed on to the running child's process group
+  std::signal(SIGTERM, OnInterrupt);
   const fs::path scratch = runs / ".probe.log";
   const bool have_launch = Accepts({"launch"}, scratch);
   std::vector<std::string> absent;
@@ -325,7 +419,10 @@ int RunCompare(const CompareArgs& args, const std::string& command_line) {
         << " seeds); transport:";
   for (const auto& [t, n] : by_transport)
     notes << " " << n << " " << (t == "dds" ? "over DDS (wingman launch, " + std::to_string(c.compare.workers) + " workers)" : "in-process (wingman train --transport inproc)");
-  notes << ". Final evaluation: " << c.compare.eval_episodes << " held-out episodes per run (eval/held-out.json).";
+  notes << ". Wall-clock limit per run: " << static_cast<int64_t>(c.compare.RunTimeout())
+        << " s (compare.run_timeout_s); a run stopped by it is evaluated from its last checkpoint and "
+           "its group is marked timed out.";
+  notes << " Final evaluation: " << c.compare.eval_episodes << " held-out episodes per run (eval/held-out.json).";
   for (const auto& n : transport_notes) notes << " " << n << ".";
   if (!absent.empty()) {
     notes << " Not run:";

@@ -50,10 +50,16 @@ struct Group {
   std::vector<const RunData*> runs;
 };
 
+// By GroupKey, transport and completion. The transport is named in the key only where one label
+// ran on both; timed-out runs always get their own row.
 std::vector<Group> GroupRuns(const std::vector<RunData>& runs) {
+  std::map<std::string, std::set<std::string>> transports;
+  for (const RunData& r : runs) transports[GroupKey(r)].insert(r.transport);
   std::vector<Group> groups;
   for (const RunData& r : runs) {
-    const std::string key = GroupKey(r);
+    const std::string base = GroupKey(r);
+    const std::string key = base + (transports[base].size() > 1 ? " (" + r.transport + ")" : "") +
+                            (r.timed_out ? " (timed out)" : "");
     auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) { return g.key == key; });
     if (it == groups.end()) groups.push_back({key, {&r}});
     else it->runs.push_back(&r);
@@ -72,8 +78,12 @@ GroupRow MakeRow(const Group& g) {
   std::vector<double> rates, collisions, returns, seps, ratios, steps90, secs90, sps, ups, lags;
   std::vector<std::vector<double>> outcomes;
   int64_t goals = 0, episodes = 0;
+  std::vector<double> trained, asked;
   for (const RunData* r : g.runs) {
     row.runs.push_back(r->name);
+    row.timed_out += r->timed_out ? 1 : 0;
+    if (r->total_env_steps > 0) trained.push_back(r->total_env_steps);
+    if (r->budget) asked.push_back(*r->budget);
     if (r->held_out) {
       const OutcomeTally& t = *r->held_out;
       rates.push_back(t.success_rate);
@@ -141,7 +151,26 @@ GroupRow MakeRow(const Group& g) {
   row.env_steps_per_s = Mean(sps);
   row.updates_per_s = Mean(ups);
   row.policy_lag = Mean(lags);
+  row.env_steps = Mean(trained);
+  row.budget = Mean(asked);
   return row;
+}
+
+std::string Steps(double v) { return v >= 1e6 ? Fixed(v / 1e6, 2) + "M" : Fixed(v / 1e3, 0) + "k"; }
+
+// "x (timed out) stopped at its wall-clock limit after N of B env steps; ..." ("" for none).
+std::string TimedOutReading(const std::vector<const GroupRow*>& rows) {
+  if (rows.empty()) return "";
+  std::ostringstream os;
+  os << "\nNot ranked, stopped at the wall-clock limit before their budget: ";
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const GroupRow& r = *rows[i];
+    os << (i ? "; " : "") << "**" << r.key << "** (" << r.timed_out << " of " << r.runs.size() << " runs";
+    if (r.env_steps) os << ", " << Steps(*r.env_steps) << (r.budget ? " of " + Steps(*r.budget) : "") << " env steps";
+    os << ", held-out " << (r.success ? FormatRate(r.success->centre) : std::string("not evaluated")) << ")";
+  }
+  os << ". Their success is that of the last checkpoint of an unfinished run.\n";
+  return os.str();
 }
 
 }  // namespace
@@ -168,6 +197,9 @@ json GroupRow::ToJson() const {
   put("env_steps_per_s", env_steps_per_s);
   put("updates_per_s", updates_per_s);
   put("policy_lag", policy_lag);
+  put("env_steps", env_steps);
+  put("budget", budget);
+  j["timed_out"] = timed_out;
   j["outcome_mean"] = outcome_mean;
   return j;
 }
@@ -176,6 +208,7 @@ std::vector<GroupRow> BuildRows(const std::vector<RunData>& runs) {
   std::vector<GroupRow> rows;
   for (const Group& g : GroupRuns(runs)) rows.push_back(MakeRow(g));
   std::stable_sort(rows.begin(), rows.end(), [](const GroupRow& a, const GroupRow& b) {
+    if ((a.timed_out > 0) != (b.timed_out > 0)) return b.timed_out > 0;  // unfinished rows last
     if (a.success.has_value() != b.success.has_value()) return a.success.has_value();
     return a.success && a.success->centre > b.success->centre;
   });
@@ -185,10 +218,13 @@ std::vector<GroupRow> BuildRows(const std::vector<RunData>& runs) {
 std::string Reading(const std::vector<GroupRow>& rows) {
   std::ostringstream os;
   std::vector<const GroupRow*> rated;
+  std::vector<const GroupRow*> unfinished;
   for (const auto& r : rows) {
-    if (r.success) rated.push_back(&r);
+    if (r.timed_out > 0) unfinished.push_back(&r);
+    else if (r.success) rated.push_back(&r);
   }
-  if (rated.empty()) return "No run has a held-out evaluation, so no group can be ranked.\n";
+  const std::string timed_out = TimedOutReading(unfinished);
+  if (rated.empty()) return "No complete run has a held-out evaluation, so no group can be ranked.\n" + timed_out;
   const GroupRow& best = *rated[0];
   const auto pts = [](double d) { return Fixed(100 * d, 1) + " points"; };
   os << "**" << best.key << "** has the highest held-out success rate, " << FormatInterval(*best.success)
@@ -237,7 +273,7 @@ std::string Reading(const std::vector<GroupRow>& rows) {
       os << ".";
     }
   }
-  os << "\n";
+  os << "\n" << timed_out;
   return os.str();
 }
 

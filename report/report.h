@@ -6,7 +6,10 @@
 //   <out>/figures/      every figure as SVG, with its gnuplot script
 //   <out>/report.json   the table's numbers (for scripts and tests)
 //
-// Runs are grouped by label (algorithm or `wingman compare` label) and sweep value; a group's
+// Runs are grouped by label (algorithm or `wingman compare` label), sweep value and transport
+// (a label run both in-process and over DDS gives two rows, keys "label (inproc)" and
+// "label (dds)"); runs stopped at a wall-clock limit form their own row, key "... (timed out)",
+// never averaged with runs that trained their whole budget, and are not ranked. A group's
 // success rate carries a 95 % interval: Wilson over the episodes for a single run, Student t over
 // the seeds' success rates for several.
 #pragma once
@@ -45,6 +48,8 @@ struct GroupRow {
   std::optional<double> env_steps_per_s, updates_per_s, policy_lag;
   std::string lag_note;  // how the lag was obtained
   std::string curve_source;
+  int timed_out = 0;                        // runs of the group stopped at a wall-clock limit
+  std::optional<double> env_steps, budget;  // mean env steps trained; asked for (compare.json)
   nlohmann::json ToJson() const;
 };
 

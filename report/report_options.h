@@ -31,6 +31,7 @@ struct CompareOptions {
   int eval_envs = 50;            // environments stepped at once by the evaluator
   int64_t eval_every = 0;        // periodic evaluations per run (env steps; 0: budget / 8)
   int periodic_episodes = 200;   // episodes of a periodic evaluation (learning curves)
+  double run_timeout_s = 0;      // wall-clock limit of one run (0: RunTimeout(budget))
   template <class V>
   void Visit(V& v) {
     v.Field("algos", algos, "algorithms to compare: dqn, ddqn, dueling, a3c, ppo, ppo-lstm");
@@ -46,7 +47,15 @@ struct CompareOptions {
     v.Field("eval_envs", eval_envs, "environments stepped at once by the evaluator", 1, 4096);
     v.Field("eval_every", eval_every, "env steps between periodic evaluations (0: budget / 8)", 0, 1e12);
     v.Field("periodic_episodes", periodic_episodes, "episodes of a periodic evaluation", 1, 1000000);
+    v.Field("run_timeout_s", run_timeout_s,
+            "wall-clock limit of one run, seconds; a run stopped by it is evaluated from its last "
+            "checkpoint and marked timed out (0: 300 s + budget / 1000 env steps per s)",
+            0.0, 1e7);
   }
+  // The limit a run gets: the configured one, else 300 s for start-up (scenario library, DDS
+  // discovery) and the final evaluation plus the budget at 1000 env steps/s, a rate far below
+  // every algorithm measured here (the slowest, DQN over DDS, runs at several thousand).
+  double RunTimeout() const { return run_timeout_s > 0 ? run_timeout_s : 300.0 + budget / 1000.0; }
 };
 
 }  // namespace wingman::report

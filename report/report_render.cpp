@@ -283,7 +283,8 @@ void DrawAll(const std::vector<RunData>& runs, const std::vector<GroupRow>& rows
 std::vector<std::vector<std::string>> TableCells(const std::vector<GroupRow>& rows) {
   std::vector<std::vector<std::string>> t;
   for (const GroupRow& r : rows) {
-    t.push_back({r.key, std::to_string(r.runs.size()), r.transport,
+    t.push_back({r.key, std::to_string(r.runs.size()) + (r.timed_out ? " (" + std::to_string(r.timed_out) + " timed out)" : ""),
+                 r.transport,
                  r.success ? FormatInterval(*r.success) : "no evaluation", r.interval_kind,
                  r.collision_rate ? FormatRate(*r.collision_rate) : "n/a",
                  Count(r.steps_to_90) + (r.runs.size() > 1 ? " (" + std::to_string(r.reached_90) + "/" + std::to_string(r.runs.size()) + ")" : ""),

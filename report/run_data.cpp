@@ -204,8 +204,13 @@ RunData LoadRun(const fs::path& dir) {
     if (run.summary.contains("transport") && run.summary["transport"].is_string())
       run.transport = run.summary["transport"].get<std::string>();
   }
+  if (run.summary.is_object() && run.summary.contains("stop_reason") && run.summary["stop_reason"].is_string())
+    run.stop_reason = run.summary["stop_reason"].get<std::string>();
+  run.timed_out = run.stop_reason == "time";
   if (fs::exists(dir / "compare.json")) {
     const json c = ReadJsonFile(dir / "compare.json");
+    if (c.contains("timed_out") && c["timed_out"].is_boolean()) run.timed_out = run.timed_out || c["timed_out"].get<bool>();
+    if (c.contains("budget") && c["budget"].is_number()) run.budget = c["budget"].get<double>();
     run.label = c.value("label", "");
     if (c.contains("algo")) run.algo = c["algo"].get<std::string>();
     if (c.contains("seed")) run.seed = c["seed"].get<uint64_t>();

@@ -13,7 +13,8 @@
 //   eval.json         the trainer's final greedy evaluation (`wingman train`)
 //   eval/<set>.json   `wingman eval --set <set> --json` output with the evaluator's extras
 //   compare.json      written by `wingman compare`: {"label", "algo", "seed", "sweep",
-//                     "transport", "preset"} (optional: without it these come from the config)
+//                     "transport", "preset", "budget", "timed_out"} (optional: without it these
+//                     come from the config and summary.json)
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -73,6 +74,11 @@ struct RunData {
   std::map<std::string, nlohmann::json> eval_sets;  // eval/<set>.json, by set name
   double total_env_steps = 0, total_updates = 0, total_wall_s = 0;
   std::optional<double> sync_every;  // train.sync_every of an in-process DQN run
+  std::string stop_reason;           // summary.json's: budget | time | target | signal | ...
+  // Stopped at a wall-clock limit before its budget (stop_reason "time", or compare.json's
+  // "timed_out": compare stopped it): its figures are of an unfinished run.
+  bool timed_out = false;
+  std::optional<double> budget;  // env steps asked for (compare.json)
 };
 
 // Reads one run folder. Throws RunFormatError naming the file and line for a folder that is not
@@ -83,7 +89,8 @@ RunData LoadRun(const std::filesystem::path& dir);
 // training success rate. `source` says which ("held-out evaluations" | "training episodes").
 SeriesXY SuccessSeries(const RunData& run, bool wall_time, std::string* source);
 
-// The group key of a run: its label, plus " key=value" for each sweep value.
+// The group key of a run: its label, plus " key=value" for each sweep value. The report groups
+// by this key and the transport, and keeps timed-out runs apart (report.h).
 std::string GroupKey(const RunData& run);
 
 }  // namespace wingman::report

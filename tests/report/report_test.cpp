@@ -160,6 +160,66 @@ TEST_F(ReportTest, GroupsSeedsAndUsesTheRightInterval) {
   EXPECT_NE(reading.find("above it by 10.1 points"), std::string::npos);
 }
 
+// Writes compare.json as `wingman compare` does; returns the run folder.
+fs::path Compared(const fs::path& run, const std::string& label, const std::string& transport, bool timed_out) {
+  Write(run / "compare.json", json{{"label", label}, {"algo", label}, {"transport", transport},
+                                   {"budget", 20000}, {"timed_out", timed_out}}
+                                  .dump());
+  return run;
+}
+
+TEST_F(ReportTest, OneLabelOnTwoTransportsGivesTwoRows) {
+  std::vector<RunData> runs;
+  runs.push_back(LoadRun(Compared(InprocRun(dir_ / "a", "ddqn", 1, 0.5, 0.95, EvalJson(900, 50, 30, 10, 10, 95)),
+                                  "ddqn", "inproc", false)));
+  runs.push_back(LoadRun(Compared(InprocRun(dir_ / "b", "ddqn", 1, 0.5, 0.95, EvalJson(600, 250, 100, 30, 20, 50)),
+                                  "ddqn", "dds", false)));
+  const std::vector<GroupRow> rows = BuildRows(runs);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].key, "ddqn (inproc)");
+  EXPECT_EQ(rows[0].transport, "inproc");
+  EXPECT_NEAR(rows[0].success->centre, 0.9, 1e-12);
+  EXPECT_EQ(rows[1].key, "ddqn (dds)");
+  EXPECT_EQ(rows[1].transport, "dds");
+  EXPECT_NEAR(rows[1].success->centre, 0.6, 1e-12);
+}
+
+TEST_F(ReportTest, TimedOutRunsAreARowOfTheirOwnAndNotRanked) {
+  std::vector<RunData> runs;
+  runs.push_back(LoadRun(Compared(InprocRun(dir_ / "a", "ppo", 1, 0.5, 0.8, EvalJson(800, 100, 50, 30, 20, 90)),
+                                  "ppo", "dds", false)));
+  // Stopped by compare (its launcher's summary says "signal"; compare.json says timed out) with a
+  // better evaluation: it must neither raise the ppo row nor lead the ranking.
+  const fs::path killed = Compared(InprocRun(dir_ / "b", "ppo", 2, 0.5, 0.9, EvalJson(990, 5, 5, 0, 0, 99)),
+                                   "ppo", "dds", true);
+  Write(killed / "summary.json", json{{"stop_reason", "signal"}, {"env_steps", 8000}}.dump());
+  runs.push_back(LoadRun(killed));
+  // Stopped by the learner's own wall-clock stop: summary.json stop_reason "time".
+  const fs::path slow = InprocRun(dir_ / "c", "a3c", 1, 0.5, 0.5, EvalJson(500, 400, 100, 0, 0, 9));
+  Write(slow / "summary.json", json{{"stop_reason", "time"}, {"env_steps", 4000}}.dump());
+  runs.push_back(LoadRun(slow));
+  EXPECT_TRUE(runs[1].timed_out);
+  EXPECT_TRUE(runs[2].timed_out);
+  EXPECT_FALSE(runs[0].timed_out);
+  const std::vector<GroupRow> rows = BuildRows(runs);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].key, "ppo");
+  EXPECT_EQ(rows[0].timed_out, 0);
+  EXPECT_NEAR(rows[0].success->centre, 0.8, 1e-12);  // the complete run only
+  EXPECT_EQ(rows[1].key, "ppo (timed out)");
+  EXPECT_EQ(rows[1].timed_out, 1);
+  EXPECT_DOUBLE_EQ(*rows[1].env_steps, 8000.0);
+  EXPECT_DOUBLE_EQ(*rows[1].budget, 20000.0);
+  EXPECT_EQ(rows[2].key, "a3c (timed out)");
+  const std::string reading = Reading(rows);
+  EXPECT_NE(reading.find("**ppo** has the highest"), std::string::npos) << reading;
+  EXPECT_EQ(reading.find("It leads"), std::string::npos) << reading;  // nothing else is ranked
+  EXPECT_NE(reading.find("**ppo (timed out)** (1 of 1 runs, 8k of 20k env steps, held-out 0.990)"),
+            std::string::npos)
+      << reading;
+  EXPECT_NE(reading.find("**a3c (timed out)**"), std::string::npos) << reading;
+}
+
 TEST_F(ReportTest, RendersEveryFigureAndTheTable) {
   if (GnuplotProgram().empty()) GTEST_SKIP() << "gnuplot-nox is not installed";
   std::vector<RunData> runs;
