@@ -103,6 +103,24 @@ std::string NewRunId(const std::string& name) {
   return fmt::format("{}-{:08x}", name, rd());
 }
 
+// Every process the launcher starts, and every restart, gets a DDS participant id that no earlier
+// process of this launch had. A restart that took a SIGKILLed process's id would listen on its
+// shared-memory port names; Fast DDS 2.9.1 then recreates that "zombie" port while the live peers
+// keep writing into the old, unlinked segment, and the restarted process never hears from them (a
+// restarted learner got no transitions and no heartbeats, ever). Ids wrap only past the last one
+// whose ports fit below 65535 on the run's domain.
+class ParticipantIds {
+ public:
+  explicit ParticipantIds(uint32_t domain) : count_((65535 - 7411 - 250 * domain) / 2 + 1) {}
+  std::vector<std::string> Next() {
+    return {"--set", "transport.participant_id=" + std::to_string(next_++ % count_)};
+  }
+
+ private:
+  const uint32_t count_;
+  uint32_t next_ = 0;
+};
+
 // The dashboard's side of a launch: a process of its own that writes its URL into the run folder.
 struct DashboardProcess {
   pid_t pid = -1;
@@ -111,15 +129,16 @@ struct DashboardProcess {
 };
 
 DashboardProcess SpawnDashboard(const std::string& self, const std::string& config_file,
-                                const RunDir& dir, const std::string& run_id) {
+                                const RunDir& dir, const std::string& run_id, ParticipantIds& ids) {
   DashboardProcess d;
   d.url_file = dir.root() / "dashboard.url";
   std::error_code ec;
   fs::remove(d.url_file, ec);
-  d.pid = transport::SpawnProcess(
-      {self, "dashboard", "--config", config_file, "--run-dir", dir.root().string(), "--run-id",
-       run_id, "--record", dir.root().string(), "--url-file", d.url_file.string()},
-      (dir.logs_dir() / "dashboard.log").string());
+  d.pid = transport::SpawnProcess(Concat({self, "dashboard", "--config", config_file, "--run-dir",
+                                          dir.root().string(), "--run-id", run_id, "--record",
+                                          dir.root().string(), "--url-file", d.url_file.string()},
+                                         ids.Next()),
+                                  (dir.logs_dir() / "dashboard.log").string());
   return d;
 }
 
@@ -226,30 +245,33 @@ int RunLaunch(const LaunchArgs& args) {
   ::signal(SIGTERM, OnSignal);
   ::signal(SIGPIPE, SIG_IGN);
   const auto t0 = Clock::now();
+  ParticipantIds participant_ids(config.transport.domain_id);
   // The dashboard first, so that its page shows the run from the start.
   DashboardProcess dashboard;
   if (config.dashboard.launch) {
-    dashboard = SpawnDashboard(self, config_file, dir, run_id);
+    dashboard = SpawnDashboard(self, config_file, dir, run_id, participant_ids);
   }
   std::map<pid_t, std::string> live;  // pid -> role
   std::map<uint32_t, pid_t> worker_pid;
   std::map<uint32_t, double> restart_at;  // worker id -> time to restart it
   uint64_t restarts = 0;
   auto spawn_worker = [&](uint32_t id) {
-    const pid_t pid = transport::SpawnProcess(
-        Concat({self, "worker", "--id", std::to_string(id), "--run-id", run_id, "--config",
-                config_file},
-               role_args("worker")),
-        (dir.logs_dir() / fmt::format("worker-{}.log", id)).string());
+    const pid_t pid =
+        transport::SpawnProcess(Concat(Concat({self, "worker", "--id", std::to_string(id),
+                                               "--run-id", run_id, "--config", config_file},
+                                              role_args("worker")),
+                                       participant_ids.Next()),
+                                (dir.logs_dir() / fmt::format("worker-{}.log", id)).string());
     live[pid] = fmt::format("worker {}", id);
     worker_pid[id] = pid;
   };
   // A resumed learner (--resume) continues from the run's newest training-state checkpoint.
   auto spawn_learner = [&](bool resume) {
     return transport::SpawnProcess(
-        Concat({self, "learner", resume ? "--resume" : "--run-dir", dir.root().string(),
-                "--run-id", run_id, "--config", config_file},
-               role_args("learner")),
+        Concat(Concat({self, "learner", resume ? "--resume" : "--run-dir", dir.root().string(),
+                       "--run-id", run_id, "--config", config_file},
+                      role_args("learner")),
+               participant_ids.Next()),
         (dir.logs_dir() / "learner.log").string());
   };
   pid_t learner = spawn_learner(!args.resume.empty());

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/qos/TopicQos.hpp>
@@ -49,7 +50,25 @@ ParticipantDds::ParticipantDds(const TransportOptions& options, const std::strin
   const std::string file = ResolveQosFile(options);
   LoadQosProfiles(file);
   auto* factory = dds::DomainParticipantFactory::get_instance();
-  participant_ = factory->create_participant_with_profile(options.domain_id, profile);
+  if (options.participant_id < 0) {
+    participant_ = factory->create_participant_with_profile(options.domain_id, profile);
+  } else {
+    // The id is this process's identity, not QoS: the profile's QoS with only the id replaced.
+    const int64_t last_port =
+        7400 + 250 * int64_t{options.domain_id} + 11 + 2 * int64_t{options.participant_id};
+    if (last_port > 65535) {
+      throw std::runtime_error(
+          "DDS: transport.participant_id = " + std::to_string(options.participant_id) +
+          " on domain " + std::to_string(options.domain_id) + " needs port " +
+          std::to_string(last_port) + " (> 65535)");
+    }
+    dds::DomainParticipantQos qos;
+    if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("DDS: no participant profile '" + profile + "' in '" + file + "'");
+    }
+    qos.wire_protocol().participant_id = options.participant_id;
+    participant_ = factory->create_participant(options.domain_id, qos);
+  }
   if (!participant_) {
     throw std::runtime_error("DDS: cannot create a participant on domain " +
                              std::to_string(options.domain_id) + " with profile '" + profile +

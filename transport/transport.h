@@ -16,6 +16,10 @@
 
 namespace wingman::transport {
 
+// Participant ids above this would put a participant's ports past 65535 on some domain (the
+// highest port is 7400 + 250 domain + 11 + 2 id); ParticipantDds checks the exact bound.
+inline constexpr int32_t kMaxParticipantId = 29000;
+
 struct TransportOptions {
   std::string kind = "dds";  // dds | inproc
   uint32_t domain_id = 17;   // DDS domain of the run; tests use their own
@@ -26,6 +30,12 @@ struct TransportOptions {
   uint32_t inbox_batches = 64;      // learner's bounded queue (batches): small = low policy lag
   double heartbeat_s = 0.25;        // worker status period
   double lost_after_s = 2.0;        // a worker silent this long is marked lost
+  // The DDS participant id (it fixes the participant's UDP and shared-memory port numbers); -1:
+  // Fast DDS takes the lowest free one. `wingman launch` gives every process it starts, and every
+  // restart, an id of its own: a restarted process that took a SIGKILLed one's id would listen on
+  // the dead one's shared-memory port names, and Fast DDS 2.9.1 recreates such a "zombie" port
+  // while its peers still write into the old, unlinked segment (they never reach the new process).
+  int32_t participant_id = -1;
 
   template <class V>
   void Visit(V& v) {
@@ -47,6 +57,10 @@ struct TransportOptions {
             1 << 20);
     v.Field("heartbeat_s", heartbeat_s, "worker status (heartbeat) period, seconds", 0.01, 60);
     v.Field("lost_after_s", lost_after_s, "a worker silent this long is lost, seconds", 0.05, 600);
+    v.Field("participant_id", participant_id,
+            "DDS participant id (-1: the lowest free one; wingman launch sets a new one for every "
+            "process it starts, so that no restart reuses a dead process's shared-memory ports)",
+            -1, kMaxParticipantId);
   }
 };
 

@@ -172,11 +172,13 @@ bool TemporaryExists(const fs::path& checkpoints) {
   return false;
 }
 
-// DISABLED on 2026-12-13: in two of three CI clone runs a restarted learner did not train again
-// within 120 s (at the 4th and the 8th kill; the helper's runs passed). The cause is open (issue
-// 10's note); every checkpoint read back whole in all runs. Run it with
-// --gtest_also_run_disabled_tests.
-TEST(Faults, DISABLED_KilledLearnerResumesFromAWholeCheckpointEveryTime) {
+// Was disabled on 2026-12-13: in two of three CI runs a restarted learner never trained again. The
+// cause: the restarted learner took the killed one's DDS participant id, so its shared-memory port
+// names; Fast DDS 2.9.1 recreated those "zombie" ports while the workers kept writing into the old,
+// unlinked segments (seen in /proc/PID/maps of the workers as "fastrtps_port52911 (deleted)"), so
+// the new learner heard nothing from them. `wingman launch` now gives every process it starts an
+// id of its own (transport.participant_id).
+TEST(Faults, KilledLearnerResumesFromAWholeCheckpointEveryTime) {
   constexpr uint64_t kEvery = 300;
   constexpr int kKills = 12;  // every other one while a checkpoint is being written
   const fs::path dir = TempDir("learner");
@@ -196,10 +198,10 @@ TEST(Faults, DISABLED_KilledLearnerResumesFromAWholeCheckpointEveryTime) {
   for (int k = 0; k < kKills; ++k) {
     SCOPED_TRACE("kill " + std::to_string(k));
     // Training again, past two checkpoint intervals since the (re)start. A restart costs about
-    // 20 s of stalled workers (Fast DDS notices the dead learner late); one CI run needed more
-    // than 120 s at the fourth kill, so the wait is 300 s.
-    ASSERT_TRUE(
-        WaitFor([&] { return LastUpdates(metrics) >= resumed_updates + 2 * kEvery; }, 300s));
+    // 20 s of stalled workers (their reliable writers wait for the dead learner's reader until
+    // its participant's lease runs out); 120 s leave a wide margin on a loaded machine.
+    ASSERT_TRUE(WaitFor([&] { return LastUpdates(metrics) >= resumed_updates + 2 * kEvery; }, 120s))
+        << "see " << dir;
     const std::vector<pid_t> learner = Children(launch, "learner");
     ASSERT_EQ(learner.size(), 1u);
     if (k % 2 == 1) {  // right while a checkpoint's temporary file is being written
