@@ -139,8 +139,11 @@ int RunWorker(const WorkerArgs& args) {
   auto train_set = MakeScenarioSet(library, config, "train");
   const int E = static_cast<int>(config.launch.envs_per_worker);
   UavVectorEnv env(train_set, E, config.seed + 1000 * (uint64_t{args.id} + 1));
-  const auto spec =
-      learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions());
+  auto spec = learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions());
+  // The learner's network (learner::MakeQLearner): dueling is Double DQN with the dueling head.
+  // Built from config.network alone, a dueling run's worker rejected every broadcast and acted
+  // with its initial weights for the whole run.
+  if (config.train.algo == "dueling") spec.head = learner::nn::Head::kDueling;
   GreedyQPolicy policy(spec);
 
   transport::WorkerLoopOptions o;

@@ -167,9 +167,10 @@ TEST(Launch, DdqnWithTwoWorkerProcessesLearnsFarAboveUntrained) {
   fs::remove_all(dir);
 }
 
-// Dueling over DDS: the learner's periodic evaluation network must have the dueling head the
-// learner trains (it was built from config.network, head q, and the first evaluation threw
-// "QNetwork::SetParameters: expected 19077 values ..., got 19206").
+// Dueling over DDS: the learner's periodic evaluation network and the workers' acting network
+// must have the dueling head the learner trains. Both were built from config.network (head q):
+// the first evaluation threw "QNetwork::SetParameters: expected 19077 values ..., got 19206", and
+// the workers rejected every weight broadcast.
 TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
   const fs::path dir = TempRunDir("dueling");
   const std::string config = WriteConfig(
@@ -186,6 +187,18 @@ TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
   std::ifstream in(dir / "run" / "metrics.jsonl");
   for (std::string line; std::getline(in, line);) periodic += line.find("\"type\":\"eval\"") != std::string::npos;
   EXPECT_GE(periodic, 1);
+  // The workers load the dueling weights (they rejected every broadcast and acted with version 0).
+  json last_status[2];
+  std::ifstream status(dir / "run" / "workers.jsonl");
+  for (std::string line; std::getline(status, line);) {
+    const json j = json::parse(line, nullptr, false);
+    if (!j.is_discarded() && j.value("kind", "") == "worker_status") last_status[j.value("worker_id", 0) & 1] = j;
+  }
+  for (const json& w : last_status) {
+    ASSERT_TRUE(w.is_object()) << "no worker_status line in workers.jsonl";
+    EXPECT_EQ(w["weights_rejected"], 0) << w.dump();
+    EXPECT_GT(w["policy_version"].get<uint64_t>(), 0u) << w.dump();
+  }
   fs::remove_all(dir);
 }
 
