@@ -55,3 +55,18 @@ wingman_add_fuzzer(map
   LIBS -lyaml-cpp -loctomap -loctomath
   TARGETS wingman_common Eigen3::Eigen)
 
+
+# The training-state checkpoint reader: StateFile::Decode and the Restore* functions a resumed
+# learner calls (learner/learner_state.h), with the network, optimiser and replay code they fill.
+set(WINGMAN_FUZZ_LEARNER ${PROJECT_SOURCE_DIR}/learner)
+wingman_add_fuzzer(checkpoint
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_fuzz.cpp ${WINGMAN_FUZZ_LEARNER}/learner_state.cpp
+          ${WINGMAN_FUZZ_LEARNER}/replay.cpp ${WINGMAN_FUZZ_LEARNER}/q_learning.cpp
+          ${WINGMAN_FUZZ_LEARNER}/dqn.cpp ${WINGMAN_FUZZ_LEARNER}/double_dqn.cpp
+          ${WINGMAN_FUZZ_LEARNER}/nn/layers.cpp ${WINGMAN_FUZZ_LEARNER}/nn/loss.cpp
+          ${WINGMAN_FUZZ_LEARNER}/nn/optimizer.cpp ${WINGMAN_FUZZ_LEARNER}/nn/init.cpp
+          ${WINGMAN_FUZZ_LEARNER}/nn/network.cpp ${WINGMAN_FUZZ_LEARNER}/nn/checkpoint.cpp
+          ${WINGMAN_FUZZ_LEARNER}/nn/actor_critic.cpp ${WINGMAN_FUZZ_LEARNER}/nn/lstm.cpp
+          ${PROJECT_SOURCE_DIR}/common/run_dir.cpp
+  LIBS -lspdlog -lfmt
+  TARGETS wingman_common Eigen3::Eigen)
