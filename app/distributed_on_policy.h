@@ -234,6 +234,8 @@ class OnPolicySegmentTrainer final : public transport::SegmentTrainer {
         {"rejected_segments", static_cast<double>(rejected_ + (ppo_ ? ppo_->rejected()
                                                                      : a3c_->rejected()))},
         {"stale_segments", static_cast<double>(ppo_ ? ppo_->stale() : 0)}};
+    // A3C/A2C: mean pi/mu of the applied segments' actions (1 on-policy; V-trace clips it).
+    if (!ppo_ && window_.n) out.push_back({"mean_rho", window_.rho * inv});
     window_ = Window{};
     return out;
   }
@@ -251,7 +253,7 @@ class OnPolicySegmentTrainer final : public transport::SegmentTrainer {
  private:
   struct Window {
     int n = 0;
-    double pg = 0, vl = 0, ent = 0, kl = 0, ev = 0, grad = 0, lag = 0;
+    double pg = 0, vl = 0, ent = 0, kl = 0, ev = 0, grad = 0, lag = 0, rho = 0;
     void Add(const learner::PolicyLossTerms& t, float explained, float grad_norm, double seg_lag) {
       ++n;
       pg += t.policy_loss;
@@ -269,6 +271,7 @@ class OnPolicySegmentTrainer final : public transport::SegmentTrainer {
       return;
     }
     window_.Add(m.loss, m.explained_variance, m.grad_norm, static_cast<double>(m.lag));
+    window_.rho += m.mean_rho;
   }
   const learner::nn::ActorCritic& net() const {
     return ppo_ ? ppo_->network() : a3c_->network();

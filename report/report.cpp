@@ -79,7 +79,14 @@ GroupRow MakeRow(const Group& g) {
   std::vector<std::vector<double>> outcomes;
   int64_t goals = 0, episodes = 0;
   std::vector<double> trained, asked;
+  std::map<std::string, std::vector<double>> stats;  // per key: one mean per run
+  row.sweep = first.sweep;
   for (const RunData* r : g.runs) {
+    std::map<std::string, std::vector<double>> run_stats;
+    for (const LearnerRow& l : r->learner) {
+      for (const auto& [k, v] : l.update_stats) run_stats[k].push_back(v);
+    }
+    for (const auto& [k, v] : run_stats) stats[k].push_back(*Mean(v));
     row.runs.push_back(r->name);
     row.timed_out += r->timed_out ? 1 : 0;
     if (r->total_env_steps > 0) trained.push_back(r->total_env_steps);
@@ -151,6 +158,7 @@ GroupRow MakeRow(const Group& g) {
   row.env_steps_per_s = Mean(sps);
   row.updates_per_s = Mean(ups);
   row.policy_lag = Mean(lags);
+  for (const auto& [k, v] : stats) row.update_stats[k] = *Mean(v);
   row.env_steps = Mean(trained);
   row.budget = Mean(asked);
   return row;
@@ -170,6 +178,47 @@ std::string TimedOutReading(const std::vector<const GroupRow*>& rows) {
     os << ", held-out " << (r.success ? FormatRate(r.success->centre) : std::string("not evaluated")) << ")";
   }
   os << ". Their success is that of the last checkpoint of an unfinished run.\n";
+  return os.str();
+}
+
+// Per label swept over one key: each value's success, lag and update statistics, and the
+// difference between the extreme values with whether their intervals overlap.
+std::string SweepReading(const std::vector<const GroupRow*>& rated) {
+  std::map<std::string, std::vector<const GroupRow*>> by_label;  // label + transport
+  for (const GroupRow* r : rated) {
+    if (r->sweep.size() == 1) by_label[r->label + " (" + r->transport + ")"].push_back(r);
+  }
+  // Not mean_rho: E_mu[pi/mu] = 1 whatever the gap between the policies, so its mean stays near 1;
+  // the k3 estimate of KL(mu || pi) is the measure of how off-policy the applied segments were.
+  static const std::vector<std::pair<std::string, std::string>> kNames = {
+      {"approx_kl", "approx. KL(mu||pi)"},
+      {"explained_variance", "explained variance"}, {"entropy", "entropy"},
+      {"value_loss", "value loss"}, {"grad_norm", "gradient norm"}};
+  std::ostringstream os;
+  for (const auto& [label, rows] : by_label) {
+    if (rows.size() < 2) continue;
+    const std::string key = rows[0]->sweep.begin()->first;
+    os << "\nSweep of " << key << " for " << label << ":";
+    for (const GroupRow* r : rows) {
+      os << " **" << key << "=" << r->sweep.begin()->second << "**: success "
+         << FormatInterval(*r->success);
+      if (r->policy_lag) os << ", policy lag " << Fixed(*r->policy_lag, 2) << " updates";
+      for (const auto& [k, name] : kNames) {
+        auto it = r->update_stats.find(k);
+        if (it != r->update_stats.end()) os << ", " << name << " " << Fixed(it->second, 3);
+      }
+      if (r->updates_per_s) os << ", " << Fixed(*r->updates_per_s, 0) << " updates/s";
+      os << ";";
+    }
+    const GroupRow& hi = *rows.front();  // rated is sorted best first
+    const GroupRow& lo = *rows.back();
+    os << " " << key << "=" << hi.sweep.begin()->second << " is ahead of " << key << "="
+       << lo.sweep.begin()->second << " by " << Fixed(100 * (hi.success->centre - lo.success->centre), 1)
+       << " points of success; "
+       << (hi.success->lo <= lo.success->hi ? "the intervals overlap, so the sweep does not establish a difference."
+                                             : "the intervals do not overlap.")
+       << "\n";
+  }
   return os.str();
 }
 
@@ -200,6 +249,8 @@ json GroupRow::ToJson() const {
   put("env_steps", env_steps);
   put("budget", budget);
   j["timed_out"] = timed_out;
+  j["sweep"] = sweep;
+  j["update_stats"] = update_stats;
   j["outcome_mean"] = outcome_mean;
   return j;
 }
@@ -273,7 +324,7 @@ std::string Reading(const std::vector<GroupRow>& rows) {
       os << ".";
     }
   }
-  os << "\n" << timed_out;
+  os << "\n" << SweepReading(rated) << timed_out;
   return os.str();
 }
 

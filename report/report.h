@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,6 +49,8 @@ struct GroupRow {
   std::optional<double> env_steps_per_s, updates_per_s, policy_lag;
   std::string lag_note;  // how the lag was obtained
   std::string curve_source;
+  std::map<std::string, std::string> sweep;     // the group's sweep values (key -> value)
+  std::map<std::string, double> update_stats;  // kUpdateStats: mean over runs of the run means
   int timed_out = 0;                        // runs of the group stopped at a wall-clock limit
   std::optional<double> env_steps, budget;  // mean env steps trained; asked for (compare.json)
   nlohmann::json ToJson() const;
@@ -71,7 +74,8 @@ struct ReportResult {
 std::vector<GroupRow> BuildRows(const std::vector<RunData>& runs);
 
 // The generated reading of the rows: which wins, by what margin, where intervals overlap, how the
-// best compares with the thesis' 74.9 % and (if present) the thesis preset with the defaults.
+// best compares with the thesis' 74.9 % and (if present) the thesis preset with the defaults; for
+// a sweep, what each value changes in success, policy lag and the update statistics.
 std::string Reading(const std::vector<GroupRow>& rows);
 
 // Writes the whole report. Throws std::runtime_error (e.g. gnuplot missing, folder not writable).

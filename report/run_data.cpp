@@ -43,6 +43,13 @@ std::string Kind(const json& line) {
   return "";
 }
 
+}  // namespace
+
+const std::vector<std::string> kUpdateStats = {"approx_kl", "entropy", "explained_variance",
+                                               "grad_norm", "mean_rho", "value_loss"};
+
+namespace {
+
 // The trainer's numbers: top level (in-process trainers) or under "train" (the launcher).
 LearnerRow ParseLearner(const json& line) {
   LearnerRow r;
@@ -62,6 +69,9 @@ LearnerRow ParseLearner(const json& line) {
   r.lag = pick({"lag", "policy_lag"});
   r.steps_per_s = pick({"steps_per_s", "env_steps_per_s"});
   r.updates_per_s = pick({"updates_per_s"});
+  for (const std::string& k : kUpdateStats) {
+    if (auto v = pick({k.c_str()})) r.update_stats[k] = *v;
+  }
   if (!r.lag && line.contains("inbox") && line["inbox"].contains("workers")) {
     double sum = 0;
     int n = 0;

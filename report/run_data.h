@@ -40,7 +40,12 @@ struct LearnerRow {
   double env_steps = 0, wall_s = 0, updates = 0, episodes = 0;
   std::optional<double> q_taken, success_rate, mean_return, epsilon, lag;
   std::optional<double> steps_per_s, updates_per_s;
+  // The on-policy learners' update statistics of the window (kUpdateStats keys present).
+  std::map<std::string, double> update_stats;
 };
+
+// approx_kl, entropy, explained_variance, grad_norm, mean_rho (A3C/A2C: mean pi/mu), value_loss.
+extern const std::vector<std::string> kUpdateStats;
 
 struct EvalRow {
   double env_steps = 0, wall_s = 0;

@@ -220,6 +220,42 @@ TEST_F(ReportTest, TimedOutRunsAreARowOfTheirOwnAndNotRanked) {
   EXPECT_NE(reading.find("**a3c (timed out)**"), std::string::npos) << reading;
 }
 
+TEST_F(ReportTest, SweepReadingGivesEachValuesLagAndUpdateStatistics) {
+  std::vector<RunData> runs;
+  const std::vector<std::pair<std::string, double>> arms = {{"none", 0.6}, {"vtrace", 0.8}};
+  for (const auto& [value, success] : arms) {
+    const int goal = static_cast<int>(1000 * success);
+    const fs::path run = InprocRun(dir_ / value, "a3c", 1, 0.0, success, EvalJson(goal, 1000 - goal, 0, 0, 0, 50));
+    Write(run / "compare.json", json{{"label", "a3c"}, {"algo", "a3c"}, {"transport", "dds"},
+                                     {"sweep", {{"correction", value}}}}
+                                    .dump());
+    std::ofstream m(run / "metrics.jsonl", std::ios::app);
+    for (double rho : {0.9, 0.7}) {  // the launcher's format: the trainer's numbers under "train"
+      m << json{{"type", "learner"}, {"env_steps", 10000}, {"wall_s", 5.0},
+                {"train", {{"lag", 4.0}, {"mean_rho", value == "vtrace" ? rho : 1.0}, {"approx_kl", 0.01},
+                           {"explained_variance", 0.5}}}}
+               .dump()
+        << "\n";
+    }
+  }
+  runs.push_back(LoadRun(dir_ / "none" / "a3c-seed1"));
+  runs.push_back(LoadRun(dir_ / "vtrace" / "a3c-seed1"));
+  const std::vector<GroupRow> rows = BuildRows(runs);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].key, "a3c correction=vtrace");
+  EXPECT_NEAR(rows[0].update_stats.at("mean_rho"), 0.8, 1e-12);
+  EXPECT_NEAR(rows[1].update_stats.at("mean_rho"), 1.0, 1e-12);
+  const std::string reading = Reading(rows);
+  EXPECT_NE(reading.find("Sweep of correction for a3c (dds): **correction=vtrace**: success 0.800"),
+            std::string::npos)
+      << reading;
+  EXPECT_NE(reading.find("policy lag 4.00 updates, approx. KL(mu||pi) 0.010, explained variance 0.500"),
+            std::string::npos)
+      << reading;
+  EXPECT_NE(reading.find("correction=vtrace is ahead of correction=none by 20.0 points"), std::string::npos)
+      << reading;
+}
+
 TEST_F(ReportTest, RendersEveryFigureAndTheTable) {
   if (GnuplotProgram().empty()) GTEST_SKIP() << "gnuplot-nox is not installed";
   std::vector<RunData> runs;
