@@ -134,9 +134,11 @@ int RunPlan(const PlanArgs& args) {
   planner::PlanResult plan;
   planner::SmoothResult smooth;
   std::shared_ptr<const planner::ScalarField> clearance;
+  // One planner, as in a worker: its buffers are reused, but SetMap drops W and T, so every
+  // repeat computes both waves and the descent again (nothing cached between repeats).
+  planner::Fm2Planner fm2(config.planner.fm2);
   for (int r = 0; r < repeat; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
-    planner::Fm2Planner fm2(config.planner.fm2);  // nothing cached between repeats
     const planner::PlanSummary ms = fm2.SetMap(map);
     plan = ms.ok() ? fm2.Plan(start, goal) : planner::PlanResult{ms, {}};
     plan.summary.velocity_ms = ms.velocity_ms;

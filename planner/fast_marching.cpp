@@ -4,12 +4,17 @@
 #include <chrono>
 #include <cmath>
 
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
 namespace wingman::planner {
 namespace {
 
 constexpr int32_t kFar = -1;
 constexpr int32_t kFrozen = -2;
 constexpr int32_t kBlocked = -3;
+constexpr float kDone = -std::numeric_limits<float>::infinity();  // untidy: frozen or blocked
 
 using Clock = std::chrono::steady_clock;
 
@@ -253,8 +258,10 @@ FmSummary FastMarcher::Run(const std::vector<FmSource>& sources, const FastMarch
     return summary;
   }
   std::fill(t_.begin(), t_.end(), kUnreached);
-  const size_t n = pos_.size();
-  for (size_t c = 0; c < n; ++c) pos_[c] = blocked_[c] ? kBlocked : kFar;
+  if (options.queue == "heap") {
+    const size_t n = pos_.size();
+    for (size_t c = 0; c < n; ++c) pos_[c] = blocked_[c] ? kBlocked : kFar;
+  }
   heap_.clear();
   seeds_.clear();
   if (sources.empty()) {
@@ -336,27 +343,103 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
   const int32_t sy = sx_, sz = sx_ * sy_;
   const float inv_delta = static_cast<float>(1.0 / delta);
   const bool deadline = options.deadline_ms > 0.0;
-  float* const t = t_.data();
-  float* const tent = tent_.data();
-  uint8_t* const state = state_.data();
-  const float* const inv_speed = inv_speed_.data();
+  float* const __restrict t = t_.data();
+  // tent: the tentative time of a far or band cell, kDone (-inf) once frozen or if blocked, so
+  // one load and one compare tell whether a neighbour can still change (no state array).
+  float* const __restrict tent = tent_.data();
+  const float* const __restrict inv_speed = inv_speed_.data();
   std::vector<int32_t>* const buckets = buckets_.data();
   int64_t frozen = 0;
   int64_t last = last_bucket_;
+#if defined(__AVX2__)
+  // Lane m holds neighbour m of the frozen cell: c - 1, c + 1, c - sy, c + sy, c - sz, c + sz.
+  const __m256 lanes = _mm256_castsi256_ps(_mm256_setr_epi32(-1, -1, -1, -1, -1, -1, 0, 0));
+  const __m256 zero = _mm256_setzero_ps(), half = _mm256_set1_ps(0.5f), three = _mm256_set1_ps(3.0f),
+               third = _mm256_set1_ps(1.0f / 3.0f), unreached = _mm256_set1_ps(kUnreached),
+               top = _mm256_set1_ps(1.0e9f), vbase = _mm256_set1_ps(base),
+               vinv_delta = _mm256_set1_ps(inv_delta);
+#endif
   for (int64_t current = 0; current <= last; ++current) {
     std::vector<int32_t>& bucket = buckets[static_cast<size_t>(current) & mask];
     for (size_t q = 0; q < bucket.size(); ++q) {
       const int32_t c = bucket[q];
-      if (state[c] == 2) continue;  // a stale duplicate
-      state[c] = 2;
-      t[c] = tent[c];
+      const float tc = tent[c];
+      if (tc == kDone) continue;  // a stale duplicate
+      tent[c] = kDone;
+      t[c] = tc;
       ++frozen;
       const int32_t nbs[6] = {c - 1, c + 1, c - sy, c + sy, c - sz, c + sz};
+#if defined(__AVX2__)
+      // (Bucket numbers in 32-bit lanes: far below 2^29 in any real grid; past that, the scalar
+      // loop below takes over.)
+      if (kOrder == 1 && current < (int64_t{1} << 29)) {
+        // The six neighbours at once, in the lanes of one AVX2 vector (lanes 6 and 7 unused):
+        // the branches of the scalar update mispredict about one time in three, which costs
+        // more than the update itself. Same formulas and the same float results as Update1.
+        // Scalar loads (faster here than eight gathers), the axis minima formed per lane.
+        auto axis_min = [&](int32_t o) {
+          return _mm256_setr_ps(std::min(t[c - 1 - o], t[c - 1 + o]), std::min(t[c + 1 - o], t[c + 1 + o]),
+                                std::min(t[c - sy - o], t[c - sy + o]), std::min(t[c + sy - o], t[c + sy + o]),
+                                std::min(t[c - sz - o], t[c - sz + o]), std::min(t[c + sz - o], t[c + sz + o]),
+                                0.0f, 0.0f);
+        };
+        const __m256 f = _mm256_setr_ps(inv_speed[c - 1], inv_speed[c + 1], inv_speed[c - sy], inv_speed[c + sy],
+                                        inv_speed[c - sz], inv_speed[c + sz], 0.0f, 0.0f);
+        const __m256 old = _mm256_setr_ps(tent[c - 1], tent[c + 1], tent[c - sy], tent[c + sy], tent[c - sz],
+                                          tent[c + sz], kDone, kDone);
+        const __m256 x = axis_min(1), y = axis_min(sy), z = axis_min(sz);
+        const __m256 lo = _mm256_min_ps(x, y), hi = _mm256_max_ps(x, y);
+        const __m256 a = _mm256_min_ps(lo, z), mid = _mm256_max_ps(lo, z);
+        const __m256 b = _mm256_min_ps(mid, hi), d = _mm256_max_ps(mid, hi);
+        const __m256 bb = _mm256_sub_ps(b, a), dd = _mm256_sub_ps(d, a);
+        const __m256 ff = _mm256_mul_ps(f, f);
+        // max_ps(q, 0) gives 0 where q is NaN (an unselected lane with b or d unreached).
+        const __m256 q2 = _mm256_max_ps(_mm256_sub_ps(_mm256_add_ps(ff, ff), _mm256_mul_ps(bb, bb)), zero);
+        const __m256 r2 = _mm256_mul_ps(half, _mm256_add_ps(bb, _mm256_sqrt_ps(q2)));
+        const __m256 sum = _mm256_add_ps(bb, dd);
+        const __m256 sq = _mm256_sub_ps(_mm256_add_ps(_mm256_mul_ps(bb, bb), _mm256_mul_ps(dd, dd)), ff);
+        const __m256 q3 = _mm256_max_ps(_mm256_sub_ps(_mm256_mul_ps(sum, sum), _mm256_mul_ps(three, sq)), zero);
+        const __m256 r3 = _mm256_mul_ps(_mm256_add_ps(sum, _mm256_sqrt_ps(q3)), third);
+        const __m256 r23 = _mm256_blendv_ps(r3, r2, _mm256_cmp_ps(r2, dd, _CMP_LE_OQ));
+        const __m256 r = _mm256_blendv_ps(r23, f, _mm256_cmp_ps(f, bb, _CMP_LE_OQ));
+        const __m256 cand = _mm256_add_ps(a, r);
+        // Ordered: false for NaN and for done cells (-inf); lanes 6 and 7 masked off.
+        const __m256 better = _mm256_and_ps(_mm256_cmp_ps(cand, old, _CMP_LT_OQ), lanes);
+        const int better_bits = _mm256_movemask_ps(better);
+        if (better_bits == 0) continue;
+        // Bucket numbers, clamped before the conversion (min_ps(x, top) maps NaN to top).
+        const __m256i cur = _mm256_set1_epi32(static_cast<int32_t>(current));
+        const __m256i bn = _mm256_max_epi32(
+            _mm256_cvttps_epi32(_mm256_max_ps(_mm256_min_ps(
+                _mm256_mul_ps(_mm256_sub_ps(cand, vbase), vinv_delta), top), zero)), cur);
+        const __m256i bo = _mm256_max_epi32(
+            _mm256_cvttps_epi32(_mm256_max_ps(_mm256_min_ps(
+                _mm256_mul_ps(_mm256_sub_ps(old, vbase), vinv_delta), top), zero)), cur);
+        const __m256 fresh = _mm256_cmp_ps(old, unreached, _CMP_EQ_OQ);
+        const __m256 moved = _mm256_castsi256_ps(
+            _mm256_xor_si256(_mm256_cmpeq_epi32(bn, bo), _mm256_set1_epi32(-1)));
+        int queue_bits = _mm256_movemask_ps(_mm256_and_ps(better, _mm256_or_ps(fresh, moved)));
+        alignas(32) float cand_l[8];
+        alignas(32) int32_t bn_l[8];
+        _mm256_store_ps(cand_l, cand);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(bn_l), bn);
+        for (int bits = better_bits; bits; bits &= bits - 1) {
+          const int m = __builtin_ctz(bits);
+          tent[nbs[m]] = cand_l[m];
+        }
+        for (; queue_bits; queue_bits &= queue_bits - 1) {
+          const int m = __builtin_ctz(queue_bits);
+          last = std::max<int64_t>(last, bn_l[m]);
+          buckets[static_cast<size_t>(bn_l[m]) & mask].push_back(nbs[m]);
+        }
+        continue;
+      }
+#endif
       for (int m = 0; m < 6; ++m) {
         const int32_t n = nbs[m];
-        if (state[n] != 0) continue;  // frozen or blocked
-        const float cand = kOrder == 2 ? Solve2(n) : Update1(t, inv_speed, n, sy, sz);
         const float old = tent[n];
+        if (old == kDone) continue;  // frozen or blocked
+        const float cand = kOrder == 2 ? Solve2(n) : Update1(t, inv_speed, n, sy, sz);
         if (cand < old) {
           tent[n] = cand;
           const int64_t bn = std::max(static_cast<int64_t>((cand - base) * inv_delta), current);
@@ -388,8 +471,13 @@ FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time
   if (buckets_.size() < nb) buckets_.resize(nb);
   for (auto& b : buckets_) b.clear();
   const size_t mask = nb - 1;
-  std::fill(tent_.begin(), tent_.end(), kUnreached);
-  state_.assign(blocked_.begin(), blocked_.end());  // 0 far or band, 1 blocked, 2 frozen
+  {
+    // Branch-free, so that it vectorises: blocked cells (obstacles, padding) start done.
+    const uint8_t* blocked = blocked_.data();
+    float* tent = tent_.data();
+    const size_t n = tent_.size();
+    for (size_t c = 0; c < n; ++c) tent[c] = blocked[c] ? kDone : kUnreached;
+  }
   // Bucket numbers are relative to the least source time so that they start at 0.
   float base = kUnreached;
   for (const auto& sd : seeds_) base = std::min(base, sd.second);

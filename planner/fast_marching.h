@@ -30,6 +30,8 @@
 #include <utility>
 #include <vector>
 
+#include "planner/huge_page_allocator.h"
+
 namespace wingman::planner {
 
 inline constexpr float kUnreached = std::numeric_limits<float>::infinity();
@@ -107,16 +109,15 @@ class FastMarcher {
 
   int nx_ = 0, ny_ = 0, nz_ = 0;
   int32_t sx_ = 0, sy_ = 0, sz_ = 0;
-  std::vector<float> inv_speed_;  // 1 / F, padded; 0 for blocked
-  std::vector<float> t_;          // frozen times (kUnreached until frozen), padded
-  std::vector<int32_t> pos_;      // >= 0: heap slot; kFar, kFrozen, kBlocked
+  HugeVector<float> inv_speed_;  // 1 / F, padded; 0 for blocked
+  HugeVector<float> t_;          // frozen times (kUnreached until frozen), padded
+  HugeVector<int32_t> pos_;      // >= 0: heap slot; kFar, kFrozen, kBlocked
   std::vector<HeapEntry> heap_;
-  std::vector<uint8_t> blocked_;  // padded: obstacle or padding
+  HugeVector<uint8_t> blocked_;  // padded: obstacle or padding
   std::vector<std::pair<int32_t, float>> seeds_;
-  std::vector<uint8_t> state_;    // untidy: 0 far or band, 1 blocked, 2 frozen
   std::vector<std::vector<int32_t>> buckets_;
   int64_t last_bucket_ = 0;
-  std::vector<float> tent_;       // untidy: tentative times, padded
+  HugeVector<float> tent_;       // untidy: tentative times, padded; -inf once frozen or blocked
   float max_speed_ = 1.0f, min_speed_ = 1.0f;
 };
 

@@ -91,7 +91,7 @@ Planned PlanRandom(const std::string& spec, uint64_t seed, int count) {
 }
 
 TEST(Smoother, HalvesCurvatureKeepsClearanceAndEndPoints) {
-  for (const std::string spec : {std::string("city:seed=1"), "boxes:" + kMaps + "/walls.yaml"}) {
+  for (const std::string& spec : {std::string("city:seed=1"), "boxes:" + kMaps + "/walls.yaml"}) {
     SCOPED_TRACE(spec);
     const Planned p = PlanRandom(spec, 11, 15);
     SmootherOptions o;
