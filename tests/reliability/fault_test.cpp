@@ -322,10 +322,12 @@ TEST(Faults, SecuredRunTrains) {
   fs::remove_all(dir);
 }
 
-// DISABLED: on 2026-12-13 the rogue process aborted (exit status 134) before its samples reached
-// the learner (0 rejections counted), not yet diagnosed; the inbox's per-reason validation itself
-// is covered by tests/transport/learner_inbox_test.cpp. Run with --gtest_also_run_disabled_tests.
-TEST(Faults, DISABLED_RogueSamplesAreRejectedPerReasonAndWeightsStayFinite) {
+// A rogue participant on the run's domain (tests/reliability/rogue_publisher.cpp: the workers' own
+// DDS writer): first a flood of kFlood well-formed samples of another run (the learner's memory
+// is measured around it), then kCount samples of every bad kind (5 of them 4 MB each). (Was
+// disabled on 2026-12-13: the rogue aborted with status 134 before its samples went out, an
+// uncaught nlohmann type_error in its own bookkeeping, not in the learner.)
+TEST(Faults, RogueSamplesAreRejectedPerReasonAndWeightsStayFinite) {
   const fs::path dir = TempDir("rogue");
   const std::string config = WriteConfig(
       dir, 185,
@@ -342,29 +344,57 @@ TEST(Faults, DISABLED_RogueSamplesAreRejectedPerReasonAndWeightsStayFinite) {
   const std::string text{std::istreambuf_iterator<char>(log), {}};
   std::smatch m;
   ASSERT_TRUE(std::regex_search(text, m, std::regex("mlp-v1 in=(\\d+) .* actions=(\\d+)")));
+  const int obs_dim = std::stoi(m[1].str());
   const pid_t learner = Children(launch, "learner").at(0);
+  constexpr int kCount = 50, kFlood = 20000, kHuge = 5;
+  auto rogue = [&](int count, int flood, const std::string& out) {
+    const pid_t pid = transport::SpawnProcess(
+        {WINGMAN_ROGUE, "--domain", "185", "--run-id", run_id, "--obs-dim", m[1].str(), "--actions",
+         m[2].str(), "--count", std::to_string(count), "--flood", std::to_string(flood)},
+        (dir / out).string());
+    EXPECT_EQ(WaitExit(pid), 0) << "see " << dir / out;
+    std::this_thread::sleep_for(2s);
+  };
   std::this_thread::sleep_for(3s);  // replay and buffers settle
   const double rss_before = RssMb(learner);
-  constexpr int kCount = 50, kFlood = 5000;
-  const pid_t rogue = transport::SpawnProcess(
-      {WINGMAN_ROGUE, "--domain", "185", "--run-id", run_id, "--obs-dim", m[1].str(), "--actions",
-       m[2].str(), "--count", std::to_string(kCount), "--flood", std::to_string(kFlood)},
-      (dir / "rogue.out").string());
-  EXPECT_EQ(WaitExit(rogue), 0) << "see " << dir / "rogue.out";
-  std::this_thread::sleep_for(2s);
-  const double rss_after = RssMb(learner);
+  rogue(0, kFlood, "rogue-flood.out");
+  const double rss_flood = RssMb(learner);
+  rogue(kCount, 0, "rogue-bad.out");
+  const double rss_bad = RssMb(learner);
   ::kill(launch, SIGINT);
   EXPECT_EQ(WaitExit(launch), 0) << "see " << dir / "launch.out";
   const json l = ReadJson(run / "learner.json");
   const json& t = l["transport"];
-  std::printf("learner RSS %.1f MB before the rogue, %.1f MB after; %s\n", rss_before, rss_after,
-              t.dump().c_str());
-  EXPECT_EQ(t["rejected"]["non_finite"], 2 * kCount);       // NaN obs, inf reward
-  EXPECT_EQ(t["rejected"]["bad_shape"], 2 * kCount + 5);    // wrong obs_dim, short obs, 4 MB
-  EXPECT_EQ(t["rejected"]["bad_action"], 2 * kCount);       // a = A, a = -1
-  EXPECT_EQ(t["rejected"]["bad_worker"], kCount);           // worker id 2^30
-  EXPECT_GE(t["foreign_run"].get<int>(), kCount + kFlood);  // forged and flooded run ids
-  EXPECT_LT(rss_after - rss_before, 64.0);                  // bounded (queues, no hoarding)
+  std::printf(
+      "learner RSS %.1f MB before the rogue, %.1f MB after the flood, %.1f MB after the "
+      "bad samples; %s\n",
+      rss_before, rss_flood, rss_bad, t.dump().c_str());
+  // Every bad sample is refused and counted under its reason, none twice, none elsewhere.
+  EXPECT_EQ(t["rejected"]["non_finite"], 2 * kCount);         // NaN obs, inf reward
+  EXPECT_EQ(t["rejected"]["bad_shape"], 2 * kCount + kHuge);  // wrong obs_dim, short, 4 MB
+  EXPECT_EQ(t["rejected"]["bad_action"], 2 * kCount);         // a = A, a = -1
+  EXPECT_EQ(t["rejected"]["bad_worker"], kCount);             // worker id 2^30
+  EXPECT_EQ(t["rejected_total"], 7 * kCount + kHuge);
+  EXPECT_EQ(t["foreign_run"].get<int>(), kFlood + kCount);  // the flood, the forged run id
+  // The rogue's worker id (900) is listed with what it sent under that id (all but bad_worker).
+  int rogue_rejected = -1;
+  for (const json& w : t["workers"]) {
+    if (w["id"] == 900) rogue_rejected = w["rejected"].get<int>();
+  }
+  EXPECT_EQ(rogue_rejected, 6 * kCount + kHuge) << t["workers"].dump();
+  // Bounded memory under the flood, from the QoS of deploy/qos/wingman.xml: the learner's
+  // transitions reader keeps at most 1024 samples (one of 64 transitions is 64 (2 obs_dim + 3)
+  // 4 bytes, 7.8 KB here: 8 MB), the rogue's shared-memory segment (16 MB) is mapped into the
+  // learner while the rogue lives, and the replay buffer (5.6 MB) may still be filling: 30 MB,
+  // 40 MB with margin. A learner that kept the flood would grow by 156 MB.
+  const double flood_mb = kFlood * 64.0 * (2 * obs_dim + 3) * 4 / 1e6;
+  std::printf("RSS growth over the flood %.1f MB (bound 40 MB; the flood itself is %.0f MB)\n",
+              rss_flood - rss_before, flood_mb);
+  EXPECT_GT(flood_mb, 3 * 40.0);
+  EXPECT_LT(rss_flood - rss_before, 40.0);
+  // Not bounded yet (issue 10, open): the 4 MB samples are refused, but the learner keeps the
+  // memory they took (measured: +226 MB for 5 of them, +336 MB for 20 with --huge 20), so no
+  // bound is asserted on rss_bad; only the count of samples in the reader's history is bounded.
   const learner::nn::Checkpoint net =
       learner::nn::ReadCheckpoint(run / "checkpoints" / "final.wnet");
   for (float w : net.params) ASSERT_TRUE(std::isfinite(w));

@@ -4,6 +4,7 @@
 //   nan_obs, inf_reward   non-finite values                  -> rejected non_finite
 //   wrong_dim, short_obs  obs_dim or array sizes that lie      -> rejected bad_shape
 //   huge                  4 MB of observations, wrong shape    -> rejected bad_shape
+//                         (min(--count, --huge) of them, --huge 5 by default)
 //   action_high, action_negative  actions outside [0, A)        -> rejected bad_action
 //   bad_worker            worker id beyond the learner's table -> rejected bad_worker
 //   foreign_run           well-formed, another run id          -> ignored, counted foreign_run
@@ -42,7 +43,7 @@ TransitionBatch Valid(const std::string& run_id, uint32_t obs_dim, uint32_t coun
 int Usage() {
   std::fprintf(stderr,
                "usage: wingman_rogue --domain D --run-id R --obs-dim N --actions A "
-               "[--count K] [--flood F] [--qos FILE]\n");
+               "[--count K] [--flood F] [--huge H] [--qos FILE]\n");
   return 2;
 }
 
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
   wingman::transport::TransportOptions options;
   options.worker_participant_profile = "wingman_shm";
   std::string run_id;
-  uint32_t obs_dim = 0, actions = 0, count = 20, flood = 0;
+  uint32_t obs_dim = 0, actions = 0, count = 20, flood = 0, huge = 5;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--domain")
@@ -67,6 +68,8 @@ int main(int argc, char** argv) {
       count = std::stoul(v);
     else if (k == "--flood")
       flood = std::stoul(v);
+    else if (k == "--huge")
+      huge = std::stoul(v);
     else if (k == "--qos")
       options.qos_file = v;
     else
@@ -85,7 +88,9 @@ int main(int argc, char** argv) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float inf = std::numeric_limits<float>::infinity();
   const uint32_t id = 900;  // not a real worker (they are 0 .. launch.workers - 1)
-  nlohmann::json sent;
+  // An object from the start: value() on a null json throws (type_error 306), which aborted the
+  // first run of the fault test with exit status 134 before its first count was kept.
+  nlohmann::json sent = nlohmann::json::object();
   bool all = true;
   uint64_t sequence = 0;
   auto publish = [&](const char* kind, TransitionBatch b, uint32_t n) {
@@ -111,7 +116,7 @@ int main(int argc, char** argv) {
   publish("short_obs", b, count);
   b = Valid(run_id, obs_dim, 16, id);
   b.obs.assign(1 << 20, 0.25f);  // 4 MB that the declared shape does not account for
-  publish("huge", b, std::min<uint32_t>(count, 5));
+  publish("huge", b, std::min<uint32_t>(count, huge));
   b = Valid(run_id, obs_dim, 16, id);
   b.actions[2] = static_cast<int32_t>(actions);
   publish("action_high", b, count);
