@@ -9,6 +9,9 @@
 // counts must also equal the trainer's own final evaluation (eval.json). Then one evaluation
 // file is changed and the report rendered again: its row must follow the file.
 //
+// CompareStopsARunAtItsWallClockLimit: a run with an unreachable budget is stopped at
+// compare.run_timeout_s, evaluated from its newest checkpoint and reported as timed out.
+//
 // CompareOverDds: `wingman compare --algos dqn,ddqn --seeds 2 --transport dds --preset
 // deploy/presets/thesis.yaml` (six `wingman launch` runs of 2 worker processes over DDS, own
 // domain id), its report, and a second compare that resumes (trains and evaluates nothing).
@@ -187,6 +190,36 @@ TEST(ReportFromRealRuns, TableEqualsTheEvaluationFiles) {
                     "' --set nowhere",
                 dir / "bad2.log"), 2);
   EXPECT_NE(Slurp(dir / "bad2.log").find("'nowhere'"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// A run that cannot reach its budget (10^9 env steps) within compare.run_timeout_s is stopped
+// (in-process: compare stops its process group), evaluated from its newest checkpoint and shown
+// as its own "(timed out)" row, left out of the ranking.
+TEST(ReportFromRealRuns, CompareStopsARunAtItsWallClockLimit) {
+  const fs::path dir = TempDir("compare-timeout");
+  const fs::path out = dir / "report";
+  const std::string cmd = "compare --algos ddqn --seeds 1 --budget 1000000000 --transport inproc"
+                          " --out '" + out.string() + "' --set compare.run_timeout_s=20"
+                          " --set compare.eval_every=5000 --set compare.eval_episodes=30" + kSmall;
+  ASSERT_EQ(Wingman(cmd, dir / "compare.log"), 0) << Slurp(dir / "compare.log");
+  const fs::path run = out / "runs" / "ddqn-seed1";
+  const json meta = json::parse(Slurp(run / "compare.json"));
+  EXPECT_TRUE(meta["timed_out"].get<bool>()) << meta.dump();
+  EXPECT_EQ(meta["budget"].get<double>(), 1e9);
+  EXPECT_EQ(meta["checkpoint"].get<std::string>().rfind("step-", 0), 0u) << meta.dump();
+  const json e = json::parse(Slurp(run / "eval" / "held-out.json"));
+  EXPECT_EQ(e["episodes"].get<int64_t>(), 30);
+  const json report = json::parse(Slurp(out / "report.json"));
+  ASSERT_EQ(report["rows"].size(), 1u);
+  const json& row = report["rows"][0];
+  EXPECT_EQ(row["key"], "ddqn (timed out)");
+  EXPECT_EQ(row["timed_out"], 1);
+  EXPECT_LT(row["env_steps"].get<double>(), 1e9);
+  EXPECT_NEAR(row["success"]["centre"].get<double>(), e["success_rate"].get<double>(), 1e-12);
+  const std::string reading = report["reading"].get<std::string>();
+  EXPECT_NE(reading.find("No complete run"), std::string::npos) << reading;
+  EXPECT_NE(reading.find("**ddqn (timed out)** (1 of 1 runs"), std::string::npos) << reading;
   fs::remove_all(dir);
 }
 
