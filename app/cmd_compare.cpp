@@ -7,6 +7,8 @@
 // then evaluated on the held-out starts (report/evaluation.h) and the report is written
 // (report/report.h). A preset (a config file, e.g. deploy/presets/thesis.yaml) is an extra row:
 // its own algorithm and settings, labelled by the file's stem, with the same seeds and budget.
+// Every run has a wall-clock limit (compare.run_timeout_s); a run stopped by it is evaluated from
+// its newest checkpoint and marked timed out in compare.json, and the report keeps it apart.
 #include <spdlog/spdlog.h>
 
 #include <fcntl.h>
