@@ -8,7 +8,8 @@
 //   - a run stopped at its budget and resumed with a larger one continues its counters and curve;
 //   - a secured run (--secure) trains;
 //   - a rogue participant on the run's domain publishes bad samples of every kind and a flood:
-//     each is rejected and counted per reason, the weights stay finite, the memory bounded.
+//     each is rejected and counted per reason, the weights stay finite, the memory stays bounded
+//     under the flood (not yet after the 4 MB samples: see the test).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
