@@ -10,7 +10,10 @@
 // It also starts the live dashboard (`wingman dashboard`, a passive DDS subscriber; port
 // dashboard.port, a free one if taken) and prints its URL; --no-dashboard or dashboard.launch =
 // false turns it off. The dashboard is stopped last, after the learner and the workers.
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,6 +23,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <random>
@@ -107,16 +111,41 @@ std::string NewRunId(const std::string& name) {
 // process of this launch had. A restart that took a SIGKILLed process's id would listen on its
 // shared-memory port names; Fast DDS 2.9.1 then recreates that "zombie" port while the live peers
 // keep writing into the old, unlinked segment, and the restarted process never hears from them (a
-// restarted learner got no transitions and no heartbeats, ever). Ids wrap only past the last one
-// whose ports fit below 65535 on the run's domain.
+// restarted learner got no transitions and no heartbeats, ever). Other runs may share the domain
+// (their samples are ignored and counted), so the ids start at an offset drawn from the run id and
+// skip any id whose ports another participant holds: a shared-memory port segment in /dev/shm or
+// a bound UDP unicast port. Ids wrap only past the last one whose ports fit below 65535.
 class ParticipantIds {
  public:
-  explicit ParticipantIds(uint32_t domain) : count_((65535 - 7411 - 250 * domain) / 2 + 1) {}
+  ParticipantIds(uint32_t domain, const std::string& run_id)
+      : domain_(domain), count_((65535 - 7411 - 250 * domain) / 2 + 1) {
+    next_ = static_cast<uint32_t>(std::hash<std::string>{}(run_id) % count_);
+  }
   std::vector<std::string> Next() {
-    return {"--set", "transport.participant_id=" + std::to_string(next_++ % count_)};
+    uint32_t id = next_++ % count_;
+    for (uint32_t tries = 1; tries < count_ && InUse(id); ++tries) id = next_++ % count_;
+    return {"--set", "transport.participant_id=" + std::to_string(id)};
   }
 
  private:
+  bool InUse(uint32_t id) const {
+    const uint32_t meta = 7400 + 250 * domain_ + 10 + 2 * id;  // metatraffic, then user unicast
+    for (uint32_t port : {meta, meta + 1}) {
+      std::error_code ec;
+      if (fs::exists("/dev/shm/fastrtps_port" + std::to_string(port), ec)) return true;
+      const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+      if (fd < 0) continue;
+      sockaddr_in addr{};
+      addr.sin_family = AF_INET;
+      addr.sin_addr.s_addr = htonl(INADDR_ANY);
+      addr.sin_port = htons(static_cast<uint16_t>(port));
+      const bool bound = ::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0;
+      ::close(fd);
+      if (!bound) return true;
+    }
+    return false;
+  }
+  const uint32_t domain_;
   const uint32_t count_;
   uint32_t next_ = 0;
 };
@@ -245,7 +274,7 @@ int RunLaunch(const LaunchArgs& args) {
   ::signal(SIGTERM, OnSignal);
   ::signal(SIGPIPE, SIG_IGN);
   const auto t0 = Clock::now();
-  ParticipantIds participant_ids(config.transport.domain_id);
+  ParticipantIds participant_ids(config.transport.domain_id, run_id);
   // The dashboard first, so that its page shows the run from the start.
   DashboardProcess dashboard;
   if (config.dashboard.launch) {

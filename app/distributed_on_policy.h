@@ -212,6 +212,10 @@ class OnPolicySegmentTrainer final : public transport::SegmentTrainer {
     pending_.clear();
     Record(a3c_->Update(merged));
   }
+  void SetProgress(double done) override {
+    if (ppo_) ppo_->SetProgress(done);
+    if (a3c_) a3c_->SetProgress(done);
+  }
   uint64_t version() const override {
     return (algo_ == "ppo" ? ppo_->version() : a3c_->version()) + 1;
   }

@@ -164,6 +164,10 @@ float PpoLearner::MinibatchStep(std::span<const int> units, PolicyLossTerms* ter
 PpoMetrics PpoLearner::Update() {
   PpoMetrics m;
   if (queue_.empty()) return m;
+  // The batch in worker order, not arrival order: over DDS the workers' segments of one version
+  // arrive in any order, and the mini-batches (a seeded shuffle of batch positions) would differ.
+  std::stable_sort(queue_.begin(), queue_.end(),
+                   [](const RolloutSegment& a, const RolloutSegment& b) { return a.worker_id < b.worker_id; });
   BuildBatch();
   queue_.clear();
   m.samples = static_cast<uint64_t>(sequences_) * steps_;

@@ -152,6 +152,9 @@ SegmentServiceResult RunSegmentLearnerService(
       lag_sum += static_cast<double>(lag);
       sr.max_lag = std::max(sr.max_lag, lag);
       r.env_steps += static_cast<uint64_t>(seg.steps) * seg.envs;
+      if (o.max_env_steps) {
+        trainer->SetProgress(std::min(1.0, static_cast<double>(r.env_steps) / o.max_env_steps));
+      }
       switch (trainer->Consume(seg)) {
         case SegmentUse::kApplied:
           ++sr.applied;

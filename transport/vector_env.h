@@ -95,6 +95,9 @@ class SegmentTrainer {
   virtual SegmentUse Consume(const RolloutSegment& segment) = 0;
   virtual bool BatchReady() const = 0;  // A2C / PPO: the current version's batch is complete
   virtual void UpdateBatch() = 0;       // A2C / PPO: one update on it (version + 1)
+  // The share of the budget done, in [0, 1], before each update: the learning-rate schedule
+  // (anneal_lr) follows it, as in one process (learner/on_policy_trainer.cpp).
+  virtual void SetProgress(double done) = 0;
   virtual uint64_t version() const = 0;
   virtual std::vector<float> Params() const = 0;
   virtual std::string Architecture() const = 0;

@@ -1,8 +1,7 @@
 // `wingman launch` end to end (label dds): a learner and 2 worker processes on loopback, each its
-// own DDS participant (own domain ids), on the small fixture scenario set of the in-process
-// learning tests (tests/learner/uav_learning_test.cpp, ppo_uav_fixture.h: one city, 10 training
-// starts per conflict place, 30 held-out starts never trained on).
-//   - DDQN and PPO learn far above the untrained network on the held-out starts;
+// own DDS participant (own domain ids):
+//   - DDQN and PPO reach at least 90% goal on the 200 held-out starts of the in-process learning
+//     tests' set (ppo_uav_fixture.h: LearningSetConfig), with the same budgets;
 //   - a worker killed with SIGKILL mid-run is seen lost, restarted by the launcher, seen back
 //     (a new incarnation), and training goes on.
 #include <gtest/gtest.h>
@@ -36,6 +35,14 @@ fs::path TempRunDir(const std::string& name) {
   return dir;
 }
 
+// The learning set of the in-process learning tests (ppo_uav_fixture.h: LearningSetConfig): the
+// default scenario library on its one training city, 300 training scenarios, 200 held-out starts
+// on the same setups, disjoint from the training starts; no held-out maps.
+constexpr const char* kLearningSet =
+    "seed: 1\n"
+    "scenarios: {held_out: 200, held_out_maps: []}\n"
+    "eval: {set: held_out, episodes: 200}\n";
+
 // The small fixture set as YAML (ScenarioOptions::Small() with the learning tests' sizes).
 constexpr const char* kSmallSet =
     "seed: 1\n"
@@ -44,50 +51,48 @@ constexpr const char* kSmallSet =
     "eval: {set: held_out, episodes: 30}\n";
 
 std::string WriteConfig(const fs::path& dir, uint32_t domain, const std::string& extra,
-                        const std::string& transport_extra = "") {
+                        const std::string& transport_extra = "", const char* set = kSmallSet) {
   const fs::path file = dir / "test.yaml";
   std::ofstream out(file);
-  out << kSmallSet << "run: {dir: '" << dir.string() << "', name: run}\n"
+  out << set << "run: {dir: '" << dir.string() << "', name: run}\n"
       << "transport: {domain_id: " << domain << transport_extra << "}\n"
       << extra;
   return file.string();
 }
 
-// The same scenarios in this process, for the untrained baselines.
-AppConfig SmallSetConfig() {
+// kLearningSet in this process, for the untrained baselines.
+AppConfig LearningSetConfig() {
   AppConfig config;
   config.seed = 1;
-  config.scenarios = planner::ScenarioOptions::Small();
-  config.scenarios.train_per_place = 10;
-  config.scenarios.held_out = 30;
-  config.scenarios.starts_per_setup = 5;
+  config.scenarios.held_out = 200;
+  config.scenarios.held_out_maps = {};
   config.eval.set = "held_out";
-  config.eval.episodes = 30;
+  config.eval.episodes = 200;
   return config;
 }
 
 double UntrainedQSuccess() {
-  const AppConfig config = SmallSetConfig();
+  const AppConfig config = LearningSetConfig();
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  app::WorkerVecEnv env(app::MakeScenarioSet(library, config, "held_out"), 30,
+  app::WorkerVecEnv env(app::MakeScenarioSet(library, config, "held_out"), 50,
                         config.seed + 1000003, worker::ScenarioOrder::kCycle);
   learner::nn::QNetwork net(
       learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions()));
   net.Initialize(learner::nn::Init::kHe, 99);
-  return learner::Evaluate(net, env, 30).success_rate();
+  return learner::Evaluate(net, env, 200).success_rate();
 }
 
 double UntrainedPolicySuccess() {
-  AppConfig config = SmallSetConfig();
+  AppConfig config = LearningSetConfig();
   config.train.algo = "ppo";
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  app::WorkerVecEnv env(app::MakeScenarioSet(library, config, "held_out"), 30,
+  app::WorkerVecEnv env(app::MakeScenarioSet(library, config, "held_out"), 50,
                         config.seed + 1000003, worker::ScenarioOrder::kCycle);
   learner::OnPolicyConfig c;
   c.ppo = config.ppo;
   learner::nn::ActorCritic net(learner::OnPolicySpec(c, env.obs_dim(), env.num_actions()));
   net.Initialize(learner::nn::Init::kOrthogonal, 99);
-  return learner::EvaluatePolicy(net, env, 30).success_rate();
+  return learner::EvaluatePolicy(net, env, 200).success_rate();
 }
 
 json LastLearnerRecord(const fs::path& metrics) {
@@ -130,9 +135,9 @@ json RunLaunch(const fs::path& dir, const std::string& config) {
   return s;
 }
 
-void ExpectCleanTransport(const json& s) {
+void ExpectCleanTransport(const json& s, int eval_episodes = 30) {
   EXPECT_EQ(s["workers"], 2);
-  EXPECT_EQ(s["final_eval"]["episodes"], 30);
+  EXPECT_EQ(s["final_eval"]["episodes"], eval_episodes);
   EXPECT_EQ(s["lost_batches"], 0);
   EXPECT_EQ(s["foreign_run"], 0);
   EXPECT_EQ(s["worker_restarts"], 0);
@@ -140,28 +145,27 @@ void ExpectCleanTransport(const json& s) {
   EXPECT_GT(s["updates"].get<uint64_t>(), 0u);
 }
 
-// Issue 7 asks for >= 90% on the held-out starts; the lead is retuning the learning defaults and
-// will raise the bars below to it. The default replay.n_step (3) runs: the workers compute the
-// n-step returns (Ape-X) and send m with each transition.
-TEST(Launch, DdqnWithTwoWorkerProcessesLearnsFarAboveUntrained) {
+// Issue 7: at least 90% goal on the held-out starts, over DDS, with the defaults, on the learning
+// set and budget of the in-process DDQN learning test (600k steps: 0.975, 0.990, 1.000 there for
+// seeds 1-3). The default replay.n_step (3) runs: the workers compute the n-step returns (Ape-X)
+// and send m with each transition; the learner holds the replay ratio by back-pressure.
+TEST(Launch, DdqnWithTwoWorkerProcessesReachesNinetyPercent) {
   const double untrained = UntrainedQSuccess();
   const fs::path dir = TempRunDir("ddqn");
   const std::string config = WriteConfig(
       dir, 171,
-      "replay: {capacity: 200000}\n"
-      "train: {algo: ddqn, budget: 400000, replay_ratio: 0.25, learning_starts: 2000}\n"
-      "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 5, target_success: 0.9, "
-      "max_seconds: 600}\n");
+      "train: {algo: ddqn, budget: 600000}\n"
+      "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 1000000, target_success: 0, "
+      "max_seconds: 1200}\n",
+      "", kLearningSet);
   const json s = RunLaunch(dir, config);
   EXPECT_EQ(s["algo"], "ddqn");
-  ExpectCleanTransport(s);
+  EXPECT_EQ(s["stop_reason"], "budget");
+  ExpectCleanTransport(s, 200);
   const double trained = s["final_eval"]["success_rate"].get<double>();
   std::printf("untrained %.3f, trained %.3f\n", untrained, trained);
   EXPECT_LT(untrained, 0.5);
-  // Measured 2026-12-13 with the defaults of that day: 0.767 and 0.967 (23/30, 29/30; untrained
-  // 0/30). The bar sits below the lower one: over DDS the arrival order of the workers' batches,
-  // hence the run, varies.
-  EXPECT_GE(trained, 0.7) << s.dump();
+  EXPECT_GE(trained, 0.9) << s.dump();
   EXPECT_TRUE(fs::exists(dir / "run" / "logs" / "worker-0.log"));
   EXPECT_TRUE(fs::exists(dir / "run" / "logs" / "worker-1.log"));
   fs::remove_all(dir);
@@ -203,19 +207,23 @@ TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
 }
 
 // PPO: each worker acts one 128-step segment of 8 envs per version; the learner's batch is the
-// two segments of the current version (16 envs x 128 steps, as the in-process PPO test).
-TEST(Launch, PpoWithTwoWorkerProcessesLearnsFarAboveUntrained) {
+// two segments of the current version (16 envs x 128 steps, as the in-process PPO test), on the
+// learning set and budget of the in-process PPO learning test (3M steps: 0.930, 0.940, 0.945 there
+// for seeds 1-3). Issue 7: at least 90% goal on the held-out starts.
+TEST(Launch, PpoWithTwoWorkerProcessesReachesNinetyPercent) {
   const double untrained = UntrainedPolicySuccess();
   const fs::path dir = TempRunDir("ppo");
   const std::string config = WriteConfig(
       dir, 173,
-      "train: {algo: ppo, budget: 500000}\n"
-      "ppo: {learning_rate: 0.0005, segments_per_update: 2}\n"
+      "train: {algo: ppo, budget: 3000000}\n"
+      "ppo: {segments_per_update: 2}\n"
       "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 1000000, target_success: 0, "
-      "max_seconds: 600}\n");
+      "max_seconds: 1200}\n",
+      "", kLearningSet);
   const json s = RunLaunch(dir, config);
   EXPECT_EQ(s["algo"], "ppo");
-  ExpectCleanTransport(s);
+  EXPECT_EQ(s["stop_reason"], "budget");
+  ExpectCleanTransport(s, 200);
   std::ifstream in(dir / "run" / "learner.json");
   const json l = json::parse(in);
   // Workers wait for the next version after their segment: nothing is acted on a stale version.
@@ -225,8 +233,7 @@ TEST(Launch, PpoWithTwoWorkerProcessesLearnsFarAboveUntrained) {
   const double trained = s["final_eval"]["success_rate"].get<double>();
   std::printf("untrained %.3f, trained %.3f\n", untrained, trained);
   EXPECT_LT(untrained, 0.2);
-  // Measured 2026-12-13 with the defaults of that day: 0.900 (27/30). Headroom as above.
-  EXPECT_GE(trained, 0.7) << s.dump();
+  EXPECT_GE(trained, 0.9) << s.dump();
   fs::remove_all(dir);
 }
 
