@@ -8,6 +8,7 @@ namespace wingman::planner {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr int kDirectZ = 32;  // z lines up to this long: the direct minimum (see SquaredEdt3d)
 
 // 1D squared distance transform of f (length n) into d: d[q] = min_p (q - p)^2 + f[p].
 // v holds the envelope's parabola apexes, g their heights f[p] + p^2, z the boundaries; inv[k] is
@@ -81,6 +82,23 @@ void SquaredEdt3d(const uint8_t* occ, int nx, int ny, int nz, std::vector<float>
     }
   }
   const int64_t plane = static_cast<int64_t>(nx) * ny;
+  if (nz <= kDirectZ) {
+    // Short z lines (the thesis' city has 20 levels): the exact minimum over every level,
+    // d_k = min_p f_p + (k - p)^2, a whole plane at a time. O(nz) per cell, but each step is one
+    // vectorised min-add over contiguous memory, with no envelope bookkeeping and no strided
+    // gathers: faster than the envelope below up to a few dozen levels.
+    std::vector<float> in(g, g + n);
+    for (int k = 0; k < nz; ++k) {
+      float* out = g + k * plane;
+      for (int p = 0; p < nz; ++p) {
+        if (p == k) continue;  // out starts as in_k (the copy), the p = k term
+        const float w = static_cast<float>((k - p) * (k - p));
+        const float* src = in.data() + p * plane;
+        for (int64_t c = 0; c < plane; ++c) out[c] = std::min(out[c], src[c] + w);
+      }
+    }
+    return;
+  }
   for (int64_t c = 0; c < plane; ++c) {
     float* base = g + c;
     for (int k = 0; k < nz; ++k) f[k] = base[k * plane];

@@ -24,6 +24,24 @@ TEST(Edt, ExactAgainstBruteForce) {
   }
 }
 
+// Past 32 levels the z pass is the lower envelope of parabolas, below it the direct minimum over
+// the levels (edt.cpp kDirectZ): both exact.
+TEST(Edt, TallGridsUseTheEnvelopeExactlyToo) {
+  for (uint64_t seed = 11; seed <= 14; ++seed) {
+    Rng rng(seed);
+    const int nx = rng.Int(1, 9), ny = rng.Int(1, 8), nz = rng.Int(33, 45);
+    VoxelMap map(nx, ny, nz);
+    const double p = rng.Uniform(0.005, 0.1);
+    for (auto& v : map.occupancy()) v = rng.Bernoulli(p) ? 1 : 0;
+    map.Set(rng.Int(0, nx - 1), rng.Int(0, ny - 1), rng.Int(0, nz - 1), true);
+    const ScalarField fast = ClearanceEdt(map), slow = ClearanceBruteForce(map);
+    ASSERT_EQ(fast.values.size(), slow.values.size());
+    for (size_t c = 0; c < fast.values.size(); ++c) {
+      ASSERT_NEAR(fast.values[c], slow.values[c], 1e-5) << "seed " << seed << " cell " << c;
+    }
+  }
+}
+
 TEST(Edt, CityAgainstBruteForce) {
   CityOptions o;
   o.nx = 30;
