@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 
-#if defined(__AVX2__)
+#if defined(__AVX2__) && defined(__FMA__)
 #include <immintrin.h>
 #endif
 
@@ -351,7 +351,8 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
   std::vector<int32_t>* const buckets = buckets_.data();
   int64_t frozen = 0;
   int64_t last = last_bucket_;
-#if defined(__AVX2__)
+#if defined(__AVX2__) && defined(__FMA__)
+  const bool vectorize = options.vectorize;
   // Lane m holds neighbour m of the frozen cell: c - 1, c + 1, c - sy, c + sy, c - sz, c + sz.
   const __m256 lanes = _mm256_castsi256_ps(_mm256_setr_epi32(-1, -1, -1, -1, -1, -1, 0, 0));
   const __m256 zero = _mm256_setzero_ps(), half = _mm256_set1_ps(0.5f), three = _mm256_set1_ps(3.0f),
@@ -369,10 +370,10 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
       t[c] = tc;
       ++frozen;
       const int32_t nbs[6] = {c - 1, c + 1, c - sy, c + sy, c - sz, c + sz};
-#if defined(__AVX2__)
+#if defined(__AVX2__) && defined(__FMA__)
       // (Bucket numbers in 32-bit lanes: far below 2^29 in any real grid; past that, the scalar
       // loop below takes over.)
-      if (kOrder == 1 && current < (int64_t{1} << 29)) {
+      if (kOrder == 1 && vectorize && current < (int64_t{1} << 29)) {
         // The six neighbours at once, in the lanes of one AVX2 vector (lanes 6 and 7 unused):
         // the branches of the scalar update mispredict about one time in three, which costs
         // more than the update itself. Same formulas and the same float results as Update1.
@@ -392,17 +393,18 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
         const __m256 a = _mm256_min_ps(lo, z), mid = _mm256_max_ps(lo, z);
         const __m256 b = _mm256_min_ps(mid, hi), d = _mm256_max_ps(mid, hi);
         const __m256 bb = _mm256_sub_ps(b, a), dd = _mm256_sub_ps(d, a);
-        const __m256 ff = _mm256_mul_ps(f, f);
+        // The fused multiply-adds are where GCC contracts the scalar Update1 (-ffp-contract=fast),
+        // so that both give the same floats, bit for bit (tests/planner/fast_marching_test.cpp).
+        const __m256 bb2 = _mm256_mul_ps(bb, bb);
         // max_ps(q, 0) gives 0 where q is NaN (an unselected lane with b or d unreached).
-        const __m256 q2 = _mm256_max_ps(_mm256_sub_ps(_mm256_add_ps(ff, ff), _mm256_mul_ps(bb, bb)), zero);
-        const __m256 r2 = _mm256_mul_ps(half, _mm256_add_ps(bb, _mm256_sqrt_ps(q2)));
+        const __m256 q2 = _mm256_max_ps(_mm256_fmsub_ps(_mm256_add_ps(f, f), f, bb2), zero);
+        const __m256 r2 = _mm256_mul_ps(_mm256_add_ps(bb, _mm256_sqrt_ps(q2)), half);
         const __m256 sum = _mm256_add_ps(bb, dd);
-        const __m256 sq = _mm256_sub_ps(_mm256_add_ps(_mm256_mul_ps(bb, bb), _mm256_mul_ps(dd, dd)), ff);
-        const __m256 q3 = _mm256_max_ps(_mm256_sub_ps(_mm256_mul_ps(sum, sum), _mm256_mul_ps(three, sq)), zero);
-        const __m256 r3 = _mm256_mul_ps(_mm256_add_ps(sum, _mm256_sqrt_ps(q3)), third);
-        const __m256 r23 = _mm256_blendv_ps(r3, r2, _mm256_cmp_ps(r2, dd, _CMP_LE_OQ));
-        const __m256 r = _mm256_blendv_ps(r23, f, _mm256_cmp_ps(f, bb, _CMP_LE_OQ));
-        const __m256 cand = _mm256_add_ps(a, r);
+        const __m256 sq = _mm256_fnmadd_ps(f, f, _mm256_fmadd_ps(dd, dd, bb2));
+        const __m256 q3 = _mm256_max_ps(_mm256_fmsub_ps(sum, sum, _mm256_mul_ps(sq, three)), zero);
+        const __m256 t3 = _mm256_fmadd_ps(_mm256_add_ps(sum, _mm256_sqrt_ps(q3)), third, a);
+        const __m256 t23 = _mm256_blendv_ps(t3, _mm256_add_ps(a, r2), _mm256_cmp_ps(r2, dd, _CMP_LE_OQ));
+        const __m256 cand = _mm256_blendv_ps(t23, _mm256_add_ps(a, f), _mm256_cmp_ps(f, bb, _CMP_LE_OQ));
         // Ordered: false for NaN and for done cells (-inf); lanes 6 and 7 masked off.
         const __m256 better = _mm256_and_ps(_mm256_cmp_ps(cand, old, _CMP_LT_OQ), lanes);
         const int better_bits = _mm256_movemask_ps(better);

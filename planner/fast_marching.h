@@ -41,6 +41,7 @@ struct FastMarchingOptions {
   double deadline_ms = 0.0;  // 0: none; else stop with kDeadlineExceeded after this long
   std::string queue = "untidy";  // "untidy" (O(1) buckets) or "heap" (exact order)
   double bucket_width = 0.05;    // untidy: bucket width, in units of h / F_max
+  bool vectorize = true;         // untidy, first order: the AVX2 update where the CPU has it
 
   template <class V>
   void Visit(V& v) {
@@ -48,6 +49,7 @@ struct FastMarchingOptions {
     v.Field("deadline_ms", deadline_ms, "stop a wave after this many ms (0: no deadline)", 0.0, 1e9);
     v.Choice("queue", queue, "narrow-band queue: untidy (O(1) buckets) or heap (exact order)", {"untidy", "heap"});
     v.Field("bucket_width", bucket_width, "untidy queue: bucket width in units of h / F_max", 1e-4, 1.0);
+    v.Field("vectorize", vectorize, "untidy, first order: update a cell's six neighbours in one AVX2 vector (same floats as the scalar update)");
   }
   bool IsValid(std::string* why) const;
 };

@@ -3,9 +3,13 @@
 // untidy queue against the exact heap order, statuses.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
+#include "planner/edt.h"
 #include "planner/fast_marching.h"
+#include "planner/maps.h"
 
 namespace wingman::planner {
 namespace {
@@ -247,6 +251,39 @@ TEST(FastMarching, Statuses) {
     EXPECT_EQ(s.status, FmStatus::kDeadlineExceeded) << q;
     EXPECT_NE(s.message.find("deadline"), std::string::npos);
   }
+}
+
+}  // namespace
+}  // namespace wingman::planner
+
+namespace wingman::planner {
+namespace {
+
+// The vectorised untidy update (AVX2 + FMA, where the CPU has them) gives the scalar update's
+// floats bit for bit, on the FM² velocity map of the default city: the planned paths, and so the
+// scenario library and every learning figure measured on it, do not depend on the CPU.
+TEST(FastMarching, VectorisedUpdateEqualsTheScalarOneBitForBit) {
+  const VoxelMap map = GenerateCity(CityOptions{}, 1);
+  const ScalarField clearance = ClearanceEdt(map);
+  std::vector<float> speed(clearance.values.size());
+  for (size_t c = 0; c < speed.size(); ++c) {
+    speed[c] = map.occupancy()[c] ? 0.0f : std::max(std::min(clearance.values[c], 4.0f) / 4.0f, 0.01f);
+  }
+  FastMarchingOptions scalar, vector;
+  scalar.vectorize = false;
+  std::vector<float> ts, tv;
+  FmSource goal{60, 60, 6, 0.0f};
+  while (map.Occupied(goal.i, goal.j, goal.k)) --goal.i;  // the first free cell along x
+  ASSERT_TRUE(FastMarch(map.nx(), map.ny(), map.nz(), speed, {goal}, scalar, &ts).ok());
+  ASSERT_TRUE(FastMarch(map.nx(), map.ny(), map.nz(), speed, {goal}, vector, &tv).ok());
+  ASSERT_EQ(ts.size(), tv.size());
+  size_t differ = 0, reached = 0;
+  for (size_t c = 0; c < ts.size(); ++c) {
+    differ += std::memcmp(&ts[c], &tv[c], sizeof(float)) != 0;
+    reached += ts[c] != kUnreached;
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_GT(reached, ts.size() / 2);
 }
 
 }  // namespace
