@@ -8,12 +8,14 @@
 namespace wingman::planner {
 namespace {
 
-TEST(Edt, ExactAgainstBruteForce) {
-  for (uint64_t seed = 1; seed <= 8; ++seed) {
+// Random occupancy grids of the given size ranges (seeds first..last), the EDT against brute force.
+void ExpectExactOnRandomGrids(uint64_t first, uint64_t last, int max_x, int max_y, int min_z, int max_z,
+                              double max_density) {
+  for (uint64_t seed = first; seed <= last; ++seed) {
     Rng rng(seed);
-    const int nx = rng.Int(1, 23), ny = rng.Int(1, 19), nz = rng.Int(1, 11);
+    const int nx = rng.Int(1, max_x), ny = rng.Int(1, max_y), nz = rng.Int(min_z, max_z);
     VoxelMap map(nx, ny, nz);
-    const double p = rng.Uniform(0.005, 0.3);
+    const double p = rng.Uniform(0.005, max_density);
     for (auto& v : map.occupancy()) v = rng.Bernoulli(p) ? 1 : 0;
     map.Set(rng.Int(0, nx - 1), rng.Int(0, ny - 1), rng.Int(0, nz - 1), true);
     const ScalarField fast = ClearanceEdt(map), slow = ClearanceBruteForce(map);
@@ -24,23 +26,11 @@ TEST(Edt, ExactAgainstBruteForce) {
   }
 }
 
+TEST(Edt, ExactAgainstBruteForce) { ExpectExactOnRandomGrids(1, 8, 23, 19, 1, 11, 0.3); }
+
 // Past 32 levels the z pass is the lower envelope of parabolas, below it the direct minimum over
 // the levels (edt.cpp kDirectZ): both exact.
-TEST(Edt, TallGridsUseTheEnvelopeExactlyToo) {
-  for (uint64_t seed = 11; seed <= 14; ++seed) {
-    Rng rng(seed);
-    const int nx = rng.Int(1, 9), ny = rng.Int(1, 8), nz = rng.Int(33, 45);
-    VoxelMap map(nx, ny, nz);
-    const double p = rng.Uniform(0.005, 0.1);
-    for (auto& v : map.occupancy()) v = rng.Bernoulli(p) ? 1 : 0;
-    map.Set(rng.Int(0, nx - 1), rng.Int(0, ny - 1), rng.Int(0, nz - 1), true);
-    const ScalarField fast = ClearanceEdt(map), slow = ClearanceBruteForce(map);
-    ASSERT_EQ(fast.values.size(), slow.values.size());
-    for (size_t c = 0; c < fast.values.size(); ++c) {
-      ASSERT_NEAR(fast.values[c], slow.values[c], 1e-5) << "seed " << seed << " cell " << c;
-    }
-  }
-}
+TEST(Edt, TallGridsUseTheEnvelopeExactlyToo) { ExpectExactOnRandomGrids(11, 14, 9, 8, 33, 45, 0.1); }
 
 TEST(Edt, CityAgainstBruteForce) {
   CityOptions o;
