@@ -1,6 +1,7 @@
+#include "planner/edt.h"
+
 #include <gtest/gtest.h>
 
-#include "planner/edt.h"
 #include "planner/fm2.h"
 #include "planner/maps.h"
 #include "planner/random.h"
@@ -9,8 +10,8 @@ namespace wingman::planner {
 namespace {
 
 // Random occupancy grids of the given size ranges (seeds first..last), the EDT against brute force.
-void ExpectExactOnRandomGrids(uint64_t first, uint64_t last, int max_x, int max_y, int min_z, int max_z,
-                              double max_density) {
+void ExpectExactOnRandomGrids(uint64_t first, uint64_t last, int max_x, int max_y, int min_z,
+                              int max_z, double max_density) {
   for (uint64_t seed = first; seed <= last; ++seed) {
     Rng rng(seed);
     const int nx = rng.Int(1, max_x), ny = rng.Int(1, max_y), nz = rng.Int(min_z, max_z);
@@ -30,7 +31,9 @@ TEST(Edt, ExactAgainstBruteForce) { ExpectExactOnRandomGrids(1, 8, 23, 19, 1, 11
 
 // Past 32 levels the z pass is the lower envelope of parabolas, below it the direct minimum over
 // the levels (edt.cpp kDirectZ): both exact.
-TEST(Edt, TallGridsUseTheEnvelopeExactlyToo) { ExpectExactOnRandomGrids(11, 14, 9, 8, 33, 45, 0.1); }
+TEST(Edt, TallGridsUseTheEnvelopeExactlyToo) {
+  ExpectExactOnRandomGrids(11, 14, 9, 8, 33, 45, 0.1);
+}
 
 TEST(Edt, CityAgainstBruteForce) {
   CityOptions o;
