@@ -14,6 +14,7 @@
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <thread>
 
 #include "app/learner_env.h"
@@ -189,19 +190,27 @@ TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
   ExpectCleanTransport(s);
   int periodic = 0;
   std::ifstream in(dir / "run" / "metrics.jsonl");
-  for (std::string line; std::getline(in, line);) periodic += line.find("\"type\":\"eval\"") != std::string::npos;
+  for (std::string line; std::getline(in, line);)
+    periodic += line.find("\"type\":\"eval\"") != std::string::npos;
   EXPECT_GE(periodic, 1);
   // The workers load the dueling weights (they rejected every broadcast and acted with version 0).
-  json last_status[2];
-  std::ifstream status(dir / "run" / "workers.jsonl");
-  for (std::string line; std::getline(status, line);) {
-    const json j = json::parse(line, nullptr, false);
-    if (!j.is_discarded() && j.value("kind", "") == "worker_status") last_status[j.value("worker_id", 0) & 1] = j;
-  }
-  for (const json& w : last_status) {
-    ASSERT_TRUE(w.is_object()) << "no worker_status line in workers.jsonl";
-    EXPECT_EQ(w["weights_rejected"], 0) << w.dump();
-    EXPECT_GT(w["policy_version"].get<uint64_t>(), 0u) << w.dump();
+  // Each worker's own last log line says so (the dashboard's workers.jsonl may have no status
+  // line yet in a run this short: it attaches as a separate process).
+  const std::regex done(
+      R"(worker (\d+) done: .* (\d+) weights loaded \((\d+) rejected\), policy version (\d+))");
+  for (int id = 0; id < 2; ++id) {
+    std::ifstream log(dir / "run" / "logs" / ("worker-" + std::to_string(id) + ".log"));
+    std::smatch m;
+    bool found = false;
+    for (std::string line; std::getline(log, line);) {
+      if (std::regex_search(line, m, done)) {
+        found = true;
+        EXPECT_GT(std::stoull(m[2].str()), 0u) << line;  // weights loaded
+        EXPECT_EQ(std::stoull(m[3].str()), 0u) << line;  // rejected
+        EXPECT_GT(std::stoull(m[4].str()), 0u) << line;  // policy version
+      }
+    }
+    EXPECT_TRUE(found) << "no 'worker " << id << " done' line in its log";
   }
   fs::remove_all(dir);
 }
