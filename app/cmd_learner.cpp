@@ -271,7 +271,7 @@ int RunLearner(const LearnerArgs& args) {
   }
 
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  auto eval_set = MakeScenarioSet(library, config, config.eval.set);
+  auto eval_set = MakeEvalScenarioSet(library, config);
   const int eval_envs = static_cast<int>(std::min<int64_t>(config.eval.envs, config.eval.episodes));
   WorkerVecEnv eval_env(eval_set, eval_envs, config.seed + 1000003, worker::ScenarioOrder::kCycle);
   const auto spec =

@@ -63,7 +63,7 @@ int RunTrain(const TrainArgs& args) {
 
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
   auto train_set = MakeScenarioSet(library, config, "train");
-  auto eval_set = MakeScenarioSet(library, config, config.eval.set);
+  auto eval_set = MakeEvalScenarioSet(library, config);
   spdlog::info("{} training scenarios, {} {} scenarios; {} envs, algo {}", train_set->size(),
                eval_set->size(), config.eval.set, config.train.envs, config.train.algo);
   WorkerVecEnv eval_env(eval_set, std::min(config.eval.envs, config.eval.episodes),

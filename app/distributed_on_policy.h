@@ -299,7 +299,7 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
                                      const std::function<void(const nlohmann::json&)>& log,
                                      const std::atomic<bool>& stop) {
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  auto eval_set = MakeScenarioSet(library, config, config.eval.set);
+  auto eval_set = MakeEvalScenarioSet(library, config);
   const int eval_envs = static_cast<int>(std::min<int64_t>(config.eval.envs, config.eval.episodes));
   WorkerVecEnv eval_env(eval_set, eval_envs, config.seed + 1000003, worker::ScenarioOrder::kCycle);
   const learner::nn::ActorCriticSpec spec = learner::OnPolicySpec(

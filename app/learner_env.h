@@ -81,6 +81,18 @@ inline std::shared_ptr<const worker::EnvScenarios> MakeScenarioSet(planner::Scen
   return worker::MakeEnvScenarios(scenarios, config.env);
 }
 
+// The evaluation scenarios: config.eval.set, spread evenly (planner::EvenlySpread) to
+// config.eval.episodes when that is fewer than the set holds, so that a short periodic evaluation
+// covers every conflict place instead of the set's first place only.
+inline std::shared_ptr<const worker::EnvScenarios> MakeEvalScenarioSet(planner::ScenarioLibrary& library,
+                                                                       const AppConfig& config) {
+  const std::vector<planner::Scenario>& scenarios = library.Get(ParseScenarioSet(config.eval.set));
+  if (scenarios.empty()) {
+    throw ConfigError("the scenario set '" + config.eval.set + "' is empty (see the scenarios section)");
+  }
+  return worker::MakeEnvScenarios(planner::EvenlySpread(scenarios, config.eval.episodes), config.env);
+}
+
 inline learner::DqnTrainConfig DqnTrainConfigOf(const AppConfig& config) {
   learner::DqnTrainConfig c;
   c.network = config.network;

@@ -24,6 +24,15 @@ bool ParseConflictPlace(const std::string& text, ConflictPlace* place) {
   return true;
 }
 
+std::vector<Scenario> EvenlySpread(const std::vector<Scenario>& scenarios, int64_t count) {
+  const int64_t n = static_cast<int64_t>(scenarios.size());
+  if (count >= n) return scenarios;
+  std::vector<Scenario> out;
+  out.reserve(static_cast<size_t>(std::max<int64_t>(count, 0)));
+  for (int64_t i = 0; i < count; ++i) out.push_back(scenarios[static_cast<size_t>(i * n / count)]);
+  return out;
+}
+
 double ScalarField::Interpolate(const Eigen::Vector3d& p) const {
   if (nx <= 0 || ny <= 0 || nz <= 0) return 0.0;
   auto axis = [](double x, int n, int* i0, int* i1, double* t) {

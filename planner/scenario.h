@@ -51,4 +51,9 @@ struct Scenario {
   Path slave_raw_path;                           // the FM² path before smoothing (descent points)
 };
 
+// `count` scenarios spread evenly over the list (every size/count-th: i * size / count for i <
+// count), so that an evaluation shorter than its set still covers every place and map of it; the
+// whole list when count >= its size.
+std::vector<Scenario> EvenlySpread(const std::vector<Scenario>& scenarios, int64_t count);
+
 }  // namespace wingman::planner

@@ -156,21 +156,48 @@ bool MakeSetup(MapContext& ctx, const ScenarioOptions& o, ConflictPlace place, R
   return false;
 }
 
+// `only_setups` (may be null or empty: then setups 0, 1, 2, ... are drawn until `count` starts
+// are found) restricts the setups to the given indices, visited in turn and again (a new start
+// stream on every pass) until `count` starts are found; `setups_used` (may be null) receives the
+// indices of the setups that gave at least one start, in order.
+constexpr int kEmptyPasses = 5;  // passes over the given setups without a new start before giving up
+
 std::vector<Scenario> Generate(MapContext& ctx, ConflictPlace place, int count, const ScenarioOptions& o,
                                uint64_t seed, ScenarioSet set,
-                               const std::function<ScenarioSet(const std::string&, int64_t)>& start_set) {
+                               const std::function<ScenarioSet(const std::string&, int64_t)>& start_set,
+                               const std::vector<uint64_t>* only_setups = nullptr,
+                               std::vector<uint64_t>* setups_used = nullptr) {
   std::vector<Scenario> out;
   if (count <= 0) return out;
   const VoxelMap& m = *ctx.map;
   Fm2Planner& pl = *ctx.planner;
   const auto [lo, hi] = o.Range(place);
   const uint64_t base = Mix(Mix(seed, Fnv(ctx.id)), static_cast<uint64_t>(place));
+  const bool cycle = only_setups && !only_setups->empty();
   std::set<std::pair<int64_t, int64_t>> used;  // (start cell, goal cell)
   int failed_setups = 0;
-  for (uint64_t setup_index = 0; static_cast<int>(out.size()) < count; ++setup_index) {
+  int made_in_pass = 0, empty_passes = 0;
+  for (uint64_t visit = 0; static_cast<int>(out.size()) < count; ++visit) {
+    const uint64_t pass = cycle ? visit / only_setups->size() : 0;
+    const uint64_t setup_index = cycle ? (*only_setups)[visit % only_setups->size()] : visit;
+    if (cycle && visit > 0 && visit % only_setups->size() == 0) {
+      if (made_in_pass == 0 && ++empty_passes >= kEmptyPasses) {
+        throw ScenarioError("scenarios on '" + ctx.id + "': only " + std::to_string(out.size()) + " of " +
+                            std::to_string(count) + " " + ToString(place) + " starts found on the " +
+                            std::to_string(only_setups->size()) +
+                            " training setups (" + std::to_string(kEmptyPasses) +
+                            " passes over them in a row found no new start)");
+      }
+      if (made_in_pass > 0) empty_passes = 0;
+      made_in_pass = 0;
+    }
     Rng setup_rng(Mix(base, setup_index));
     Setup setup;
     if (!MakeSetup(ctx, o, place, setup_rng, &setup)) {
+      if (cycle) {
+        throw ScenarioError("scenarios on '" + ctx.id + "': training setup " + std::to_string(setup_index) +
+                            " of " + ToString(place) + " could not be rebuilt");
+      }
       if (++failed_setups > 20) {
         throw ScenarioError("scenarios on '" + ctx.id + "': could not build a master path and a slave goal for " +
                             ToString(place) + " after 20 setups");
@@ -179,7 +206,9 @@ std::vector<Scenario> Generate(MapContext& ctx, ConflictPlace place, int count, 
     }
     const int64_t goal_cell = m.Index(static_cast<int>(setup.goal.x()), static_cast<int>(setup.goal.y()),
                                       static_cast<int>(setup.goal.z()));
-    Rng rng(Mix(Mix(base, setup_index), 0x5E7 + static_cast<uint64_t>(set)));
+    // Pass 0 is the stream every set has always drawn from; later passes draw new ones.
+    const uint64_t stream = Mix(Mix(base, setup_index), 0x5E7 + static_cast<uint64_t>(set));
+    Rng rng(pass == 0 ? stream : Mix(stream, 0xA55 + pass));
     const int want = std::min(o.starts_per_setup, count - static_cast<int>(out.size()));
     int made = 0;
     for (int attempt = 0; attempt < o.max_attempts && made < want; ++attempt) {
@@ -232,6 +261,9 @@ std::vector<Scenario> Generate(MapContext& ctx, ConflictPlace place, int count, 
     }
     // Twenty setups in a row without a start mean the place cannot be filled here; failures
     // spread over a long set (1000 held-out starts need dozens of setups) do not.
+    if (made > 0 && setups_used) setups_used->push_back(setup_index);
+    made_in_pass += made;
+    if (cycle) continue;
     if (made > 0) {
       failed_setups = 0;
     } else if (++failed_setups > 20) {
@@ -301,6 +333,11 @@ ScenarioSet ScenarioLibrary::StartSet(const std::string& map_id, int64_t cell) c
 const std::vector<Scenario>& ScenarioLibrary::Get(ScenarioSet set) {
   std::lock_guard<std::mutex> lock(mutex_);
   const int s = static_cast<int>(set);
+  const int t = static_cast<int>(ScenarioSet::kTrain);
+  if (set == ScenarioSet::kHeldOut && !have_[t]) {  // the held-out starts need the training setups
+    sets_[t] = Generate(ScenarioSet::kTrain);
+    have_[t] = true;
+  }
   if (!have_[s]) {
     sets_[s] = Generate(set);
     have_[s] = true;
@@ -324,6 +361,7 @@ std::vector<Scenario> ScenarioLibrary::Generate(ScenarioSet set) {
   const auto& maps = set == ScenarioSet::kHeldOutMaps ? o.held_out_maps : o.train_maps;
   const auto start_set = [this](const std::string& id, int64_t cell) { return StartSet(id, cell); };
   const int slots = static_cast<int>(maps.size() * places.size());
+  if (set == ScenarioSet::kTrain) train_setups_.assign(slots, {});
   int slot = 0;
   for (const auto& spec : maps) {
     auto ctx = MakeContext(spec, o);
@@ -331,8 +369,11 @@ std::vector<Scenario> ScenarioLibrary::Generate(ScenarioSet set) {
       int count = o.train_per_place;
       if (set == ScenarioSet::kHeldOutMaps) count = o.held_out_map_per_place;
       if (set == ScenarioSet::kHeldOut) count = o.held_out / slots + (slot < o.held_out % slots ? 1 : 0);
+      // Held-out starts fly the training setups (same masters and goals, other start cells).
+      const std::vector<uint64_t>* only = set == ScenarioSet::kHeldOut ? &train_setups_[slot] : nullptr;
+      std::vector<uint64_t>* record = set == ScenarioSet::kTrain ? &train_setups_[slot] : nullptr;
+      auto part = planner::Generate(*ctx, place, count, o, seed_, set, start_set, only, record);
       ++slot;
-      auto part = planner::Generate(*ctx, place, count, o, seed_, set, start_set);
       for (auto& s : part) out.push_back(std::move(s));
     }
   }

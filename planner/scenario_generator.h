@@ -19,7 +19,9 @@
 //
 // Train and held-out starts are disjoint by construction: every start cell is assigned to one set
 // by a seeded hash of (map, cell), so the held-out set never shares a start with any training
-// set, whatever their sizes. Held-out maps are other city seeds. Everything is seeded and
+// set, whatever their sizes. The held-out starts fly the training setups (the thesis' test: the
+// same master paths and goals, new starts), visiting them in turn as often as their count needs.
+// Held-out maps are other city seeds, with setups of their own. Everything is seeded and
 // deterministic.
 #pragma once
 
@@ -41,7 +43,7 @@ struct ScenarioOptions {
   std::vector<std::string> train_maps = {"city:seed=1"};
   std::vector<std::string> held_out_maps = {"city:seed=1001", "city:seed=1002"};
   std::vector<std::string> places = {"near-start", "middle", "near-goal"};
-  int train_per_place = 100;       // training scenarios per place and training map
+  int train_per_place = 250;       // training scenarios per place and training map (10 setups)
   int held_out = 1000;             // held-out starts over the training maps (the thesis' test)
   int held_out_map_per_place = 50; // scenarios per place and held-out map
   int starts_per_setup = 25;       // starts sharing one master and goal (one FM² wave)
@@ -114,7 +116,10 @@ class ScenarioLibrary {
   // Generated on first use and kept; thread-safe. Throw ScenarioError if a map cannot hold the
   // wanted scenarios (e.g. no free points in the flight band).
   const std::vector<Scenario>& Train();
-  const std::vector<Scenario>& HeldOut();      // same maps and masters, disjoint starts
+  // Same maps, masters and slave goals as Train() (its setups, in turn, as many passes as the
+  // count needs), disjoint start cells; generates Train() first. With train_per_place = 0 the
+  // held-out starts draw setups of their own.
+  const std::vector<Scenario>& HeldOut();
   const std::vector<Scenario>& HeldOutMaps();  // other maps
   const std::vector<Scenario>& Get(ScenarioSet set);
 
@@ -131,6 +136,7 @@ class ScenarioLibrary {
   std::mutex mutex_;
   bool have_[3] = {false, false, false};
   std::vector<Scenario> sets_[3];
+  std::vector<std::vector<uint64_t>> train_setups_;  // per (training map, place): setups used
 };
 
 class ScenarioError : public std::runtime_error {

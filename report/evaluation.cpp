@@ -256,7 +256,9 @@ nlohmann::json EvaluateCheckpoint(const EvalRequest& request, const fs::path& ou
 
 nlohmann::json EvaluateCheckpoint(const EvalRequest& request, planner::ScenarioLibrary& library,
                                   const fs::path& out_dir) {
-  const std::vector<planner::Scenario> scenarios = ScenariosOfSet(library, request.set);
+  // Fewer episodes than scenarios: an even spread over the set (every place), not its head.
+  const std::vector<planner::Scenario> scenarios =
+      planner::EvenlySpread(ScenariosOfSet(library, request.set), request.episodes);
   // EvaluateScenarios steps min(envs, episodes flown) environments: the policy is made for as many.
   const int64_t flown = std::min<int64_t>(request.episodes, static_cast<int64_t>(scenarios.size()));
   const int envs = static_cast<int>(std::clamp<int64_t>(request.envs, 1, std::max<int64_t>(flown, 1)));

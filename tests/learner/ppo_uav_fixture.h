@@ -33,6 +33,7 @@ inline AppConfig SmallSetConfig(const std::string& algo, const std::string& obse
 inline AppConfig LearningSetConfig(const std::string& algo) {
   AppConfig config;
   config.seed = 1;
+  config.scenarios.train_per_place = 100;  // fixed here (the default is 250)
   config.scenarios.held_out = 200;
   config.scenarios.held_out_maps = {};
   config.train.algo = algo;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <tuple>
 
 #include "planner/path.h"
 #include "planner/scenario_generator.h"
@@ -86,6 +87,47 @@ TEST(Scenarios, HeldOutStartsAreDisjointFromTraining) {
   bigger.places = {"middle"};
   ScenarioLibrary big(bigger, 1);
   for (const auto& c : StartCells(big.Train())) EXPECT_EQ(b.count(c), 0u);
+}
+
+// The thesis' test: new starts on the training setups (master path and slave goal). More held-out
+// starts than training ones visit the training setups in turn, and never draw a setup of their own.
+TEST(Scenarios, HeldOutStartsFlyTheTrainingSetups) {
+  ScenarioOptions o = ScenarioOptions::Small();
+  o.train_per_place = 6;   // two setups per place
+  o.starts_per_setup = 3;
+  o.held_out = 24;         // 8 per place: three passes over the two setups
+  ScenarioLibrary lib(o, 1);
+  const auto& held = lib.HeldOut();
+  ASSERT_EQ(held.size(), 24u);
+  using Key = std::tuple<int, double, double, double, double, double>;  // place, goal, master start
+  auto key = [](const Scenario& s) {
+    const auto& m = s.masters.front().path.front();
+    return Key{static_cast<int>(s.place), s.goal.x(), s.goal.y(), s.goal.z(), m.x(), m.y()};
+  };
+  std::set<Key> train_setups, held_setups;
+  for (const auto& s : lib.Train()) train_setups.insert(key(s));
+  for (const auto& s : held) held_setups.insert(key(s));
+  EXPECT_GE(train_setups.size(), 6u);  // a setup may give fewer starts than asked: then one more
+  EXPECT_EQ(held_setups, train_setups);
+  // No start repeats, though the passes revisit the same setups.
+  std::set<std::tuple<double, double, double, double, double, double>> starts;
+  for (const auto& s : held) starts.insert({s.start.x(), s.start.y(), s.start.z(), s.goal.x(), s.goal.y(), s.goal.z()});
+  EXPECT_EQ(starts.size(), held.size());
+}
+
+TEST(Scenarios, EvenlySpreadCoversTheWholeList) {
+  std::vector<Scenario> list(10);
+  for (int i = 0; i < 10; ++i) list[i].conflict_arclength = i;
+  auto picked = [](const std::vector<Scenario>& v) {
+    std::vector<double> out;
+    for (const auto& s : v) out.push_back(s.conflict_arclength);
+    return out;
+  };
+  EXPECT_EQ(picked(EvenlySpread(list, 3)), (std::vector<double>{0, 3, 6}));
+  EXPECT_EQ(picked(EvenlySpread(list, 4)), (std::vector<double>{0, 2, 5, 7}));
+  EXPECT_EQ(picked(EvenlySpread(list, 10)).size(), 10u);
+  EXPECT_EQ(picked(EvenlySpread(list, 1000)).size(), 10u);
+  EXPECT_TRUE(EvenlySpread(list, 0).empty());
 }
 
 TEST(Scenarios, HeldOutMapsAreOtherCities) {

@@ -37,11 +37,12 @@ fs::path TempRunDir(const std::string& name) {
 }
 
 // The learning set of the in-process learning tests (ppo_uav_fixture.h: LearningSetConfig): the
-// default scenario library on its one training city, 300 training scenarios, 200 held-out starts
+// default scenario library on its one training city, 300 training scenarios (100 per place, not
+// the default 250), 200 held-out starts
 // on the same setups, disjoint from the training starts; no held-out maps.
 constexpr const char* kLearningSet =
     "seed: 1\n"
-    "scenarios: {held_out: 200, held_out_maps: []}\n"
+    "scenarios: {train_per_place: 100, held_out: 200, held_out_maps: []}\n"
     "eval: {set: held_out, episodes: 200}\n";
 
 // The small fixture set as YAML (ScenarioOptions::Small() with the learning tests' sizes).
