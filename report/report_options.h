@@ -21,7 +21,7 @@ struct ReportConfig {
 struct CompareOptions {
   std::vector<std::string> algos = {"dqn", "ddqn", "dueling", "a3c", "ppo"};
   int seeds = 3;                 // seeds per algorithm: seed = 1 .. seeds
-  int64_t budget = 200000;       // environment steps per run
+  int64_t budget = 3000000;      // environment steps per run (PPO needs about 3 M here)
   int workers = 2;               // worker processes of a DDS run
   std::string transport = "auto";  // auto: DDS (`wingman launch`) for the DQN family when it is
                                    // built, else in-process; inproc; dds
