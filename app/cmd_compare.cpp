@@ -391,6 +391,12 @@ int RunCompare(const CompareArgs& args, const std::string& command_line) {
     throw ConfigError("wingman compare: --config and --preset both give a run's config file; "
                       "put the --config settings into the preset or use --set");
   }
+  for (const auto& kv : args.config.sets) {
+    if (kv.rfind("run.dir=", 0) == 0 || kv.rfind("run.name=", 0) == 0) {
+      throw ConfigError("wingman compare: --set " + kv + ": compare names its runs and keeps them in "
+                        "OUT/runs (choose the folder with --out)");
+    }
+  }
   const fs::path out = c.report.out, runs = out / "runs";
   fs::create_directories(runs);
   std::signal(SIGINT, OnInterrupt);  // passed on to the running child's process group

@@ -100,6 +100,7 @@ int RunDashboard(const DashboardArgs& args) {
   model.window = static_cast<size_t>(o.window);
   model.recent_episodes = static_cast<size_t>(o.recent_episodes);
   model.max_points = static_cast<size_t>(o.max_points);
+  model.episode_point_period_s = o.episode_point_s;
   model.lost_after_s = o.lost_after_s;
   dashboard::Hub hub(model);
   std::unique_ptr<dashboard::RunRecorder> recorder;

@@ -301,7 +301,9 @@ int RunLaunch(const LaunchArgs& args) {
                        "--run-id", run_id, "--config", config_file},
                       role_args("learner")),
                participant_ids.Next()),
-        (dir.logs_dir() / "learner.log").string());
+        (dir.logs_dir() / "learner.log").string(),
+        transport::SpawnOptions{config.launch.learner_own_session,
+                                config.launch.learner_own_session ? SIGTERM : 0});
   };
   pid_t learner = spawn_learner(!args.resume.empty());
   uint64_t learner_restarts = 0;

@@ -135,8 +135,7 @@ int RunWorker(const WorkerArgs& args) {
   }
 
   const auto t0 = std::chrono::steady_clock::now();
-  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  auto train_set = MakeScenarioSet(library, config, "train");
+  auto train_set = PlanTrainingSet(config);
   const int E = static_cast<int>(config.launch.envs_per_worker);
   UavVectorEnv env(train_set, E, config.seed + 1000 * (uint64_t{args.id} + 1));
   auto spec = learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions());

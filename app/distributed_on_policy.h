@@ -356,8 +356,7 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
 inline int RunOnPolicyWorkerProcess(const AppConfig& config, uint32_t id,
                                     const std::string& run_id, const std::atomic<bool>& stop) {
   const auto t0 = std::chrono::steady_clock::now();
-  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  auto train_set = MakeScenarioSet(library, config, "train");
+  auto train_set = PlanTrainingSet(config);
   const int E = static_cast<int>(config.launch.envs_per_worker);
   RecordingVecEnv env(train_set, E, config.seed + 1000 * (uint64_t{id} + 1));
   const learner::nn::ActorCriticSpec spec =

@@ -21,6 +21,9 @@ struct LaunchOptions {
   bool restart_learner = true;       // a killed learner is restarted with --resume
   double restart_delay_s = 0.5;      // wait before restarting a dead worker
   uint32_t path_points = 32;         // flown path of an episode summary, downsampled
+  // The learner in a session of its own: where the kernel schedules by session (autogroup), it
+  // gets as much CPU as all the workers together, at any N (it sets the pace: replay ratio).
+  bool learner_own_session = true;
   std::string exploration = "apex";  // apex: eps_i over all N * E actors; config: explore section
 
   template <class V>
@@ -43,6 +46,9 @@ struct LaunchOptions {
              "apex: fixed eps_i = base^(1 + alpha i / (N E - 1)) over all N * E environments "
              "(explore.apex_base, apex_alpha); config: the explore section in every worker",
              {"apex", "config"});
+    v.Field("learner_own_session", learner_own_session,
+            "start the learner in its own session: with the kernel's autogroup scheduling it then "
+            "gets as much CPU as all the workers together (else one share among N + 1)");
     v.Field("path_points", path_points, "points of the downsampled flown path per episode", 2,
             4096);
   }

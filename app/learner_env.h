@@ -5,6 +5,8 @@
 //   - DqnTrainConfigOf picks the learner's sections out of the config tree.
 #pragma once
 
+#include <malloc.h>
+
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -79,6 +81,23 @@ inline std::shared_ptr<const worker::EnvScenarios> MakeScenarioSet(planner::Scen
     throw ConfigError("the scenario set '" + set + "' is empty (see the scenarios section)");
   }
   return worker::MakeEnvScenarios(scenarios, config.env);
+}
+
+// A worker's training scenarios, planned by a library that is gone when this returns: the
+// prepared set holds its own copies (without the raw FM² paths, which only plots draw), and the
+// planner's freed fields go back to the system (malloc_trim), so a worker process keeps only
+// what it flies.
+inline std::shared_ptr<const worker::EnvScenarios> PlanTrainingSet(const AppConfig& config) {
+  std::shared_ptr<const worker::EnvScenarios> set;
+  {
+    planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
+    std::vector<planner::Scenario> scenarios = library.Train();
+    if (scenarios.empty()) throw ConfigError("the scenario set 'train' is empty (see the scenarios section)");
+    for (auto& s : scenarios) s.slave_raw_path = {};  // only plots (wingman plan, reports) draw it
+    set = worker::MakeEnvScenarios(std::move(scenarios), config.env);
+  }
+  ::malloc_trim(0);
+  return set;
 }
 
 // The evaluation scenarios: config.eval.set, spread evenly (planner::EvenlySpread) to

@@ -78,7 +78,11 @@ JsonlWriter::~JsonlWriter() {
 
 void JsonlWriter::Write(const nlohmann::json& object) {
   if (!file_) return;
-  const std::string line = object.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  WriteLine(object.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+void JsonlWriter::WriteLine(std::string_view line) {
+  if (!file_) return;
   std::lock_guard<std::mutex> lock(mutex_);
   std::fwrite(line.data(), 1, line.size(), file_);
   std::fputc('\n', file_);

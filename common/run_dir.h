@@ -51,6 +51,7 @@ class JsonlWriter {
   JsonlWriter& operator=(const JsonlWriter&) = delete;
 
   void Write(const nlohmann::json& object);
+  void WriteLine(std::string_view line);  // one JSON object already as text, no newline
   bool is_open() const { return file_ != nullptr; }
 
  private:

@@ -18,6 +18,7 @@ struct DashboardOptions {
   int64_t window = 100;            // episodes in the rolling return mean / outcome rates
   int64_t recent_episodes = 12;    // flown paths kept for the world view
   int64_t max_points = 20000;      // per series; older points are thinned 2:1 beyond this
+  double episode_point_s = 0.1;    // episode curves: at most one point per this many seconds
   double poll_s = 0.25;            // how often run folders are re-read for new lines
   double push_s = 1.0;             // how often the workers table and world go to the page
   std::string js_dir = "/usr/share/javascript";  // Debian's libjs-chart.js and libjs-three
@@ -38,6 +39,10 @@ struct DashboardOptions {
     v.Field("recent_episodes", recent_episodes, "flown paths kept for the world view", 0, 1000);
     v.Field("max_points", max_points, "points kept per series (older ones thinned 2:1)", 100,
             10000000);
+    v.Field("episode_point_s", episode_point_s,
+            "episode curves: at most one point per this many seconds (the mean of the episodes "
+            "since the last one; 0: a point per episode)",
+            0.0, 3600);
     v.Field("poll_s", poll_s, "seconds between reads of the run folders", 0.01, 60);
     v.Field("push_s", push_s, "seconds between workers-table and world pushes", 0.05, 60);
     v.Field("js_dir", js_dir, "folder holding chart.js/ and three/ (Debian libjs-*)");

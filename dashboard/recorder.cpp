@@ -13,7 +13,7 @@ RunRecorder::RunRecorder(const std::filesystem::path& dir, std::string run_id,
 
 void RunRecorder::OnEpisode(const EpisodeSummaryMessage& e, double wall_time) {
   if (!run_id_.empty() && e.run_id != run_id_) return;
-  episodes_.Write(ToJson(e, wall_time));
+  episodes_.WriteLine(EpisodeLine(e, wall_time));
 }
 
 void RunRecorder::OnWorkerStatus(const WorkerStatusMessage& s, double wall_time) {

@@ -1,8 +1,11 @@
 #include "dashboard/run_folder.h"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <chrono>
 #include <fstream>
 #include <stdexcept>
@@ -187,6 +190,49 @@ json ToJson(const EpisodeSummaryMessage& e, double wall_time) {
           {"planned_path", e.planned_path},
           {"master_path", e.master_path},
           {"wall_time", wall_time}};
+}
+
+namespace {
+void AppendFloat(std::string* out, float v) {
+  if (std::isfinite(v)) {
+    fmt::format_to(std::back_inserter(*out), "{}", v);
+  } else {
+    out->append("null");
+  }
+}
+void AppendFloats(std::string* out, const char* key, const std::vector<float>& values) {
+  out->append(",\"").append(key).append("\":[");
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (i) out->push_back(',');
+    AppendFloat(out, values[i]);
+  }
+  out->push_back(']');
+}
+}  // namespace
+
+std::string EpisodeLine(const EpisodeSummaryMessage& e, double wall_time) {
+  std::string out;
+  out.reserve(64 + 12 * (e.path.size() + e.planned_path.size() + e.master_path.size()));
+  fmt::format_to(std::back_inserter(out),
+                 "{{\"kind\":\"episode\",\"worker_id\":{},\"policy_version\":{},\"env_steps\":{},"
+                 "\"scenario\":{},\"outcome\":{},\"return\":",
+                 e.worker_id, e.policy_version, e.env_steps,
+                 json(e.scenario).dump(-1, ' ', false, json::error_handler_t::replace),
+                 json(e.outcome).dump(-1, ' ', false, json::error_handler_t::replace));
+  AppendFloat(&out, e.episode_return);
+  fmt::format_to(std::back_inserter(out), ",\"length\":{},\"min_separation\":", e.length);
+  AppendFloat(&out, e.min_separation);
+  AppendFloats(&out, "path", e.path);
+  AppendFloats(&out, "planned_path", e.planned_path);
+  AppendFloats(&out, "master_path", e.master_path);
+  out.append(",\"wall_time\":");
+  if (std::isfinite(wall_time)) {
+    fmt::format_to(std::back_inserter(out), "{}", wall_time);
+  } else {
+    out.append("null");
+  }
+  out.push_back('}');
+  return out;
 }
 
 LineKind ApplyLine(const json& line, const std::string& run_id, Hub& hub, double start_time) {

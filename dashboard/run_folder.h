@@ -52,6 +52,9 @@ std::optional<LearnerMetricsMessage> LearnerMetricsFromJson(const nlohmann::json
                                                             const std::string& run_id,
                                                             double start_time = 0);
 nlohmann::json ToJson(const EpisodeSummaryMessage& e, double wall_time);  // an "episode" line
+// The same line as text, written directly (floats in their shortest round-trip form, non-finite
+// ones as null, as nlohmann writes them): the recorder writes one per episode, hundreds a second.
+std::string EpisodeLine(const EpisodeSummaryMessage& e, double wall_time);
 
 // `dir` itself when it is a run folder (has metrics.jsonl, episodes.jsonl or config.yaml), else
 // its sub-folders that are, sorted by name.

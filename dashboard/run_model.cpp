@@ -137,12 +137,23 @@ std::vector<PointUpdate> RunModel::OnEpisode(const EpisodeSummaryMessage& e, dou
   env_steps_ = std::max(env_steps_, total);
   const double x = total;
 
-  Append({"episode_return", kNoWorker}, {x, wall, ret}, &out);
-  Append({"return_mean", kNoWorker}, {x, wall, return_mean()}, &out);
-  Append({"return_std", kNoWorker}, {x, wall, return_std()}, &out);
-  for (const char* c : kRateClasses) Append({std::string("rate_") + c, kNoWorker}, {x, wall, rate(c)}, &out);
-  Append({"episode_length", kNoWorker}, {x, wall, static_cast<double>(e.length)}, &out);
-  Append({"min_separation", kNoWorker}, {x, wall, static_cast<double>(e.min_separation)}, &out);
+  EpisodeBucket& b = bucket_;
+  const double sep = static_cast<double>(e.min_separation);
+  b.min_separation = b.count == 0 ? sep : std::min(b.min_separation, sep);
+  ++b.count;
+  b.return_sum += ret;
+  b.length_sum += static_cast<double>(e.length);
+  if (wall - b.last_wall >= options_.episode_point_period_s) {
+    const double n = static_cast<double>(b.count);
+    Append({"episode_return", kNoWorker}, {x, wall, b.return_sum / n}, &out);
+    Append({"return_mean", kNoWorker}, {x, wall, return_mean()}, &out);
+    Append({"return_std", kNoWorker}, {x, wall, return_std()}, &out);
+    for (const char* c : kRateClasses) Append({std::string("rate_") + c, kNoWorker}, {x, wall, rate(c)}, &out);
+    Append({"episode_length", kNoWorker}, {x, wall, b.length_sum / n}, &out);
+    Append({"min_separation", kNoWorker}, {x, wall, b.min_separation}, &out);
+    b = EpisodeBucket{};
+    b.last_wall = wall;
+  }
 
   if (options_.recent_episodes > 0) {
     recent_.push_back({e, wall});

@@ -72,6 +72,11 @@ struct ModelOptions {
   size_t recent_episodes = 12;  // flown paths kept
   size_t max_points = 20000;    // per series
   double lost_after_s = 3.0;
+  // Episode curves get at most one point per this many seconds of wall time (0: one per
+  // episode): each point holds the mean return, length and the smallest separation of the
+  // episodes since the previous one, and the rolling statistics as they stand. Hundreds of
+  // episodes per second would otherwise cost the dashboard (and the page) a point each.
+  double episode_point_period_s = 0;
 };
 
 // Outcome classes for the rates (collision_building and collision_master are both collisions).
@@ -135,6 +140,12 @@ class RunModel {
   // Rolling window: returns and outcome classes of the last `window` episodes.
   std::deque<std::pair<double, std::string>> window_;
   double window_sum_ = 0, window_sum_sq_ = 0;
+  // The episodes since the last point of the episode curves (episode_point_period_s).
+  struct EpisodeBucket {
+    int64_t count = 0;
+    double return_sum = 0, length_sum = 0, min_separation = 0;
+    double last_wall = -1e300;  // wall time of the last point
+  } bucket_;
   std::map<std::string, size_t> window_counts_;
   std::map<std::string, uint64_t> outcome_counts_;
   uint64_t episodes_ = 0;

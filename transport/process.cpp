@@ -1,5 +1,7 @@
 #include "transport/process.h"
 
+#include <sys/prctl.h>
+
 #include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
@@ -14,16 +16,28 @@
 namespace wingman::transport {
 
 pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_file) {
+  return SpawnProcess(argv, log_file, SpawnOptions{});
+}
+
+pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_file,
+                   const SpawnOptions& options) {
   if (argv.empty()) throw std::invalid_argument("SpawnProcess: empty argv");
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed for " + argv[0]);
+  const pid_t parent = ::getpid();
   if (pid == 0) {
-    // Child: default signal dispositions, own process group member of the parent's group.
+    // Child: default signal dispositions, a member of the parent's process group unless it asked
+    // for its own session.
     ::signal(SIGINT, SIG_DFL);
     ::signal(SIGTERM, SIG_DFL);
+    if (options.own_session) ::setsid();
+    if (options.parent_death_signal != 0) {
+      ::prctl(PR_SET_PDEATHSIG, options.parent_death_signal);
+      if (::getppid() != parent) std::_Exit(127);  // the parent died before prctl
+    }
     if (!log_file.empty()) {
       const int fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       if (fd >= 0) {

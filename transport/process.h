@@ -15,6 +15,18 @@ namespace wingman::transport {
 // Throws std::runtime_error if fork fails; a failing exec makes the child exit with 127.
 pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_file);
 
+struct SpawnOptions {
+  // setsid() in the child: its own session, hence its own scheduling group where the kernel
+  // groups by session (CONFIG_SCHED_AUTOGROUP, /proc/sys/kernel/sched_autogroup_enabled): the
+  // CPU is then shared between the groups first, and within each group between its threads.
+  bool own_session = false;
+  // prctl(PR_SET_PDEATHSIG): the signal the child gets when the parent dies (0: none), so that a
+  // child outside the parent's process group does not outlive it.
+  int parent_death_signal = 0;
+};
+pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_file,
+                   const SpawnOptions& options);
+
 struct ProcessUsage {
   double rss_mb = 0;  // VmRSS: counts every shared-library page the process touched in full
   double private_mb = 0;  // RssAnon: the process's own heap, stacks and anonymous maps

@@ -284,6 +284,11 @@ EnvScenarios::EnvScenarios(std::vector<planner::Scenario> scenarios, const EnvOp
   if (scenarios.empty()) throw std::invalid_argument("scenario set: no scenarios given");
   std::map<const planner::VoxelMap*, std::shared_ptr<const VerticalClearance>> vertical_cache;
   std::map<uint64_t, std::shared_ptr<const MasterPathField>> tube_cache;
+  struct SharedTrack {
+    const planner::Path* path = nullptr;  // in a scenario this set keeps
+    std::shared_ptr<const ArcTable> table;
+  };
+  std::map<uint64_t, SharedTrack> track_cache;
   scenarios_.reserve(scenarios.size());
   for (size_t i = 0; i < scenarios.size(); ++i) {
     auto src = std::make_shared<const planner::Scenario>(std::move(scenarios[i]));
@@ -331,10 +336,14 @@ EnvScenarios::EnvScenarios(std::vector<planner::Scenario> scenarios, const EnvOp
         fail("master " + std::to_string(m) + " speed is " + std::to_string(track.speed));
       }
       PreparedMaster pm;
-      pm.track = ArcTable(track.path, /*horizontal=*/false, kTableSpacing);
+      auto& shared = track_cache[HashMasters({&track.path}, 0, 0, 0)];
+      if (!shared.table || *shared.path != track.path) {  // (a hash collision: its own table)
+        shared = {&track.path, std::make_shared<const ArcTable>(track.path, /*horizontal=*/false, kTableSpacing)};
+      }
+      pm.track = shared.table;
       pm.speed = static_cast<float>(track.speed);
       pm.start_offset = options.master_timing == "meet"
-                            ? MeetingOffset(p.slave, pm.track, track.speed, options.speed)
+                            ? MeetingOffset(p.slave, *pm.track, track.speed, options.speed)
                             : static_cast<float>(track.start_offset);
       p.masters.push_back(std::move(pm));
       master_paths.push_back(&track.path);

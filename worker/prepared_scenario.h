@@ -112,12 +112,14 @@ class MasterPathField {
 };
 
 struct PreparedMaster {
-  ArcTable track;             // the master's path by 3D arc length
+  // The master's path by 3D arc length; shared by the scenarios of a set that fly the same path
+  // (the starts of one setup), so a worker keeps one table per master path, not per scenario.
+  std::shared_ptr<const ArcTable> track;
   float speed = 1.0f;         // cells per step
   float start_offset = 0.0f;  // arc length flown at the slave's step 0 (after master_timing)
   // Position at a slave step: before its start it waits at its first point, after its end it
   // hovers at its last.
-  Eigen::Vector3f At(int step) const { return track.At(start_offset + speed * step); }
+  Eigen::Vector3f At(int step) const { return track->At(start_offset + speed * step); }
 };
 
 struct PreparedScenario {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -165,6 +166,48 @@ TEST(RunFolder, EpisodeLinesKeepTheScenarioPaths) {
   } catch (const std::invalid_argument& err) {
     EXPECT_NE(std::string(err.what()).find("planned_path"), std::string::npos) << err.what();
   }
+}
+
+// The recorder's direct writer gives the line ToJson gives: the same keys, and every number the
+// same float once read back (it writes floats in their shortest form, ToJson as doubles).
+TEST(RunFolder, EpisodeLineIsToJsonsLine) {
+  EpisodeSummaryMessage e;
+  e.run_id = "r";
+  e.worker_id = 3;
+  e.policy_version = 1234567890123ull;
+  e.env_steps = 42;
+  e.scenario = "near-\"start\"\n";  // escaped as JSON
+  e.outcome = "collision_master";
+  e.episode_return = -100.125f;
+  e.length = 57;
+  e.min_separation = 0.1f;
+  e.path = {0.1f, 1e-7f, 3.4e38f, -2.5f, 1.0f / 3.0f, 69.999f};
+  e.planned_path = {0, 0, 1, 1, 1, 1};
+  e.master_path = {std::nanf(""), 0, 2};
+  const json fast = json::parse(EpisodeLine(e, 1765657000.123456));
+  const json slow = ToJson(e, 1765657000.123456);
+  ASSERT_EQ(fast.size(), slow.size());
+  for (const auto& [key, value] : slow.items()) {
+    ASSERT_TRUE(fast.contains(key)) << key;
+    if (value.is_array()) {
+      ASSERT_EQ(fast[key].size(), value.size()) << key;
+      for (size_t i = 0; i < value.size(); ++i) {
+        if (value[i].is_null() || std::isnan(value[i].get<double>())) {  // NaN: dumped as null
+          EXPECT_TRUE(fast[key][i].is_null()) << key << "[" << i << "]";
+        } else {
+          EXPECT_EQ(fast[key][i].get<float>(), value[i].get<float>()) << key << "[" << i << "]";
+        }
+      }
+    } else if (value.is_number_float() && key != "wall_time") {
+      EXPECT_EQ(fast[key].get<float>(), value.get<float>()) << key;
+    } else {
+      EXPECT_EQ(fast[key], value) << key;
+    }
+  }
+  e.master_path = {1, 0, 2};  // (a null in a path makes the reader reject the line)
+  const auto back = EpisodeFromJson(json::parse(EpisodeLine(e, 5.0)), "r");
+  EXPECT_EQ(back.scenario, e.scenario);
+  EXPECT_EQ(back.path, e.path);
 }
 
 TEST(RunFolder, FindsRunFoldersUnderAParent) {

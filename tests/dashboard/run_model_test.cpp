@@ -63,6 +63,34 @@ TEST(RunModel, RollingMeanStdAndRatesCoverTheLastWindowOnly) {
   EXPECT_DOUBLE_EQ(m.series().at({"rate_goal", kNoWorker}).back().value, 0.5);
 }
 
+// episode_point_period_s: one point per period of wall time, holding the mean return and length
+// and the smallest separation of the episodes since the last point; the rolling statistics and
+// the outcome counts still see every episode.
+TEST(RunModel, EpisodeCurvesGetOnePointPerPeriod) {
+  ModelOptions o;
+  o.window = 100;
+  o.episode_point_period_s = 1.0;
+  RunModel m("r", o);
+  auto episode = [](float ret, float sep, uint32_t length) {
+    EpisodeSummaryMessage e = Episode(0, "goal", ret, 1);
+    e.min_separation = sep;
+    e.length = length;
+    return e;
+  };
+  EXPECT_EQ(m.OnEpisode(episode(1, 5, 10), 0.0).size(), 9u);  // the first point at once
+  EXPECT_TRUE(m.OnEpisode(episode(2, 3, 20), 0.3).empty());
+  EXPECT_TRUE(m.OnEpisode(episode(3, 4, 30), 0.9).empty());
+  EXPECT_EQ(m.OnEpisode(episode(7, 6, 50), 1.2).size(), 9u);  // 2, 3, 7 since the last point
+  const auto& ret = m.series().at({"episode_return", kNoWorker});
+  ASSERT_EQ(ret.size(), 2u);
+  EXPECT_DOUBLE_EQ(ret[0].value, 1.0);
+  EXPECT_DOUBLE_EQ(ret[1].value, 4.0);
+  EXPECT_DOUBLE_EQ(m.series().at({"episode_length", kNoWorker})[1].value, 100.0 / 3.0);
+  EXPECT_DOUBLE_EQ(m.series().at({"min_separation", kNoWorker})[1].value, 3.0);
+  EXPECT_DOUBLE_EQ(m.series().at({"return_mean", kNoWorker})[1].value, 13.0 / 4.0);
+  EXPECT_EQ(m.episodes(), 4u);
+}
+
 TEST(RunModel, RecentEpisodesKeepTheNewestPaths) {
   ModelOptions o;
   o.recent_episodes = 2;
