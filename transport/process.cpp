@@ -25,9 +25,9 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed for " + argv[0]);
-  const pid_t parent = ::getpid();
   if (pid == 0) {
     // Child: default signal dispositions, a member of the parent's process group unless it asked
     // for its own session.
