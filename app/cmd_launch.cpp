@@ -206,12 +206,16 @@ void StopProcesses(std::map<pid_t, std::string>& live, double grace_s) {
   for (auto& [pid, role] : live) ::kill(pid, SIGTERM);
   const auto t0 = Clock::now();
   while (!live.empty() && Since(t0) < grace_s) {
-    int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
-    if (pid > 0)
-      live.erase(pid);
-    else
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    // Each of these pids (not waitpid(-1): that could reap another child and miss these).
+    for (auto it = live.begin(); it != live.end();) {
+      const pid_t r = ::waitpid(it->first, nullptr, WNOHANG);
+      if (r == it->first || (r < 0 && errno == ECHILD)) {
+        it = live.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    if (!live.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   for (auto& [pid, role] : live) {
     spdlog::warn("{} (pid {}) did not stop within {:.0f} s: killed", role, pid, grace_s);
@@ -298,7 +302,7 @@ int RunLaunch(const LaunchArgs& args) {
   auto spawn_learner = [&](bool resume) {
     return transport::SpawnProcess(
         Concat(Concat({self, "learner", resume ? "--resume" : "--run-dir", dir.root().string(),
-                       "--run-id", run_id, "--config", config_file},
+                       "--run-id", run_id, "--config", config_file, "--linger-s", "120"},
                       role_args("learner")),
                participant_ids.Next()),
         (dir.logs_dir() / "learner.log").string(),
@@ -313,7 +317,18 @@ int RunLaunch(const LaunchArgs& args) {
   int learner_status = -1;
   Progress progress;
   auto last_display = Clock::now();
+  // The learner is done when it has written learner.json (it then waits, --linger-s, for the
+  // workers to stop first: see LingerUntilStopped). A file from an earlier incarnation of the run
+  // (--resume) is older than this launch.
+  const fs::path result_file = dir.root() / "learner.json";
+  const auto launched = fs::file_time_type::clock::now();
+  auto learner_done = [&] {
+    std::error_code ec;
+    const auto t = fs::last_write_time(result_file, ec);
+    return !ec && t >= launched;
+  };
   while (!g_stop) {
+    if (learner_done()) break;
     int status = 0;
     const pid_t pid = ::waitpid(-1, &status, WNOHANG);
     if (pid == learner) {
@@ -379,13 +394,15 @@ int RunLaunch(const LaunchArgs& args) {
   }
   std::fprintf(stderr, "\n");
   if (g_stop) spdlog::info("stopping (signal): the learner finishes with a final evaluation");
-  // The learner first (it writes its final checkpoint, evaluation and learner.json), then workers.
+  // The workers first, while the learner's readers are still there (Fast DDS 2.9.1 can deadlock a
+  // writer whose reader leaves mid-write), then the learner: done, it is waiting for SIGTERM;
+  // stopped by a signal, it makes its final checkpoint and evaluation now.
+  if (learner_status < 0) live.erase(learner);
+  StopProcesses(live, 10);
   if (learner_status < 0) {
     std::map<pid_t, std::string> l = {{learner, "learner"}};
-    live.erase(learner);
     StopProcesses(l, 600);  // the final held-out evaluation may take a while
   }
-  StopProcesses(live, 10);
   StopOne(dashboard.pid, "the dashboard", 10);
   const int cleaned = transport::CleanDdsSharedMemory();
 

@@ -143,6 +143,7 @@ struct LearnerArgs {
   std::string run_dir;
   std::string run_id;
   std::string resume;  // run folder to continue
+  double linger_s = 0;  // after the result: keep the participant until SIGTERM or this long
 };
 
 void LogProgress(const nlohmann::json& rec) {
@@ -267,7 +268,8 @@ int RunLearner(const LearnerArgs& args) {
   ::signal(SIGINT, OnSignal);
   ::signal(SIGTERM, OnSignal);
   if (IsOnPolicyAlgo(config.train.algo)) {  // A3C / A2C / PPO: app/distributed_on_policy.h
-    return RunOnPolicyLearnerProcess(config, dir, args.run_id, metrics, LogProgress, g_stop);
+    return RunOnPolicyLearnerProcess(config, dir, args.run_id, metrics, LogProgress, g_stop,
+                                     args.linger_s);
   }
 
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
@@ -337,6 +339,7 @@ int RunLearner(const LearnerArgs& args) {
   spdlog::info("learner done ({}): {} env steps, {} updates in {:.1f} s; held-out success {:.3f}",
                r.stop_reason, r.env_steps, r.updates, r.wall_s,
                r.final_eval.value("success_rate", 0.0));
+  LingerUntilStopped(args.linger_s, g_stop);
   return kExitOk;
 }
 
@@ -352,6 +355,10 @@ CommandRun Setup(CLI::App& cmd) {
                  "continue the run in this folder from its newest training-state checkpoint "
                  "(config: its config.yaml unless --config)")
       ->check(CLI::ExistingDirectory);
+  cmd.add_option("--linger-s", args->linger_s,
+                 "after writing learner.json, keep the DDS participant until SIGTERM or this many "
+                 "seconds (wingman launch: the workers stop first)")
+      ->check(CLI::Range(0.0, 3600.0));
   return [args] { return RunLearner(*args); };
 }
 

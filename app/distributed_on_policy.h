@@ -297,7 +297,7 @@ class OnPolicySegmentTrainer final : public transport::SegmentTrainer {
 inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
                                      const std::string& run_id, JsonlWriter& metrics,
                                      const std::function<void(const nlohmann::json&)>& log,
-                                     const std::atomic<bool>& stop) {
+                                     const std::atomic<bool>& stop, double linger_s = 0) {
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
   auto eval_set = MakeEvalScenarioSet(library, config);
   const int eval_envs = static_cast<int>(std::min<int64_t>(config.eval.envs, config.eval.episodes));
@@ -348,6 +348,7 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
                "{:.2f}) in {:.1f} s; held-out success {:.3f}",
                r.stop_reason, r.env_steps, r.updates, sr.segments, sr.stale, sr.mean_lag,
                r.wall_s, r.final_eval.value("success_rate", 0.0));
+  LingerUntilStopped(linger_s, stop);
   return 0;
 }
 

@@ -7,9 +7,12 @@
 
 #include <malloc.h>
 
+#include <atomic>
+#include <chrono>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "app/app_config.h"
@@ -110,6 +113,18 @@ inline std::shared_ptr<const worker::EnvScenarios> MakeEvalScenarioSet(planner::
     throw ConfigError("the scenario set '" + config.eval.set + "' is empty (see the scenarios section)");
   }
   return worker::MakeEnvScenarios(planner::EvenlySpread(scenarios, config.eval.episodes), config.env);
+}
+
+// A learner process that has written its result keeps its DDS participant until `stop` (SIGTERM:
+// `wingman launch` stops the workers first) or `seconds` pass. Fast DDS 2.9.1 can deadlock a
+// worker whose reliable writer is blocked on a full history when the learner's reader leaves
+// (StatefulWriter::matched_reader_remove against DataWriterImpl::write, a lock-order inversion
+// fixed upstream later), so the learner leaves last.
+inline void LingerUntilStopped(double seconds, const std::atomic<bool>& stop) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!stop.load(std::memory_order_relaxed) && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
 }
 
 inline learner::DqnTrainConfig DqnTrainConfigOf(const AppConfig& config) {

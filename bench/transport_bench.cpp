@@ -47,6 +47,7 @@ struct Args {
   std::vector<int> workers = {1, 2, 4, 8, 16, 32};
   int transport_only_workers = 8;
   int envs_per_worker = 16;
+  int batch_transitions = 0;  // transport-only: transitions per DDS sample (0: the default)
   bool scaling = true;
   bool transport_only = true;
 };
@@ -79,6 +80,8 @@ Args ParseArgs(int argc, char** argv) {
       a.transport_only_workers = std::stoi(next());
     else if (s == "--envs-per-worker")
       a.envs_per_worker = std::stoi(next());
+    else if (s == "--batch-transitions")
+      a.batch_transitions = std::stoi(next());
     else if (s == "--only-transport")
       a.scaling = false;
     else if (s == "--only-scaling")
@@ -161,6 +164,7 @@ double Rate(const std::vector<Sample>& samples, double from, uint64_t Sample::*f
 json RunTransportOnly(const Args& args, int workers, uint32_t domain) {
   TransportOptions t;
   t.domain_id = domain;
+  if (args.batch_transitions > 0) t.batch_transitions = static_cast<uint32_t>(args.batch_transitions);
   const std::string run_id =
       "bench-transport-" + std::to_string(workers) + "-" + std::to_string(::getpid());
   std::vector<pid_t> pids;
@@ -208,6 +212,7 @@ json RunTransportOnly(const Args& args, int workers, uint32_t domain) {
   }
   const double rate = Rate(samples, args.warmup, &Sample::env_steps);
   json out = {{"workers", workers},
+              {"batch_transitions", t.batch_transitions},
               {"transitions_per_s", rate},
               {"env_steps_per_s", rate},
               {"lost", inbox["lost_batches"]},

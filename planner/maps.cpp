@@ -325,15 +325,45 @@ VoxelMap LoadBoxesFile(const std::string& path) {
 // OctoMap's reader recurses once per tree level as the file's child bits say, unbounded: a hostile
 // .bt file overflows the stack (found by tests/fuzz/map_fuzz.cpp). Walks the node stream first,
 // without recursion, and refuses a tree deeper than OctoMap's 16 levels or a truncated stream.
+// The header is read as OctoMap 1.9's AbstractOcTree::readHeader reads it, token by token, so that
+// the walk starts where OctoMap's reader will: after the first line, a "data" token ends the
+// header (the rest of its line is skipped); a token starting with '#', or an unknown one, skips
+// the rest of its line; "id", "res" and "size" take one more token. (An earlier version looked
+// for a line that is exactly "data": a file with "data ..." on a line and a bare "data" line
+// later had its later part checked while OctoMap read the earlier one; found by the fuzzer.)
 void CheckOctomapDepth(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line == "data" || line == "data\r") break;
+  std::getline(in, line);  // the file header, checked by the caller
+  auto skip_line = [&in] {
+    char c;
+    do {
+      c = static_cast<char>(in.get());
+    } while (in.good() && c != '\n');
+  };
+  bool header_read = false;
+  std::string token;
+  while (in.good() && !header_read) {
+    in >> token;
+    if (token == "data") {
+      header_read = true;
+      skip_line();
+    } else if (token.compare(0, 1, "#") == 0) {
+      skip_line();
+    } else if (token == "id") {
+      std::string id;
+      in >> id;
+    } else if (token == "res") {
+      double res;
+      in >> res;
+    } else if (token == "size") {
+      unsigned size;
+      in >> size;
+    } else {
+      skip_line();
+    }
   }
-  if (!in) throw MapError(path + ": no 'data' line: the OctoMap header is truncated");
+  if (!header_read || !in) throw MapError(path + ": no 'data' line: the OctoMap header is truncated or malformed");
   constexpr int kMaxDepth = 16;
   std::vector<int> pending = {0};  // depths of the nodes still to read (depth-first)
   int64_t nodes = 0;

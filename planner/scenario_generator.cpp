@@ -186,7 +186,8 @@ std::vector<Scenario> Generate(MapContext& ctx, ConflictPlace place, int count, 
                             std::to_string(count) + " " + ToString(place) + " starts found on the " +
                             std::to_string(only_setups->size()) +
                             " training setups (" + std::to_string(kEmptyPasses) +
-                            " passes over them in a row found no new start)");
+                            " passes over them in a row found no new start; raise scenarios.train_per_place or lower "
+                            "scenarios.held_out)");
       }
       if (made_in_pass > 0) empty_passes = 0;
       made_in_pass = 0;
