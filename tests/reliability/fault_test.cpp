@@ -158,10 +158,16 @@ TEST(Faults, WorkersKilledAtRandomAreRestartedAndTrainingGoesOn) {
   fs::remove_all(dir);
 }
 
-// Every state checkpoint in the folder reads back whole (none torn, none unreadable).
+// Every state checkpoint in the folder reads back whole (none torn, none unreadable). The learner
+// may be running and rotating them (checkpoint.keep): a file it removed between the listing and
+// the read is gone, not torn.
 void ExpectAllCheckpointsWhole(const fs::path& checkpoints) {
   for (const fs::path& f : learner::ListStateCheckpoints(checkpoints)) {
-    EXPECT_NO_THROW(learner::StateFile::Read(f)) << f;
+    try {
+      learner::StateFile::Read(f);
+    } catch (const std::exception& e) {
+      if (fs::exists(f)) ADD_FAILURE() << f << ": " << e.what();
+    }
   }
 }
 
@@ -279,16 +285,18 @@ TEST(Faults, StoppedRunResumesWhereItStopped) {
   EXPECT_EQ(r["updates"], first["updates"]);  // the stop wrote a checkpoint at its last update
   EXPECT_EQ(r["env_steps"], first["env_steps"]);
   EXPECT_EQ(r["episodes"], first["episodes"]);
-  // One curve: every counter and the clock are monotone across the resume.
+  // One curve: every counter and the clock are monotone across the resume (equal is fine: a
+  // learner waiting for its workers writes records with no new step, update or version).
   uint64_t steps = 0, updates = 0, version = 0;
   double wall = 0;
   for (const json& j : Records(run / "metrics.jsonl", "learner")) {
     EXPECT_GE(j["env_steps"].get<uint64_t>(), steps) << j.dump();
     EXPECT_GE(j["updates"].get<uint64_t>(), updates) << j.dump();
-    EXPECT_GT(j["version"].get<uint64_t>(), version) << j.dump();
+    EXPECT_GE(j["version"].get<uint64_t>(), version) << j.dump();
     EXPECT_GE(j["wall_s"].get<double>(), wall) << j.dump();
     steps = j["env_steps"], updates = j["updates"], version = j["version"], wall = j["wall_s"];
   }
+  EXPECT_GT(version, first["version"].get<uint64_t>());  // the resumed learner published more
   EXPECT_GE(s2["env_steps"].get<uint64_t>(), 60000u);
   EXPECT_GT(s2["updates"].get<uint64_t>(), first["updates"].get<uint64_t>());
   std::printf("first: %s\nresumed: %s\n", s1.dump().c_str(), s2.dump().c_str());
