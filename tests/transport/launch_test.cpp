@@ -199,6 +199,10 @@ TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
   // line yet in a run this short: it attaches as a separate process).
   const std::regex done(
       R"(worker (\d+) done: .* (\d+) weights loaded \((\d+) rejected\), policy version (\d+))");
+  // A worker still starting when the learner reaches the budget steps nothing and loads nothing
+  // (the learner is fast in its own session: one worker alone may bring the 60k steps); every
+  // worker must reject nothing, and the run must have had a worker acting with loaded weights.
+  int loaded_workers = 0;
   for (int id = 0; id < 2; ++id) {
     std::ifstream log(dir / "run" / "logs" / ("worker-" + std::to_string(id) + ".log"));
     std::smatch m;
@@ -206,13 +210,13 @@ TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
     for (std::string line; std::getline(log, line);) {
       if (std::regex_search(line, m, done)) {
         found = true;
-        EXPECT_GT(std::stoull(m[2].str()), 0u) << line;  // weights loaded
         EXPECT_EQ(std::stoull(m[3].str()), 0u) << line;  // rejected
-        EXPECT_GT(std::stoull(m[4].str()), 0u) << line;  // policy version
+        if (std::stoull(m[2].str()) > 0 && std::stoull(m[4].str()) > 0) ++loaded_workers;
       }
     }
     EXPECT_TRUE(found) << "no 'worker " << id << " done' line in its log";
   }
+  EXPECT_GE(loaded_workers, 1) << "no worker loaded the dueling weights";
   fs::remove_all(dir);
 }
 
