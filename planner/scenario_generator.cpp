@@ -156,11 +156,12 @@ bool MakeSetup(MapContext& ctx, const ScenarioOptions& o, ConflictPlace place, R
   return false;
 }
 
+constexpr int kEmptyPasses = 5;  // passes over the given setups without a new start before giving up
+
 // `only_setups` (may be null or empty: then setups 0, 1, 2, ... are drawn until `count` starts
 // are found) restricts the setups to the given indices, visited in turn and again (a new start
 // stream on every pass) until `count` starts are found; `setups_used` (may be null) receives the
 // indices of the setups that gave at least one start, in order.
-constexpr int kEmptyPasses = 5;  // passes over the given setups without a new start before giving up
 
 std::vector<Scenario> Generate(MapContext& ctx, ConflictPlace place, int count, const ScenarioOptions& o,
                                uint64_t seed, ScenarioSet set,
@@ -260,11 +261,11 @@ std::vector<Scenario> Generate(MapContext& ctx, ConflictPlace place, int count, 
       used.insert({cell, goal_cell});
       ++made;
     }
-    // Twenty setups in a row without a start mean the place cannot be filled here; failures
-    // spread over a long set (1000 held-out starts need dozens of setups) do not.
     if (made > 0 && setups_used) setups_used->push_back(setup_index);
     made_in_pass += made;
-    if (cycle) continue;
+    if (cycle) continue;  // (the passes are counted above)
+    // Twenty setups in a row without a start mean the place cannot be filled here; failures
+    // spread over a long set (1000 held-out starts need dozens of setups) do not.
     if (made > 0) {
       failed_setups = 0;
     } else if (++failed_setups > 20) {
