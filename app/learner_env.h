@@ -74,16 +74,22 @@ inline planner::ScenarioSet ParseScenarioSet(const std::string& name) {
   throw ConfigError("scenario set '" + name + "': use train, held_out or held_out_maps");
 }
 
-// The prepared scenarios of one set of the config's scenario library; throws ConfigError when the
-// set is empty (e.g. scenarios.held_out = 0).
-inline std::shared_ptr<const worker::EnvScenarios> MakeScenarioSet(planner::ScenarioLibrary& library,
-                                                                   const AppConfig& config,
-                                                                   const std::string& set) {
+// One set of the library (train, held_out, held_out_maps); throws ConfigError when it is empty
+// (e.g. scenarios.held_out = 0).
+inline const std::vector<planner::Scenario>& NonEmptySet(planner::ScenarioLibrary& library,
+                                                         const std::string& set) {
   const std::vector<planner::Scenario>& scenarios = library.Get(ParseScenarioSet(set));
   if (scenarios.empty()) {
     throw ConfigError("the scenario set '" + set + "' is empty (see the scenarios section)");
   }
-  return worker::MakeEnvScenarios(scenarios, config.env);
+  return scenarios;
+}
+
+// The prepared scenarios of one set of the config's scenario library (NonEmptySet).
+inline std::shared_ptr<const worker::EnvScenarios> MakeScenarioSet(planner::ScenarioLibrary& library,
+                                                                   const AppConfig& config,
+                                                                   const std::string& set) {
+  return worker::MakeEnvScenarios(NonEmptySet(library, set), config.env);
 }
 
 // A worker's training scenarios, planned by a library that is gone when this returns: the
@@ -94,8 +100,7 @@ inline std::shared_ptr<const worker::EnvScenarios> PlanTrainingSet(const AppConf
   std::shared_ptr<const worker::EnvScenarios> set;
   {
     planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-    std::vector<planner::Scenario> scenarios = library.Train();
-    if (scenarios.empty()) throw ConfigError("the scenario set 'train' is empty (see the scenarios section)");
+    std::vector<planner::Scenario> scenarios = NonEmptySet(library, "train");
     for (auto& s : scenarios) s.slave_raw_path = {};  // only plots (wingman plan, reports) draw it
     set = worker::MakeEnvScenarios(std::move(scenarios), config.env);
   }
@@ -108,11 +113,8 @@ inline std::shared_ptr<const worker::EnvScenarios> PlanTrainingSet(const AppConf
 // covers every conflict place instead of the set's first place only.
 inline std::shared_ptr<const worker::EnvScenarios> MakeEvalScenarioSet(planner::ScenarioLibrary& library,
                                                                        const AppConfig& config) {
-  const std::vector<planner::Scenario>& scenarios = library.Get(ParseScenarioSet(config.eval.set));
-  if (scenarios.empty()) {
-    throw ConfigError("the scenario set '" + config.eval.set + "' is empty (see the scenarios section)");
-  }
-  return worker::MakeEnvScenarios(planner::EvenlySpread(scenarios, config.eval.episodes), config.env);
+  return worker::MakeEnvScenarios(
+      planner::EvenlySpread(NonEmptySet(library, config.eval.set), config.eval.episodes), config.env);
 }
 
 // A learner process that has written its result keeps its DDS participant until `stop` (SIGTERM:
