@@ -18,6 +18,7 @@
 #include "app/command.h"
 #include "app/distributed_on_policy.h"
 #include "app/learner_env.h"
+#include "app/learner_resume.h"
 #include "common/run_dir.h"
 #include "learner/learner_state.h"
 #include "learner/nn/checkpoint.h"
@@ -164,80 +165,6 @@ void LogProgress(const nlohmann::json& rec) {
       inbox["rejected_total"].get<uint64_t>());
 }
 
-// The counters of a state checkpoint's "meta" section; throws ConfigError naming the file.
-nlohmann::json ReadStateMeta(const learner::StateFile& file) {
-  try {
-    nlohmann::json meta = nlohmann::json::parse(file.Get("meta"));
-    for (const char* key : {"env_steps", "updates", "version", "episodes", "received"}) {
-      if (!meta.at(key).is_number_unsigned()) throw std::invalid_argument(key);
-    }
-    if (!meta.at("wall_s").is_number() || !meta.at("run_id").is_string())
-      throw std::invalid_argument("wall_s/run_id");
-    return meta;
-  } catch (const std::exception& e) {
-    throw ConfigError("checkpoint '" + file.source() + "': bad 'meta' section (" + e.what() + ")");
-  }
-}
-
-struct Resumed {
-  transport::LearnerCounters counters;
-  nlohmann::json record;  // the "resume" record of metrics.jsonl
-};
-
-// Finds the newest readable state checkpoint of the run, restores the trainer from it and returns
-// the counters to continue from (all zero, with a warning, when the run has none yet).
-Resumed ResumeTrainer(const RunDir& dir, const AppConfig& config, std::string* run_id,
-                      DqnTrainer* trainer) {
-  Resumed out;
-  const int stale = learner::RemoveStaleTemporaries(dir.checkpoints_dir());
-  std::vector<std::string> skipped;
-  auto found = learner::FindLatestState(dir.checkpoints_dir(), &skipped);
-  for (const std::string& why : skipped) spdlog::warn("resume: skipped {}", why);
-  out.record = {{"type", "resume"}, {"stale_temporaries", stale}, {"skipped", skipped}};
-  if (!found) {
-    if (!skipped.empty()) {
-      throw ConfigError("--resume " + dir.root().string() +
-                        ": no readable training-state checkpoint (" + skipped.front() + ")");
-    }
-    spdlog::warn("resume: {} has no training-state checkpoint yet: starting from the beginning",
-                 dir.checkpoints_dir().string());
-    out.record["checkpoint"] = nullptr;
-    return out;
-  }
-  const nlohmann::json meta = ReadStateMeta(found->file);
-  if (run_id->empty()) *run_id = meta["run_id"].get<std::string>();
-  if (*run_id != meta["run_id"].get<std::string>()) {
-    throw ConfigError("--run-id " + *run_id + ": checkpoint '" + found->path.string() +
-                      "' belongs to run " + meta["run_id"].get<std::string>());
-  }
-  bool replay = false;
-  try {
-    replay = trainer->RestoreState(found->file, meta);
-  } catch (const learner::nn::CheckpointError& e) {
-    throw ConfigError(e.what());
-  }
-  auto& c = out.counters;
-  c.env_steps = meta["env_steps"], c.updates = meta["updates"], c.episodes = meta["episodes"];
-  c.wall_s = meta["wall_s"];
-  // Workers may hold versions published after this checkpoint (at most one state interval's
-  // worth): continue above them, so that they take the resumed learner's weights at once.
-  const uint64_t every = config.checkpoint.every_updates > 0
-                             ? static_cast<uint64_t>(config.checkpoint.every_updates)
-                             : c.updates;
-  c.version = meta["version"].get<uint64_t>() + every / config.launch.weights_every + 2;
-  out.record.update({{"checkpoint", found->path.string()},
-                     {"env_steps", c.env_steps},
-                     {"updates", c.updates},
-                     {"episodes", c.episodes},
-                     {"wall_s", c.wall_s},
-                     {"version", c.version},
-                     {"replay_restored", replay}});
-  spdlog::info("resumed from {}: {} env steps, {} updates, {} episodes, replay {}",
-               found->path.string(), c.env_steps, c.updates, c.episodes,
-               replay ? "restored" : "refilled from the workers");
-  return out;
-}
-
 int RunLearner(const LearnerArgs& args) {
   std::vector<std::string> extra;
   if (!args.algo.empty()) extra.push_back("train.algo=" + args.algo);
@@ -268,8 +195,8 @@ int RunLearner(const LearnerArgs& args) {
   ::signal(SIGINT, OnSignal);
   ::signal(SIGTERM, OnSignal);
   if (IsOnPolicyAlgo(config.train.algo)) {  // A3C / A2C / PPO: app/distributed_on_policy.h
-    return RunOnPolicyLearnerProcess(config, dir, args.run_id, metrics, LogProgress, g_stop,
-                                     args.linger_s);
+    return RunOnPolicyLearnerProcess(config, dir, args.run_id, !args.resume.empty(), metrics,
+                                     LogProgress, g_stop, args.linger_s);
   }
 
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
@@ -282,7 +209,9 @@ int RunLearner(const LearnerArgs& args) {
   std::string run_id = args.run_id;
   Resumed resumed;
   if (!args.resume.empty()) {
-    resumed = ResumeTrainer(dir, config, &run_id, &trainer);
+    resumed = ResumeTrainer(dir, config, config.launch.weights_every, &run_id,
+                            [&](const learner::StateFile& f, const nlohmann::json& meta,
+                                uint64_t) { return trainer.RestoreState(f, meta); });
     metrics.Write(resumed.record);
   }
   learner::nn::QNetwork eval_net(trainer.spec());  // not `spec`: dueling has its own head
@@ -318,6 +247,7 @@ int RunLearner(const LearnerArgs& args) {
           : 0;
   o.resume = resumed.counters;
   o.state_every = static_cast<uint64_t>(config.checkpoint.every_updates);
+  o.state_every_s = config.checkpoint.every_s;
   o.save_state = [&](const transport::LearnerCounters& c) {
     learner::WriteStateCheckpoint(dir.checkpoints_dir(), c.updates, trainer.SaveState(c, run_id),
                                   config.checkpoint.keep);

@@ -9,9 +9,9 @@
 //   a2c: the learner gathers one segment of the current version from each of the launch.workers
 //        workers, concatenates them along the environment axis and applies one synchronous
 //        A3cLearner::Update (lag 0);
-//   ppo: ppo.segments_per_update segments of the current version form the batch
-//        (PpoLearner::Add counts the stale ones); each worker acts
-//        ceil(segments_per_update / launch.workers) segments per version, then waits.
+//   ppo: each worker acts ceil(ppo.segments_per_update / launch.workers) segments per version,
+//        then waits; all of them, of the current version, form the batch (PpoOverWorkers;
+//        PpoLearner::Add counts the stale ones).
 #pragma once
 
 #include <algorithm>
@@ -22,8 +22,10 @@
 
 #include "app/app_config.h"
 #include "app/learner_env.h"
+#include "app/learner_resume.h"
 #include "app/train_on_policy.h"
 #include "learner/a3c.h"
+#include "learner/learner_state.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/ppo.h"
 #include "learner/rollout.h"
@@ -42,6 +44,16 @@ inline uint32_t SegmentsPerVersion(const AppConfig& config) {
     return (static_cast<uint32_t>(config.ppo.segments_per_update) + n - 1) / n;
   }
   return 0;
+}
+
+// PPO over W workers: each acts SegmentsPerVersion segments of a version, so the batch is all of
+// them, W * ceil(ppo.segments_per_update / W) (ppo.segments_per_update when W divides it). A
+// batch of exactly segments_per_update would leave the rest of every round acted and unused.
+inline learner::PpoOptions PpoOverWorkers(const AppConfig& config) {
+  learner::PpoOptions o = config.ppo;
+  o.segments_per_update =
+      static_cast<int>(SegmentsPerVersion(config) * std::max<uint32_t>(1, config.launch.workers));
+  return o;
 }
 
 inline int RolloutStepsOf(const AppConfig& config) {
@@ -167,13 +179,16 @@ class OnPolicySegmentTrainer final : public transport::SegmentTrainer {
   OnPolicySegmentTrainer(const AppConfig& config, const learner::nn::ActorCriticSpec& spec)
       : config_(config), algo_(config.train.algo), gather_(std::max<uint32_t>(1, config.launch.workers)) {
     if (algo_ == "ppo") {
-      ppo_ = std::make_unique<learner::PpoLearner>(config.ppo, spec, config.seed);
+      ppo_ = std::make_unique<learner::PpoLearner>(PpoOverWorkers(config), spec, config.seed);
     } else {
       a3c_ = std::make_unique<learner::A3cLearner>(config.a3c, spec, config.seed);
     }
   }
 
   transport::SegmentUse Consume(const RolloutSegment& wire) override {
+    // Acted with the weights of the learner's life before a resume: their version numbers are
+    // not this learner's, so none is used (counted as stale).
+    if (wire.policy_version < first_version_) return transport::SegmentUse::kStale;
     RolloutSegment seg = wire;
     seg.policy_version = wire.policy_version > 0 ? wire.policy_version - 1 : 0;
     if (!learner::CheckSegment(seg, net().spec()).empty()) {
@@ -254,6 +269,51 @@ class OnPolicySegmentTrainer final : public transport::SegmentTrainer {
     return file.string();
   }
 
+  // The full training state (learner/learner_state.h) with the service's counters (and the run
+  // id) in section "meta", as the DQN learner writes it. A2C's and PPO's partial batch is not
+  // saved: a resumed learner gathers a new one.
+  learner::StateFile SaveState(const transport::LearnerCounters& c, const std::string& run_id) {
+    learner::StateFile file;
+    file.Put("meta", nlohmann::json{{"run_id", run_id},
+                                    {"algo", algo_},
+                                    {"env_steps", c.env_steps},
+                                    {"updates", c.updates},
+                                    {"version", c.version},
+                                    {"episodes", c.episodes},
+                                    {"wall_s", c.wall_s},
+                                    {"received", c.env_steps},
+                                    {"seed", config_.seed},
+                                    {"rejected_segments", rejected_}}
+                         .dump());
+    if (ppo_) {
+      learner::PutPpoLearner(*ppo_, &file);
+    } else {
+      learner::PutA3cLearner(*a3c_, &file);
+    }
+    return file;
+  }
+  // Restores what SaveState wrote and continues at wire version `version` (above every version
+  // the workers may hold, so that they take the resumed weights at once). Returns false: there
+  // is no replay buffer to restore.
+  bool RestoreState(const learner::StateFile& file, const nlohmann::json& meta, uint64_t version) {
+    if (meta.value("algo", "") != algo_) {
+      throw learner::nn::CheckpointError("checkpoint '" + file.source() + "' is of algorithm '" +
+                                         meta.value("algo", "") + "', this run trains '" + algo_ +
+                                         "'");
+    }
+    if (ppo_) {
+      learner::RestorePpoLearner(file, ppo_.get());
+      ppo_->SetCounters(version - 1, ppo_->stale(), ppo_->rejected(), ppo_->max_stale_lag());
+    } else {
+      learner::RestoreA3cLearner(file, a3c_.get());
+      a3c_->SetCounters(version - 1, a3c_->rejected());
+    }
+    rejected_ = meta.value("rejected_segments", uint64_t{0});
+    first_version_ = version;
+    pending_.clear();
+    return false;
+  }
+
  private:
   struct Window {
     int n = 0;
@@ -288,6 +348,7 @@ class OnPolicySegmentTrainer final : public transport::SegmentTrainer {
   std::unique_ptr<learner::A3cLearner> a3c_;
   std::vector<RolloutSegment> pending_;  // a2c: the current version's segments
   uint64_t rejected_ = 0;
+  uint64_t first_version_ = 0;  // wire version this learner (or its resumed life) started at
   Window window_;
 };
 
@@ -295,7 +356,7 @@ class OnPolicySegmentTrainer final : public transport::SegmentTrainer {
 // prepared): trains from the workers' segments, evaluates the greedy policy on the held-out
 // starts, writes learner.json as the DQN learner does (plus "segments").
 inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
-                                     const std::string& run_id, JsonlWriter& metrics,
+                                     std::string run_id, bool resume, JsonlWriter& metrics,
                                      const std::function<void(const nlohmann::json&)>& log,
                                      const std::atomic<bool>& stop, double linger_s = 0) {
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
@@ -305,6 +366,13 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
   const learner::nn::ActorCriticSpec spec = learner::OnPolicySpec(
       OnPolicyConfigOf(config), eval_set->obs_dim(), worker::kNumActions);
   OnPolicySegmentTrainer trainer(config, spec);
+  Resumed resumed;
+  if (resume) {  // every update publishes a version
+    resumed = ResumeTrainer(dir, config, 1, &run_id,
+                            [&](const learner::StateFile& f, const nlohmann::json& meta,
+                                uint64_t version) { return trainer.RestoreState(f, meta, version); });
+    metrics.Write(resumed.record);
+  }
   learner::nn::ActorCritic eval_net(spec);
   transport::Evaluator evaluate = [&](const std::vector<float>& params) {
     eval_net.SetParameters(params);
@@ -328,6 +396,13 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
   o.eval_period_s = config.launch.eval_period_s;
   o.target_success = config.launch.target_success;
   o.checkpoint_dir = dir.checkpoints_dir().string();
+  o.resume = resumed.counters;
+  o.state_every = static_cast<uint64_t>(config.checkpoint.every_updates);
+  o.state_every_s = config.checkpoint.every_s;
+  o.save_state = [&](const transport::LearnerCounters& c) {
+    learner::WriteStateCheckpoint(dir.checkpoints_dir(), c.updates, trainer.SaveState(c, run_id),
+                                  config.checkpoint.keep);
+  };
   const transport::SegmentServiceResult sr = transport::RunSegmentLearnerService(
       o, &trainer, *transport, evaluate,
       [&](const nlohmann::json& rec) {

@@ -99,6 +99,10 @@ class A3cLearner {
   nn::ActorCritic& network() { return net_; }
   const nn::ActorCritic& network() const { return net_; }
   const A3cOptions& options() const { return options_; }
+  // For training-state checkpoints (learner/learner_state.h).
+  const nn::Optimizer& optimizer() const { return optimizer_; }
+  nn::Optimizer& mutable_optimizer() { return optimizer_; }
+  void SetCounters(uint64_t version, uint64_t rejected) { version_ = version, rejected_ = rejected; }
 
  private:
   A3cOptions options_;

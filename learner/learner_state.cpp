@@ -196,12 +196,9 @@ StateFile StateFile::Read(const fs::path& path) {
   return Decode(buffer.str(), path.string());
 }
 
-void PutQLearner(const QLearner& learner, StateFile* file) {
-  const nn::Optimizer& opt = learner.optimizer();
-  file->Put("learner.architecture", learner.online().spec().ToString());
-  file->Put("learner.name", learner.name());
-  file->Put("online", Floats(learner.online().parameters()));
-  file->Put("target", Floats(learner.target().parameters()));
+namespace {
+
+void PutOptimizer(const nn::Optimizer& opt, StateFile* file) {
   std::string o;
   PutLe<int64_t>(o, opt.steps());
   PutLe<uint64_t>(o, opt.first_moment().size());
@@ -209,46 +206,116 @@ void PutQLearner(const QLearner& learner, StateFile* file) {
   PutLe<uint64_t>(o, opt.second_moment().size());
   PutFloats(o, opt.second_moment());
   file->Put("optimizer", std::move(o));
-  std::string c;
-  PutLe<uint64_t>(c, learner.updates());
-  PutLe<uint64_t>(c, learner.rejected_batches());
-  file->Put("learner.counters", std::move(c));
 }
 
-void RestoreQLearner(const StateFile& file, QLearner* learner) {
-  const std::string expected = learner->online().spec().ToString();
-  const std::string& arch = file.Get("learner.architecture");
-  if (arch != expected) {
-    throw CheckpointError("checkpoint '" + file.source() + "' is of architecture '" + arch +
-                          "', expected '" + expected + "'");
-  }
-  if (file.Get("learner.name") != learner->name()) {
-    throw CheckpointError("checkpoint '" + file.source() + "' is of learner '" +
-                          file.Get("learner.name") + "', this run trains '" + learner->name() +
-                          "'");
-  }
-  const int64_t P = learner->online().parameter_count();
-  const std::vector<float> online = ParamsSection(file, "online", P);
-  const std::vector<float> target = ParamsSection(file, "target", P);
+void RestoreOptimizer(const StateFile& file, nn::Optimizer* opt) {
   In o(file.Get("optimizer"), file.source() + "' section 'optimizer");
   const auto steps = o.Get<int64_t>("optimizer step");
   const std::vector<float> m = o.GetFloats(o.Get<uint64_t>("moment size"), "first moment");
   const std::vector<float> v = o.GetFloats(o.Get<uint64_t>("moment size"), "second moment");
-  In c(file.Get("learner.counters"), file.source() + "' section 'learner.counters");
-  const auto updates = c.Get<uint64_t>("updates");
-  const auto rejected = c.Get<uint64_t>("rejected");
-  if (o.left() != 0 || c.left() != 0) {
-    throw CheckpointError("checkpoint '" + file.source() +
-                          "': trailing bytes in section 'optimizer' or 'learner.counters'");
+  if (o.left() != 0) {
+    throw CheckpointError("checkpoint '" + file.source() + "': trailing bytes in section 'optimizer'");
   }
   try {
-    learner->mutable_optimizer().SetState(steps, m, v);
+    opt->SetState(steps, m, v);
   } catch (const std::invalid_argument& e) {
     throw CheckpointError("checkpoint '" + file.source() + "': " + e.what());
   }
+}
+
+void PutIdentity(const std::string& architecture, const std::string& name, StateFile* file) {
+  file->Put("learner.architecture", architecture);
+  file->Put("learner.name", name);
+}
+
+void CheckIdentity(const StateFile& file, const std::string& architecture,
+                   const std::string& name) {
+  const std::string& arch = file.Get("learner.architecture");
+  if (arch != architecture) {
+    throw CheckpointError("checkpoint '" + file.source() + "' is of architecture '" + arch +
+                          "', expected '" + architecture + "'");
+  }
+  if (file.Get("learner.name") != name) {
+    throw CheckpointError("checkpoint '" + file.source() + "' is of learner '" +
+                          file.Get("learner.name") + "', this run trains '" + name + "'");
+  }
+}
+
+// `n` u64 counters of section "learner.counters", exactly.
+std::vector<uint64_t> Counters(const StateFile& file, size_t n) {
+  In c(file.Get("learner.counters"), file.source() + "' section 'learner.counters");
+  std::vector<uint64_t> out(n);
+  for (size_t i = 0; i < n; ++i) out[i] = c.Get<uint64_t>("counter " + std::to_string(i));
+  if (c.left() != 0) {
+    throw CheckpointError("checkpoint '" + file.source() +
+                          "': trailing bytes in section 'learner.counters'");
+  }
+  return out;
+}
+
+void PutCounters(std::initializer_list<uint64_t> values, StateFile* file) {
+  std::string c;
+  for (uint64_t v : values) PutLe<uint64_t>(c, v);
+  file->Put("learner.counters", std::move(c));
+}
+
+}  // namespace
+
+void PutQLearner(const QLearner& learner, StateFile* file) {
+  PutIdentity(learner.online().spec().ToString(), learner.name(), file);
+  file->Put("online", Floats(learner.online().parameters()));
+  file->Put("target", Floats(learner.target().parameters()));
+  PutOptimizer(learner.optimizer(), file);
+  PutCounters({learner.updates(), learner.rejected_batches()}, file);
+}
+
+void RestoreQLearner(const StateFile& file, QLearner* learner) {
+  CheckIdentity(file, learner->online().spec().ToString(), learner->name());
+  const int64_t P = learner->online().parameter_count();
+  const std::vector<float> online = ParamsSection(file, "online", P);
+  const std::vector<float> target = ParamsSection(file, "target", P);
+  const std::vector<uint64_t> c = Counters(file, 2);  // updates, rejected
+  RestoreOptimizer(file, &learner->mutable_optimizer());
   learner->online().SetParameters(online);
   learner->SetTargetParameters(target);
-  learner->SetCounters(updates, rejected);
+  learner->SetCounters(c[0], c[1]);
+}
+
+void PutA3cLearner(const A3cLearner& learner, StateFile* file) {
+  PutIdentity(learner.network().spec().ToString(), "a3c", file);
+  file->Put("online", Floats(learner.network().parameters()));
+  PutOptimizer(learner.optimizer(), file);
+  PutCounters({learner.version(), learner.rejected()}, file);
+}
+
+void RestoreA3cLearner(const StateFile& file, A3cLearner* learner) {
+  CheckIdentity(file, learner->network().spec().ToString(), "a3c");
+  const std::vector<float> online =
+      ParamsSection(file, "online", learner->network().parameter_count());
+  const std::vector<uint64_t> c = Counters(file, 2);  // version, rejected
+  RestoreOptimizer(file, &learner->mutable_optimizer());
+  learner->network().SetParameters(online);
+  learner->SetCounters(c[0], c[1]);
+}
+
+void PutPpoLearner(const PpoLearner& learner, StateFile* file) {
+  PutIdentity(learner.network().spec().ToString(), "ppo", file);
+  file->Put("online", Floats(learner.network().parameters()));
+  PutOptimizer(learner.optimizer(), file);
+  PutCounters({learner.version(), learner.rejected(), learner.stale(), learner.max_stale_lag()},
+              file);
+  PutRng("rng.minibatch", learner.rng(), file);
+}
+
+void RestorePpoLearner(const StateFile& file, PpoLearner* learner) {
+  CheckIdentity(file, learner->network().spec().ToString(), "ppo");
+  const std::vector<float> online =
+      ParamsSection(file, "online", learner->network().parameter_count());
+  const std::vector<uint64_t> c = Counters(file, 4);  // version, rejected, stale, max stale lag
+  RestoreOptimizer(file, &learner->mutable_optimizer());
+  RestoreRng(file, "rng.minibatch", &learner->mutable_rng());
+  learner->network().SetParameters(online);
+  learner->SetCounters(c[0], c[2], c[1], c[3]);
 }
 
 void PutRng(const std::string& name, const std::mt19937_64& rng, StateFile* file) {

@@ -15,7 +15,9 @@
 #include <utility>
 #include <vector>
 
+#include "learner/a3c.h"
 #include "learner/nn/checkpoint.h"
+#include "learner/ppo.h"
 #include "learner/q_learning.h"
 #include "learner/replay.h"
 
@@ -24,6 +26,7 @@ namespace wingman::learner {
 struct CheckpointOptions {
   int64_t every_updates =
       2000;             // full training-state checkpoint every this many updates (0: stop only)
+  double every_s = 60;  // also every this many seconds of learner time (0: by updates only)
   int keep = 3;         // newest state checkpoints kept in RUN/checkpoints
   bool replay = false;  // include the replay buffer (large: 2 obs_dim floats a transition)
   template <class V>
@@ -32,6 +35,10 @@ struct CheckpointOptions {
             "training-state checkpoint (networks, optimiser, counters, RNG) every this many "
             "updates; one is always written on a clean stop (0: only then)",
             0, 1e12);
+    v.Field("every_s", every_s,
+            "also write a training-state checkpoint every this many seconds (0: by updates "
+            "only; an on-policy learner makes few updates: PPO about 250 per million env steps)",
+            0, 1e9);
     v.Field("keep", keep, "newest training-state checkpoints kept", 1, 1000);
     v.Field("replay", replay,
             "include the replay buffer in training-state checkpoints (off: a resumed learner "
@@ -68,6 +75,17 @@ class StateFile {
 void PutQLearner(const QLearner& learner, StateFile* file);
 // Throws nn::CheckpointError when the file is of another architecture or a section does not fit.
 void RestoreQLearner(const StateFile& file, QLearner* learner);
+
+// The on-policy learners: sections "learner.architecture", "learner.name" (a3c / ppo), "online"
+// (float32 parameters), "optimizer" (as above), "learner.counters" (u64 version, u64 rejected,
+// and for PPO u64 stale, u64 max stale lag) and for PPO "rng.minibatch" (its shuffling RNG).
+// A PPO learner's queue of segments is not saved: a resumed one gathers a new batch.
+void PutA3cLearner(const A3cLearner& learner, StateFile* file);
+void PutPpoLearner(const PpoLearner& learner, StateFile* file);
+// Throw nn::CheckpointError when the file is of another architecture, learner, or a section does
+// not fit.
+void RestoreA3cLearner(const StateFile& file, A3cLearner* learner);
+void RestorePpoLearner(const StateFile& file, PpoLearner* learner);
 
 // An RNG in its standard text form, under `name`.
 void PutRng(const std::string& name, const std::mt19937_64& rng, StateFile* file);

@@ -105,6 +105,16 @@ class PpoLearner {
   nn::ActorCritic& network() { return net_; }
   const nn::ActorCritic& network() const { return net_; }
   const PpoOptions& options() const { return options_; }
+  // For training-state checkpoints (learner/learner_state.h); the queue is not part of the state
+  // (a resumed learner gathers a new batch).
+  const nn::Optimizer& optimizer() const { return optimizer_; }
+  nn::Optimizer& mutable_optimizer() { return optimizer_; }
+  const std::mt19937_64& rng() const { return rng_; }
+  std::mt19937_64& mutable_rng() { return rng_; }
+  void SetCounters(uint64_t version, uint64_t stale, uint64_t rejected, uint64_t max_stale_lag) {
+    version_ = version, stale_ = stale, rejected_ = rejected, max_stale_lag_ = max_stale_lag;
+    queue_.clear();
+  }
 
  private:
   void BuildBatch();

@@ -98,8 +98,11 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
   r.updates = o.resume.updates;
   r.version = o.resume.version;
   r.episodes = o.resume.episodes;
+  double last_state = o.resume.wall_s;
   auto save_state = [&] {
-    if (o.save_state) o.save_state({r.env_steps, r.updates, r.version, r.episodes, elapsed()});
+    if (!o.save_state) return;
+    last_state = elapsed();
+    o.save_state({r.env_steps, r.updates, r.version, r.episodes, last_state});
   };
 
   auto publish_weights = [&] {
@@ -225,6 +228,10 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
 
     const double now = elapsed();
     if (now - last_metrics >= o.metrics_period_s) emit_metrics(now);
+    if (o.train && o.state_every_s > 0 && r.updates > o.resume.updates &&
+        now - last_state >= o.state_every_s) {
+      save_state();
+    }
     if (o.train && evaluate && o.eval_period_s > 0 && now - last_eval >= o.eval_period_s &&
         r.updates > 0) {
       const nlohmann::json e = evaluate_now("periodic");

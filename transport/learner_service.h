@@ -42,6 +42,7 @@ struct LearnerServiceOptions {
   // Full training state (learner/learner_state.h): save_state is called every state_every
   // updates (0: never) and on every stop; `resume` holds the counters to continue from.
   uint64_t state_every = 0;
+  double state_every_s = 0;  // also every this many seconds of run time (0: by updates only)
   std::function<void(const LearnerCounters&)> save_state;
   LearnerCounters resume;
 };

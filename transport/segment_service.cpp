@@ -50,8 +50,20 @@ SegmentServiceResult RunSegmentLearnerService(
   LearnerServiceResult& r = sr.service;
   for (double t : o.success_thresholds) r.time_to_success[ThresholdKey(t)] = nullptr;
   const auto start = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  auto elapsed = [&] {
+    return o.resume.wall_s + std::chrono::duration<double>(Clock::now() - start).count();
+  };
   double lag_sum = 0;
+  // A resumed run continues its counters and clock (the trainer restored its version).
+  r.env_steps = o.resume.env_steps;
+  r.updates = o.resume.updates;
+  r.episodes = o.resume.episodes;
+  double last_state = o.resume.wall_s;
+  auto save_state = [&] {
+    if (!o.save_state) return;
+    last_state = elapsed();
+    o.save_state({r.env_steps, r.updates, r.version, r.episodes, last_state});
+  };
 
   auto publish_weights = [&] {
     WeightsMessage w;
@@ -80,8 +92,8 @@ SegmentServiceResult RunSegmentLearnerService(
   };
 
   std::deque<bool> goals;  // the last 200 training episodes: goal or not
-  double last_metrics = 0, last_eval = 0;
-  uint64_t updates_at_metrics = 0, steps_at_metrics = 0;
+  double last_metrics = o.resume.wall_s, last_eval = o.resume.wall_s;
+  uint64_t updates_at_metrics = r.updates, steps_at_metrics = r.env_steps;
   auto emit_metrics = [&](double now) {
     const double dt = std::max(now - last_metrics, 1e-9);
     const double train_success =
@@ -180,6 +192,7 @@ SegmentServiceResult RunSegmentLearnerService(
             r.updates % o.checkpoint_every == 0) {
           trainer->Checkpoint(o.checkpoint_dir, r.updates);
         }
+        if (o.state_every && r.updates % o.state_every == 0) save_state();
       }
     }
     episodes.clear();
@@ -192,6 +205,8 @@ SegmentServiceResult RunSegmentLearnerService(
 
     const double now = elapsed();
     if (now - last_metrics >= o.metrics_period_s) emit_metrics(now);
+    if (o.state_every_s > 0 && r.updates > o.resume.updates && now - last_state >= o.state_every_s)
+      save_state();
     if (evaluate && o.eval_period_s > 0 && now - last_eval >= o.eval_period_s && r.updates > 0) {
       const nlohmann::json e = evaluate_now("periodic");
       last_eval = elapsed();
@@ -204,6 +219,7 @@ SegmentServiceResult RunSegmentLearnerService(
   emit_metrics(elapsed());
   publish_weights();
   if (!o.checkpoint_dir.empty()) trainer->Checkpoint(o.checkpoint_dir, r.updates);
+  save_state();
   if (evaluate) r.final_eval = evaluate_now("final");
   r.wall_s = elapsed();
   return sr;

@@ -26,7 +26,9 @@ struct SegmentServiceResult {
 };
 
 // options.replay_ratio and weights_every are not used: the on-policy learners consume what
-// arrives and broadcast every new version.
+// arrives and broadcast every new version. Training-state checkpoints (save_state) every
+// state_every updates, every state_every_s seconds and on every stop; a resumed run continues
+// the counters and clock of options.resume (the trainer has restored its own version).
 SegmentServiceResult RunSegmentLearnerService(
     const LearnerServiceOptions& options, SegmentTrainer* trainer, LearnerTransport& transport,
     const Evaluator& evaluate, const std::function<void(const nlohmann::json&)>& on_record,

@@ -170,7 +170,11 @@
 
     <!-- Rollout segments (on-policy workers -> learner): reliable KEEP_ALL like the transitions,
          with shorter histories since one segment is T x E steps (128 x 16 is about 1 MB with the
-         sensing observation) and an on-policy learner needs only the current version's. -->
+         sensing observation) and an on-policy learner needs only the current version's.
+         TRANSIENT_LOCAL: a learner restarted (with resume) gets the last segments each worker
+         wrote before its reader matched. Without it a PPO worker that took the new learner's
+         first weights and wrote its one segment of that version before the match lost it, then
+         waited for a version the learner, waiting for that segment, never made. -->
     <data_writer profile_name="wingman_segments_writer">
       <topic>
         <historyQos>
@@ -192,7 +196,7 @@
           </max_blocking_time>
         </reliability>
         <durability>
-          <kind>VOLATILE</kind>
+          <kind>TRANSIENT_LOCAL</kind>
         </durability>
         <publishMode>
           <kind>SYNCHRONOUS</kind>
@@ -223,7 +227,7 @@
           <kind>RELIABLE</kind>
         </reliability>
         <durability>
-          <kind>VOLATILE</kind>
+          <kind>TRANSIENT_LOCAL</kind>
         </durability>
       </qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>

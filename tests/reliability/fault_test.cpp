@@ -1,11 +1,13 @@
 // Real-process fault tests (labels dds, slow): `wingman launch` on the small fixture scenario set
-// (as tests/transport/launch_test.cpp), each test on its own DDS domain (181-185).
+// (as tests/transport/launch_test.cpp), each test on its own DDS domain (181-188).
 //   - workers are SIGKILLed at random every few seconds: the launcher restarts them, training
 //     goes on, nothing is rejected;
 //   - the learner is SIGKILLed many times, at random moments and right while a checkpoint is being
 //     written: every restart resumes from a whole checkpoint, none is ever torn, the counters never
 //     go back by more than one checkpoint interval, the workers reconnect by themselves;
-//   - a run stopped at its budget and resumed with a larger one continues its counters and curve;
+//   - the same kills for a PPO and an A3C learner (resumed above the versions the workers hold);
+//   - a run stopped at its budget and resumed with a larger one continues its counters and curve
+//     (DDQN and PPO);
 //   - a secured run (--secure) trains;
 //   - a rogue participant on the run's domain publishes bad samples of every kind and a flood:
 //     each is rejected and counted per reason, the weights stay finite, the memory stays bounded
@@ -179,22 +181,20 @@ bool TemporaryExists(const fs::path& checkpoints) {
   return false;
 }
 
-// Was disabled on 2026-12-13: in two of three CI runs a restarted learner never trained again. The
-// cause: the restarted learner took the killed one's DDS participant id, so its shared-memory port
-// names; Fast DDS 2.9.1 recreated those "zombie" ports while the workers kept writing into the old,
-// unlinked segments (seen in /proc/PID/maps of the workers as "fastrtps_port52911 (deleted)"), so
-// the new learner heard nothing from them. `wingman launch` now gives every process it starts an
-// id of its own (transport.participant_id).
-TEST(Faults, KilledLearnerResumesFromAWholeCheckpointEveryTime) {
-  constexpr uint64_t kEvery = 300;
-  constexpr int kKills = 12;  // every other one while a checkpoint is being written
-  const fs::path dir = TempDir("learner");
+// The learner of a launch SIGKILLed `kills` times (every other one while a checkpoint's temporary
+// file exists); `every` is checkpoint.every_updates of `train_config` (checkpoint.every_s off, so
+// every checkpoint is at a multiple of it).
+void KillLearnerRepeatedly(const std::string& name, uint32_t domain,
+                           const std::string& train_config, uint64_t every, int kills,
+                           bool replay_in_checkpoint) {
+  const fs::path dir = TempDir(name);
   const std::string config = WriteConfig(
-      dir, 182,
-      "train: {algo: ddqn, budget: 1000000000, learning_starts: 2000}\n"
-      "checkpoint: {every_updates: 300, keep: 3, replay: true}\n"
-      "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
-      "max_seconds: 0}\n");
+      dir, domain,
+      train_config + "checkpoint: {every_updates: " + std::to_string(every) +
+          ", every_s: 0, keep: 3, replay: " + (replay_in_checkpoint ? "true" : "false") +
+          "}\n"
+          "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
+          "max_seconds: 0}\n");
   const fs::path run = dir / "run", metrics = run / "metrics.jsonl";
   const fs::path checkpoints = run / "checkpoints";
   const pid_t launch = transport::SpawnProcess({WINGMAN_BINARY, "launch", "--config", config},
@@ -202,12 +202,12 @@ TEST(Faults, KilledLearnerResumesFromAWholeCheckpointEveryTime) {
   std::mt19937 rng(11);
   uint64_t resumed_updates = 0;
   int during_write = 0, stale_seen = 0;
-  for (int k = 0; k < kKills; ++k) {
+  for (int k = 0; k < kills; ++k) {
     SCOPED_TRACE("kill " + std::to_string(k));
     // Training again, past two checkpoint intervals since the (re)start. A restart costs about
     // 20 s of stalled workers (their reliable writers wait for the dead learner's reader until
     // its participant's lease runs out); 120 s leave a wide margin on a loaded machine.
-    ASSERT_TRUE(WaitFor([&] { return LastUpdates(metrics) >= resumed_updates + 2 * kEvery; }, 120s))
+    ASSERT_TRUE(WaitFor([&] { return LastUpdates(metrics) >= resumed_updates + 2 * every; }, 120s))
         << "see " << dir;
     const std::vector<pid_t> learner = Children(launch, "learner");
     ASSERT_EQ(learner.size(), 1u);
@@ -227,17 +227,18 @@ TEST(Faults, KilledLearnerResumesFromAWholeCheckpointEveryTime) {
                 static_cast<unsigned long>(before), r.dump().c_str());
     ASSERT_FALSE(r["checkpoint"].is_null());
     EXPECT_TRUE(r["skipped"].empty()) << r.dump();  // nothing torn under a checkpoint's name
-    EXPECT_TRUE(r["replay_restored"].get<bool>());
+    EXPECT_EQ(r["replay_restored"].get<bool>(), replay_in_checkpoint);
     stale_seen += r["stale_temporaries"].get<int>();
     const uint64_t u = r["updates"].get<uint64_t>();
-    EXPECT_EQ(u % kEvery, 0u);
+    EXPECT_EQ(u % every, 0u);
     // Never back by more than one interval: the newest checkpoint at or below the kill is used.
-    EXPECT_GE(u, before / kEvery * kEvery);
+    EXPECT_GE(u, before / every * every);
     EXPECT_GE(u, resumed_updates);
     resumed_updates = u;
     ExpectAllCheckpointsWhole(checkpoints);
   }
-  // The workers reconnected to the last learner by themselves: env steps went on growing.
+  // The workers reconnected to the last learner by themselves and took its weights (for PPO a
+  // version above the ones they held, or they would wait forever): env steps went on growing.
   const uint64_t steps_at_last_resume = Records(metrics, "resume").back()["env_steps"];
   ASSERT_TRUE(WaitFor(
       [&] {
@@ -249,22 +250,49 @@ TEST(Faults, KilledLearnerResumesFromAWholeCheckpointEveryTime) {
   EXPECT_EQ(WaitExit(launch), 0) << "see " << dir / "launch.out";
   const json s = ReadJson(run / "summary.json");
   std::printf("learner kills %d (%d while a checkpoint was written, %d temporaries removed): %s\n",
-              kKills, during_write, stale_seen, s.dump().c_str());
-  EXPECT_EQ(s["learner_restarts"], kKills);
-  EXPECT_GE(during_write, kKills / 2 - 1);
+              kills, during_write, stale_seen, s.dump().c_str());
+  EXPECT_EQ(s["learner_restarts"], kills);
+  EXPECT_GE(during_write, kills / 2 - 1);
   for (const auto& [reason, n] : s["rejected"].items()) EXPECT_EQ(n, 0) << reason;
   ExpectAllCheckpointsWhole(checkpoints);
   fs::remove_all(dir);
 }
 
-TEST(Faults, StoppedRunResumesWhereItStopped) {
-  const fs::path dir = TempDir("resume");
+// Was disabled on 2026-12-13: in two of three CI runs a restarted learner never trained again. The
+// cause: the restarted learner took the killed one's DDS participant id, so its shared-memory port
+// names; Fast DDS 2.9.1 recreated those "zombie" ports while the workers kept writing into the old,
+// unlinked segments (seen in /proc/PID/maps of the workers as "fastrtps_port52911 (deleted)"), so
+// the new learner heard nothing from them. `wingman launch` now gives every process it starts an
+// id of its own (transport.participant_id).
+TEST(Faults, KilledLearnerResumesFromAWholeCheckpointEveryTime) {
+  KillLearnerRepeatedly("learner", 182,
+                        "train: {algo: ddqn, budget: 1000000000, learning_starts: 2000}\n", 300, 12,
+                        true);
+}
+
+// The same for the on-policy family: PPO (batches of the current version only, so a resumed
+// learner must continue above the versions the workers hold) and A3C.
+TEST(Faults, KilledPpoLearnerResumesFromAWholeCheckpointEveryTime) {
+  KillLearnerRepeatedly("learner-ppo", 186, "train: {algo: ppo, budget: 1000000000}\n", 20, 4,
+                        false);
+}
+
+TEST(Faults, KilledA3cLearnerResumesFromAWholeCheckpointEveryTime) {
+  KillLearnerRepeatedly("learner-a3c", 187, "train: {algo: a3c, budget: 1000000000}\n", 100, 4,
+                        false);
+}
+
+// A run stopped at its budget (`budget`, env steps) and resumed with twice that.
+void StopAndResume(const std::string& name, uint32_t domain, const std::string& algo,
+                   uint64_t budget, uint64_t every) {
+  const fs::path dir = TempDir(name);
   const std::string config = WriteConfig(
-      dir, 183,
-      "train: {algo: ddqn, budget: 30000, learning_starts: 2000}\n"
-      "checkpoint: {every_updates: 1000, keep: 3}\n"
-      "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
-      "max_seconds: 300}\n");
+      dir, domain,
+      "train: {algo: " + algo + ", budget: " + std::to_string(budget) +
+          ", learning_starts: 2000}\n"
+          "checkpoint: {every_updates: " + std::to_string(every) + ", keep: 3}\n"
+          "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
+          "max_seconds: 300}\n");
   const fs::path run = dir / "run";
   pid_t launch = transport::SpawnProcess({WINGMAN_BINARY, "launch", "--config", config},
                                          (dir / "launch1.out").string());
@@ -273,7 +301,8 @@ TEST(Faults, StoppedRunResumesWhereItStopped) {
   const json s1 = ReadJson(run / "summary.json");
   const size_t records_first = Records(run / "metrics.jsonl").size();
   launch = transport::SpawnProcess(
-      {WINGMAN_BINARY, "launch", "--resume", run.string(), "--set", "train.budget=60000"},
+      {WINGMAN_BINARY, "launch", "--resume", run.string(), "--set",
+       "train.budget=" + std::to_string(2 * budget)},
       (dir / "launch2.out").string());
   ASSERT_EQ(WaitExit(launch), 0) << "see " << dir / "launch2.out";
   const json s2 = ReadJson(run / "summary.json");
@@ -297,10 +326,16 @@ TEST(Faults, StoppedRunResumesWhereItStopped) {
     steps = j["env_steps"], updates = j["updates"], version = j["version"], wall = j["wall_s"];
   }
   EXPECT_GT(version, first["version"].get<uint64_t>());  // the resumed learner published more
-  EXPECT_GE(s2["env_steps"].get<uint64_t>(), 60000u);
+  EXPECT_GE(s2["env_steps"].get<uint64_t>(), 2 * budget);
   EXPECT_GT(s2["updates"].get<uint64_t>(), first["updates"].get<uint64_t>());
   std::printf("first: %s\nresumed: %s\n", s1.dump().c_str(), s2.dump().c_str());
   fs::remove_all(dir);
+}
+
+TEST(Faults, StoppedRunResumesWhereItStopped) { StopAndResume("resume", 183, "ddqn", 30000, 1000); }
+
+TEST(Faults, StoppedPpoRunResumesWhereItStopped) {
+  StopAndResume("resume-ppo", 188, "ppo", 300000, 20);
 }
 
 TEST(Faults, SecuredRunTrains) {

@@ -1,10 +1,13 @@
 // Training-state checkpoints (learner/learner_state.h): a learner restored from a checkpoint
 // continues bit-identically to one that never stopped (networks, Adam moments and step, target
-// network, counters, sampling RNG, replay buffer); every torn or flipped file is detected; the
+// network, counters, sampling RNG, replay buffer; for A3C and PPO the network, optimiser,
+// version and PPO's mini-batch RNG); every torn or flipped file is detected; the
 // reader falls back to the newest whole file; only the newest `keep` files are kept.
 #include "learner/learner_state.h"
 
 #include <gtest/gtest.h>
+
+#include "tests/learner/actor_critic_toy_envs.h"
 
 #include <cstring>
 #include <filesystem>
@@ -229,6 +232,118 @@ TEST_F(LearnerStateTest, ReplayRestoreRefusesValuesNoAddWouldStore) {
   EXPECT_THROW(fresh.Restore(bytes, kActions), std::invalid_argument);
   EXPECT_THROW(fresh.Restore(bytes.substr(0, 30), kActions), std::invalid_argument);
   EXPECT_THROW(fresh.Restore(bytes + "x", kActions), std::invalid_argument);
+}
+
+// The on-policy learners: `updates` updates on segments acted with the learner's own weights
+// (PPO: one segment a batch; the actor's environment and RNG are the caller's, so two learners
+// fed by two identical actors see the same data while their weights agree).
+nn::ActorCriticSpec OnPolicySpec(int lstm) {
+  nn::ActorCriticOptions o;
+  o.hidden = {16};
+  o.memory = lstm > 0 ? "lstm" : "none";
+  o.lstm_size = lstm;
+  return nn::ActorCriticSpec::From(o, 3, 5);
+}
+
+// `shadow` (may be null) acts alongside with the same weights, so that it stays the actor's twin.
+template <class Learner>
+void TrainOnPolicy(Learner* learner, OnPolicyActor* actor, int updates,
+                   OnPolicyActor* shadow = nullptr) {
+  RolloutSegment seg, ignored;
+  for (int i = 0; i < updates; ++i) {
+    actor->SetWeights(learner->network().parameters(), learner->version());
+    actor->Collect(8, &seg);
+    if (shadow) {
+      shadow->SetWeights(learner->network().parameters(), learner->version());
+      shadow->Collect(8, &ignored);
+    }
+    learner->SetProgress(0.1 * i / updates);  // the annealed learning rate moves too
+    if constexpr (std::is_same_v<Learner, PpoLearner>) {
+      ASSERT_TRUE(learner->Add(seg));
+      ASSERT_TRUE(learner->Update().updated);
+    } else {
+      ASSERT_TRUE(learner->Update(seg).accepted);
+    }
+  }
+}
+
+template <class Learner, class Options, class Put, class Restore>
+void ExpectOnPolicyResumeIsExact(const Options& options, int lstm, const fs::path& dir, Put put,
+                                 Restore restore) {
+  const auto spec = OnPolicySpec(lstm);
+  Learner a(options, spec, 7);
+  testing::CueEnv env_a(4, 3, true, 2), env_b(4, 3, true, 2);
+  OnPolicyActor actor_a(spec, &env_a, 3), actor_b(spec, &env_b, 3);  // twins
+  TrainOnPolicy(&a, &actor_a, 6, &actor_b);
+  StateFile f;
+  put(a, &f);
+  const fs::path file = WriteStateCheckpoint(dir, a.version(), f, 3);
+  Learner b(options, spec, 999);  // a fresh process: another seed, then the checkpoint
+  restore(StateFile::Read(file), &b);
+  EXPECT_EQ(b.version(), a.version());
+  EXPECT_EQ(b.optimizer().steps(), a.optimizer().steps());
+  TrainOnPolicy(&a, &actor_a, 5);
+  TrainOnPolicy(&b, &actor_b, 5);
+  EXPECT_TRUE(SameParams(a.network().parameters(), b.network().parameters()));
+  StateFile fa, fb;
+  put(a, &fa);
+  put(b, &fb);
+  EXPECT_EQ(fa.Encode(), fb.Encode());
+}
+
+TEST_F(LearnerStateTest, RestoredOnPolicyLearnersContinueBitIdentically) {
+  for (int lstm : {0, 8}) {
+    SCOPED_TRACE("lstm " + std::to_string(lstm));
+    PpoOptions ppo;
+    ppo.minibatches = 4;  // the shuffle RNG matters
+    ExpectOnPolicyResumeIsExact<PpoLearner>(
+        ppo, lstm, dir_, [](const PpoLearner& l, StateFile* f) { PutPpoLearner(l, f); },
+        [](const StateFile& f, PpoLearner* l) { RestorePpoLearner(f, l); });
+    for (const char* optimizer : {"adam", "rmsprop"}) {
+      SCOPED_TRACE(optimizer);
+      A3cOptions a3c;
+      a3c.optimizer = optimizer;
+      ExpectOnPolicyResumeIsExact<A3cLearner>(
+          a3c, lstm, dir_, [](const A3cLearner& l, StateFile* f) { PutA3cLearner(l, f); },
+          [](const StateFile& f, A3cLearner* l) { RestoreA3cLearner(f, l); });
+    }
+  }
+}
+
+TEST_F(LearnerStateTest, WithoutTheMinibatchRngPpoDrifts) {
+  // The test above can fail: a PPO learner restored without its shuffling RNG diverges.
+  const auto spec = OnPolicySpec(0);
+  PpoOptions ppo;
+  ppo.minibatches = 4;
+  PpoLearner a(ppo, spec, 7);
+  testing::CueEnv env_a(4, 3, true, 2), env_b(4, 3, true, 2);
+  OnPolicyActor actor_a(spec, &env_a, 3), actor_b(spec, &env_b, 3);
+  TrainOnPolicy(&a, &actor_a, 3, &actor_b);
+  StateFile f;
+  PutPpoLearner(a, &f);
+  PpoLearner b(ppo, spec, 999);
+  RestorePpoLearner(f, &b);
+  b.mutable_rng().seed(999);
+  TrainOnPolicy(&a, &actor_a, 2);
+  TrainOnPolicy(&b, &actor_b, 2);
+  EXPECT_FALSE(SameParams(a.network().parameters(), b.network().parameters()));
+}
+
+TEST_F(LearnerStateTest, OnPolicyStateOfAnotherLearnerOrArchitectureIsRefused) {
+  PpoLearner ppo(PpoOptions{}, OnPolicySpec(0), 1);
+  StateFile f;
+  PutPpoLearner(ppo, &f);
+  A3cLearner a3c(A3cOptions{}, OnPolicySpec(0), 1);
+  try {
+    RestoreA3cLearner(f, &a3c);
+    FAIL();
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("learner 'ppo'"), std::string::npos) << e.what();
+  }
+  PpoLearner lstm(PpoOptions{}, OnPolicySpec(8), 1);
+  EXPECT_THROW(RestorePpoLearner(f, &lstm), CheckpointError);
+  f.Put("learner.counters", "short");
+  EXPECT_THROW(RestorePpoLearner(f, &ppo), CheckpointError);
 }
 
 }  // namespace
