@@ -44,67 +44,91 @@ inline void Dt1d(const float* f, float* d, int n, int* v, float* g, float* z, co
   }
 }
 
+// The strided lines first[c + q * stride] (q < n) of `columns` adjacent columns c, transformed
+// in tiles of kTile columns: a tile is gathered into contiguous lines, transformed, and scattered
+// back, so that every strided access reads or writes a whole cache line of adjacent columns
+// instead of one float of it (the z lines of a 280x280x80 grid are a 306 KB plane apart).
+constexpr int kTile = 16;
+
+void TransformLines(float* first, int64_t columns, int64_t stride, int n, EdtWorkspace* w) {
+  float* in = w->tile_in.data();
+  float* out = w->tile_out.data();
+  for (int64_t c0 = 0; c0 < columns; c0 += kTile) {
+    const int width = static_cast<int>(std::min<int64_t>(kTile, columns - c0));
+    float* base = first + c0;
+    for (int q = 0; q < n; ++q) {
+      const float* row = base + q * stride;
+      for (int col = 0; col < width; ++col) in[col * n + q] = row[col];
+    }
+    for (int col = 0; col < width; ++col)
+      Dt1d(in + col * n, out + col * n, n, w->v.data(), w->g.data(), w->z.data(), w->inv.data());
+    for (int q = 0; q < n; ++q) {
+      float* row = base + q * stride;
+      for (int col = 0; col < width; ++col) row[col] = out[col * n + q];
+    }
+  }
+}
+
 }  // namespace
 
 void SquaredEdt3d(const uint8_t* occ, int nx, int ny, int nz, std::vector<float>* out) {
+  EdtWorkspace work;
+  SquaredEdt3d(occ, nx, ny, nz, out, &work);
+}
+
+void SquaredEdt3d(const uint8_t* occ, int nx, int ny, int nz, std::vector<float>* out, EdtWorkspace* work) {
   const int64_t n = static_cast<int64_t>(nx) * ny * nz;
   out->resize(static_cast<size_t>(n));
   float* g = out->data();
-  // Pass 1 (x): 1D distance to the nearest obstacle along the row, by two sweeps.
+  // Pass 1 (x): 1D distance to the nearest obstacle along the row, by two sweeps (branch-free:
+  // inf + 1 = inf), squared on the way back (inf * inf = inf).
   for (int64_t row = 0; row < static_cast<int64_t>(ny) * nz; ++row) {
     const uint8_t* o = occ + row * nx;
     float* d = g + row * nx;
     float last = kInf;
     for (int i = 0; i < nx; ++i) {
-      if (o[i]) last = 0.0f;
-      else if (last != kInf) last += 1.0f;
+      last = o[i] ? 0.0f : last + 1.0f;
       d[i] = last;
     }
     last = kInf;
     for (int i = nx - 1; i >= 0; --i) {
-      if (o[i]) last = 0.0f;
-      else if (last != kInf) last += 1.0f;
-      d[i] = std::min(d[i], last);
+      last = o[i] ? 0.0f : last + 1.0f;
+      const float m = std::min(d[i], last);
+      d[i] = m * m;
     }
-    for (int i = 0; i < nx; ++i) d[i] = d[i] == kInf ? kInf : d[i] * d[i];
   }
   const int m = std::max({nx, ny, nz});
-  std::vector<float> f(m), d(m), z(m + 1), gv(m), inv(m + 1, 0.0f);
-  std::vector<int> v(m);
-  for (int k = 1; k <= m; ++k) inv[k] = 0.5f / static_cast<float>(k);
-  // Pass 2 (y) and pass 3 (z): lower envelopes of parabolas along the strided lines.
-  for (int k = 0; k < nz; ++k) {
-    for (int i = 0; i < nx; ++i) {
-      float* base = g + static_cast<int64_t>(k) * nx * ny + i;
-      for (int j = 0; j < ny; ++j) f[j] = base[static_cast<int64_t>(j) * nx];
-      Dt1d(f.data(), d.data(), ny, v.data(), gv.data(), z.data(), inv.data());
-      for (int j = 0; j < ny; ++j) base[static_cast<int64_t>(j) * nx] = d[j];
-    }
+  work->tile_in.resize(static_cast<size_t>(kTile) * m);
+  work->tile_out.resize(static_cast<size_t>(kTile) * m);
+  work->z.resize(m + 1);
+  work->g.resize(m);
+  work->v.resize(m);
+  if (work->inv.size() < static_cast<size_t>(m) + 1) {
+    work->inv.assign(m + 1, 0.0f);
+    for (int k = 1; k <= m; ++k) work->inv[k] = 0.5f / static_cast<float>(k);
   }
+  // Pass 2 (y) and pass 3 (z): lower envelopes of parabolas along the strided lines.
   const int64_t plane = static_cast<int64_t>(nx) * ny;
+  for (int k = 0; k < nz; ++k) TransformLines(g + k * plane, nx, nx, ny, work);
   if (nz <= kDirectZ) {
     // Short z lines (the thesis' city has 20 levels): the exact minimum over every level,
     // d_k = min_p f_p + (k - p)^2, a whole plane at a time. O(nz) per cell, but each step is one
     // vectorised min-add over contiguous memory, with no envelope bookkeeping and no strided
     // gathers: faster than the envelope below up to a few dozen levels.
-    std::vector<float> in(g, g + n);
+    work->planes.assign(g, g + n);
+    const float* in = work->planes.data();
     for (int k = 0; k < nz; ++k) {
-      float* out = g + k * plane;
+      float* o = g + k * plane;
       for (int p = 0; p < nz; ++p) {
-        if (p == k) continue;  // out starts as in_k (the copy), the p = k term
+        if (p == k) continue;  // o starts as in_k (the copy), the p = k term
         const float w = static_cast<float>((k - p) * (k - p));
-        const float* src = in.data() + p * plane;
-        for (int64_t c = 0; c < plane; ++c) out[c] = std::min(out[c], src[c] + w);
+        const float* src = in + p * plane;
+        for (int64_t c = 0; c < plane; ++c) o[c] = std::min(o[c], src[c] + w);
       }
     }
     return;
   }
-  for (int64_t c = 0; c < plane; ++c) {
-    float* base = g + c;
-    for (int k = 0; k < nz; ++k) f[k] = base[k * plane];
-    Dt1d(f.data(), d.data(), nz, v.data(), gv.data(), z.data(), inv.data());
-    for (int k = 0; k < nz; ++k) base[k * plane] = d[k];
-  }
+  TransformLines(g, plane, plane, nz, work);
 }
 
 ScalarField ClearanceEdt(const VoxelMap& map) {

@@ -11,9 +11,19 @@
 
 namespace wingman::planner {
 
+// Scratch memory of SquaredEdt3d, kept by a caller that transforms many grids (Fm2Planner), so
+// that no pass allocates (and faults in) a grid-sized buffer per call.
+struct EdtWorkspace {
+  std::vector<float> planes;             // the short-z pass: a copy of the grid
+  std::vector<float> tile_in, tile_out;  // kTile strided lines, each contiguous
+  std::vector<float> z, g, inv;          // the envelope: boundaries, heights, 1 / (2k)
+  std::vector<int> v;                    // the envelope: apexes
+};
+
 // Squared distances (cells²) of a 3D grid where `occupied` is non-zero; cells with no occupied
 // cell at all get +infinity. `out` is resized to nx*ny*nz (x fastest).
 void SquaredEdt3d(const uint8_t* occupied, int nx, int ny, int nz, std::vector<float>* out);
+void SquaredEdt3d(const uint8_t* occupied, int nx, int ny, int nz, std::vector<float>* out, EdtWorkspace* work);
 
 // The clearance field: the distance (cells) to the nearest occupied cell centre, 0 inside
 // obstacles. A map without obstacles gets kNoObstacleClearance everywhere.

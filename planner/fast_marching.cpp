@@ -257,37 +257,39 @@ FmSummary FastMarcher::Run(const std::vector<FmSource>& sources, const FastMarch
     summary.message = "the grid is empty (call Resize first)";
     return summary;
   }
-  std::fill(t_.begin(), t_.end(), kUnreached);
-  if (options.queue == "heap") {
-    const size_t n = pos_.size();
-    for (size_t c = 0; c < n; ++c) pos_[c] = blocked_[c] ? kBlocked : kFar;
-  }
   heap_.clear();
   seeds_.clear();
-  if (sources.empty()) {
-    summary.status = FmStatus::kNoSource;
-    summary.message = "no source cell";
+  // A rejected wave leaves every time unreached, as a wave that reaches nothing.
+  auto reject = [&](FmStatus status, std::string message) {
+    std::fill(t_.begin(), t_.end(), kUnreached);
+    summary.status = status;
+    summary.message = std::move(message);
     return summary;
-  }
+  };
+  if (sources.empty()) return reject(FmStatus::kNoSource, "no source cell");
   for (const FmSource& s : sources) {
-    if (s.i < 0 || s.j < 0 || s.k < 0 || s.i >= nx_ || s.j >= ny_ || s.k >= nz_) {
-      summary.message = "source cell (" + std::to_string(s.i) + ", " + std::to_string(s.j) + ", " +
-                        std::to_string(s.k) + ") is outside the grid";
-      return summary;
-    }
+    const std::string where = "source cell (" + std::to_string(s.i) + ", " + std::to_string(s.j) + ", " +
+                              std::to_string(s.k) + ")";
+    if (s.i < 0 || s.j < 0 || s.k < 0 || s.i >= nx_ || s.j >= ny_ || s.k >= nz_)
+      return reject(FmStatus::kInvalidInput, where + " is outside the grid");
     const int32_t c = PaddedIndex(s.i, s.j, s.k);
-    if (blocked_[c]) {
-      summary.message = "source cell (" + std::to_string(s.i) + ", " + std::to_string(s.j) + ", " +
-                        std::to_string(s.k) + ") is an obstacle";
-      return summary;
-    }
+    if (blocked_[c]) return reject(FmStatus::kInvalidInput, where + " is an obstacle");
     seeds_.push_back({c, s.time});
   }
   return options.queue == "heap" ? RunHeap(options, t0) : RunUntidy(options, t0);
 }
 
+// The heap queue's start: every time unreached, every free cell far. (The untidy queue clears
+// t_ in its pass over tent_; its fallback to the heap, for very uneven speeds, comes here too.)
+void FastMarcher::ResetForHeap() {
+  std::fill(t_.begin(), t_.end(), kUnreached);
+  const size_t n = pos_.size();
+  for (size_t c = 0; c < n; ++c) pos_[c] = blocked_[c] ? kBlocked : kFar;
+}
+
 FmSummary FastMarcher::RunHeap(const FastMarchingOptions& options, Clock::time_point t0) {
   FmSummary summary;
+  ResetForHeap();
   for (const auto& [c, time] : seeds_) {
     if (pos_[c] >= 0) {
       if (time < heap_[pos_[c]].key) Decrease(pos_[c], time);
@@ -474,11 +476,16 @@ FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time
   for (auto& b : buckets_) b.clear();
   const size_t mask = nb - 1;
   {
-    // Branch-free, so that it vectorises: blocked cells (obstacles, padding) start done.
+    // One branch-free pass over both arrays (it vectorises): every time unreached, and blocked
+    // cells (obstacles, padding) start done.
     const uint8_t* blocked = blocked_.data();
     float* tent = tent_.data();
+    float* t = t_.data();
     const size_t n = tent_.size();
-    for (size_t c = 0; c < n; ++c) tent[c] = blocked[c] ? kDone : kUnreached;
+    for (size_t c = 0; c < n; ++c) {
+      t[c] = kUnreached;
+      tent[c] = blocked[c] ? kDone : kUnreached;
+    }
   }
   // Bucket numbers are relative to the least source time so that they start at 0.
   float base = kUnreached;

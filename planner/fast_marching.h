@@ -99,6 +99,7 @@ class FastMarcher {
     float key;
     int32_t cell;
   };
+  void ResetForHeap();
   FmSummary RunHeap(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
   FmSummary RunUntidy(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
   template <int kOrder>

@@ -69,20 +69,41 @@ PlanSummary Fm2Planner::SetMap(std::shared_ptr<const VoxelMap> map) {
     return s;
   }
   const int nx = map->nx(), ny = map->ny(), nz = map->nz();
-  marcher_.Resize(nx, ny, nz);
-  auto clearance = std::make_shared<ScalarField>();
+  // The clearance of the previous map is refilled in place (no 25 MB allocation and page faults
+  // per map on a 280x280x80 grid) unless someone else still holds it.
+  std::shared_ptr<ScalarField> clearance = std::move(clearance_store_);
+  clearance_.reset();
+  if (!clearance || clearance.use_count() > 1) clearance = std::make_shared<ScalarField>();
+  clearance->nx = nx;
+  clearance->ny = ny;
+  clearance->nz = nz;
+  const float sat = static_cast<float>(options_.saturation);
+  const float inv_sat = 1.0f / sat;
+  const float vmin = static_cast<float>(options_.min_velocity);
+  velocity_.resize(static_cast<size_t>(map->cells()));
+  const uint8_t* occ = map->occupancy().data();
+  float* w = velocity_.data();
+  const size_t n = velocity_.size();
   if (options_.first_wave == "edt") {
-    *clearance = ClearanceEdt(*map);
+    // SetSpeed below rewrites every cell of an equal-sized marcher: no reset needed.
+    if (marcher_.nx() != nx || marcher_.ny() != ny || marcher_.nz() != nz) marcher_.Resize(nx, ny, nz);
+    SquaredEdt3d(occ, nx, ny, nz, &clearance->values, &edt_work_);
+    // D = sqrt(D²) (ClearanceEdt's values) and W = min(D, s) / s in one pass.
+    float* d = clearance->values.data();
+    for (size_t c = 0; c < n; ++c) {
+      const float r = std::sqrt(d[c]);
+      const float dc = r > 1e30f ? kNoObstacleClearance : r;
+      d[c] = dc;
+      w[c] = occ[c] ? 0.0f : std::max(std::min(dc, sat) * inv_sat, vmin);
+    }
   } else {
     // The first wave as a marching front from every obstacle cell at unit speed.
+    marcher_.Resize(nx, ny, nz);
     std::vector<FmSource> sources;
     for (int k = 0; k < nz; ++k)
       for (int j = 0; j < ny; ++j)
         for (int i = 0; i < nx; ++i)
           if (map->Occupied(i, j, k)) sources.push_back({i, j, k, 0.0f});
-    clearance->nx = nx;
-    clearance->ny = ny;
-    clearance->nz = nz;
     if (sources.empty()) {
       clearance->values.assign(static_cast<size_t>(map->cells()), kNoObstacleClearance);
     } else {
@@ -91,18 +112,12 @@ PlanSummary Fm2Planner::SetMap(std::shared_ptr<const VoxelMap> map) {
       marcher_.Run(sources, first);
       marcher_.ExportTimes(&clearance->values);
     }
+    const float* d = clearance->values.data();
+    for (size_t c = 0; c < n; ++c) w[c] = occ[c] ? 0.0f : std::max(std::min(d[c], sat) * inv_sat, vmin);
   }
-  const float sat = static_cast<float>(options_.saturation);
-  const float inv_sat = 1.0f / sat;
-  const float vmin = static_cast<float>(options_.min_velocity);
-  velocity_.resize(clearance->values.size());
-  const uint8_t* occ = map->occupancy().data();
-  const float* d = clearance->values.data();
-  float* w = velocity_.data();
-  const size_t n = velocity_.size();
-  for (size_t c = 0; c < n; ++c) w[c] = occ[c] ? 0.0f : std::max(std::min(d[c], sat) * inv_sat, vmin);
   marcher_.SetSpeed(w);
   map_ = std::move(map);
+  clearance_store_ = clearance;
   clearance_ = std::move(clearance);
   s.status = PlanStatus::kSuccess;
   s.cells = map_->cells();

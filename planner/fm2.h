@@ -18,6 +18,7 @@
 #include <memory>
 #include <string>
 
+#include "planner/edt.h"
 #include "planner/fast_marching.h"
 #include "planner/scenario.h"
 #include "planner/voxel_map.h"
@@ -105,6 +106,9 @@ class Fm2Planner {
   Fm2Options options_;
   std::shared_ptr<const VoxelMap> map_;
   std::shared_ptr<const ScalarField> clearance_;
+  // The same field, writable: SetMap refills it in place unless a caller still holds it.
+  std::shared_ptr<ScalarField> clearance_store_;
+  EdtWorkspace edt_work_;
   std::vector<float> velocity_;
   FastMarcher marcher_;
   bool has_goal_ = false;
