@@ -133,8 +133,19 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   };
+  auto last_beat = std::chrono::steady_clock::now();
+  uint64_t steps_at_last_beat = 0;
+  auto beat = [&] {  // a status with the env steps/s since the last one
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_beat).count();
+    publish_status(since > 0 ? (s.env_steps - steps_at_last_beat) / since : 0.0);
+    last_beat = now;
+    steps_at_last_beat = s.env_steps;
+  };
   // A write that times out (the learner is behind: back-pressure) is retried with the same
   // sequence number, so that a slow learner slows the actors down instead of losing samples.
+  // The worker heartbeats between retries: one held back longer than transport.lost_after_s
+  // (many workers, a learner short of CPU) is throttled, not lost.
   auto publish_batch = [&] {
     TransitionBatch& b = builder.batch();
     b.sequence = sequence;
@@ -145,14 +156,14 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
         ++s.publish_failures;
         break;
       }
+      beat();
     }
     ++sequence;
     ++s.batches_sent;
   };
   wait_for_learner();
   env.Reset(obs.data());
-  auto last_beat = std::chrono::steady_clock::now();
-  uint64_t steps_at_last_beat = 0;
+  last_beat = std::chrono::steady_clock::now();
   publish_status(0);
   while (!stop.load(std::memory_order_relaxed) &&
          (o.max_env_steps == 0 || s.env_steps < o.max_env_steps)) {
@@ -224,13 +235,11 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
       m.master_path = DownsamplePath(end.master_path, o.path_points);
       if (!transport.PublishEpisode(m)) ++s.publish_failures;
     }
-    const auto now = std::chrono::steady_clock::now();
-    const double since = std::chrono::duration<double>(now - last_beat).count();
-    if (since >= o.heartbeat_s) {
-      publish_status((s.env_steps - steps_at_last_beat) / since);
+    if (std::chrono::steady_clock::now() - last_beat >=
+        std::chrono::duration<double>(o.heartbeat_s)) {
+      beat();
       wait_for_learner();
       last_beat = std::chrono::steady_clock::now();
-      steps_at_last_beat = s.env_steps;
     }
   }
   if (!builder.empty()) publish_batch();  // the last partial batch: every env step is delivered

@@ -20,12 +20,14 @@
         <segment_size>16777216</segment_size>
         <port_queue_capacity>8192</port_queue_capacity>
       </transport_descriptor>
-      <!-- A worker only sends transitions (about 7 KB per 64-transition sample) and reads the
-           weights from the learner's segment: 2 MB keep its memory small. -->
+      <!-- A worker only sends transitions (about 7 KB per 64-transition sample; samples larger
+           than 64 KB, such as rollout segments, go in 64 KB fragments) and reads the weights from
+           the learner's segment. Every page of its segment ends up in its RSS: 1 MB carried as
+           much as 2 MB in the transport-only benchmark (2026-12-13). -->
       <transport_descriptor>
         <transport_id>wingman_shm_worker_transport</transport_id>
         <type>SHM</type>
-        <segment_size>2097152</segment_size>
+        <segment_size>1048576</segment_size>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>wingman_udp_transport</transport_id>
@@ -45,6 +47,19 @@
       </rtps>
     </participant>
 
+    <!-- Workers: samples through shared memory as above, but discovery such that a worker
+         learns of the learner and the dashboard only, never of the other workers (it talks to
+         no other worker). With the default SIMPLE discovery every worker kept a proxy of every
+         other worker's participant and endpoints and mapped its shared-memory segment and
+         ports: 34 MB RSS per worker at N = 1, 66 MB at N = 32 (2026-12-13). Here a worker
+         - listens for announcements on the multicast group (UDP), where the learner and the
+           dashboard (wingman_shm: default locators) announce themselves;
+         - announces itself to no one at first (the initial peer is a port no participant uses,
+           7399 below domain 0's 7400; an empty list would mean the multicast group), then
+           directly to the participants it discovered, which answer on its unicast metatraffic
+           locator (UDP on loopback). Other workers never hear of it.
+         A worker starts within one learner announcement period (3 s) of being ready.
+         tests/transport/worker_discovery_dds_test.cpp checks it. -->
     <participant profile_name="wingman_shm_worker">
       <rtps>
         <name>wingman_worker</name>
@@ -53,6 +68,30 @@
           <transport_id>wingman_shm_worker_transport</transport_id>
           <transport_id>wingman_udp_transport</transport_id>
         </userTransports>
+        <builtin>
+          <metatrafficUnicastLocatorList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </metatrafficUnicastLocatorList>
+          <metatrafficMulticastLocatorList>
+            <locator>
+              <udpv4>
+                <address>239.255.0.1</address>
+              </udpv4>
+            </locator>
+          </metatrafficMulticastLocatorList>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+                <port>7399</port>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
       </rtps>
     </participant>
 

@@ -4,7 +4,7 @@ wingman_add_test(transport_unit_test
   LABELS unit TIMEOUT 60)
 if(TARGET wingman_dds)
   wingman_add_test(transport_dds_test
-    SOURCES qos_profile_test.cpp dds_transport_test.cpp
+    SOURCES qos_profile_test.cpp dds_transport_test.cpp worker_discovery_dds_test.cpp
     LIBS wingman_dds
     LABELS dds TIMEOUT 120)
 endif()

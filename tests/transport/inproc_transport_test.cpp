@@ -138,5 +138,58 @@ TEST(InProcTransport, WorkerIgnoresWeightsOfAnotherRun) {
   EXPECT_FALSE(worker->PollWeights(4, &got));  // nothing newer
 }
 
+// A transport whose transitions writer times out `refusals` times in a row (a learner behind),
+// recording the statuses published meanwhile.
+class BackPressuredTransport final : public WorkerTransport {
+ public:
+  explicit BackPressuredTransport(int refusals) : refusals_(refusals) {}
+  bool PublishTransitions(const TransitionBatch&) override {
+    if (refusals_ > 0) {
+      --refusals_;
+      ++refused;
+      statuses_at_refusal.push_back(statuses);
+      return false;
+    }
+    ++accepted;
+    return true;
+  }
+  bool PublishSegment(const RolloutSegment&) override { return true; }
+  bool PublishEpisode(const EpisodeSummaryMessage&) override { return true; }
+  bool PublishStatus(const WorkerStatusMessage&) override {
+    ++statuses;
+    return true;
+  }
+  bool PollWeights(uint64_t, WeightsMessage*) override { return false; }
+  uint64_t foreign_weights() const override { return 0; }
+  bool LearnerConnected() override { return true; }
+
+  int refused = 0, accepted = 0, statuses = 0;
+  std::vector<int> statuses_at_refusal;
+
+ private:
+  int refusals_;
+};
+
+TEST(WorkerLoop, HeartbeatsWhileHeldBackByTheLearner) {
+  BackPressuredTransport transport(5);
+  DummyEnvOptions eo;
+  eo.num_envs = 4;
+  DummyEnv env(eo);
+  WorkerLoopOptions o;
+  o.run_id = "run-1";
+  o.act_randomly = true;
+  o.heartbeat_s = 1000;  // no periodic heartbeat within this test: only the retries beat
+  o.max_env_steps = 64;  // exactly one batch of 64 transitions
+  std::atomic<bool> stop{false};
+  const WorkerLoopStats s = RunWorkerLoop(o, env, nullptr, transport, stop);
+  EXPECT_EQ(s.publish_retries, 5u);
+  EXPECT_EQ(s.publish_failures, 0u);
+  EXPECT_EQ(transport.accepted, 1);
+  // One status before the loop, then one after each refused write: the learner keeps seeing
+  // the worker alive however long the back-pressure lasts.
+  ASSERT_EQ(transport.statuses_at_refusal.size(), 5u);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(transport.statuses_at_refusal[i], 1 + i);
+}
+
 }  // namespace
 }  // namespace wingman::transport
