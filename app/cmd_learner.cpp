@@ -8,6 +8,7 @@
 // Training-state checkpoints (learner/learner_state.h) every checkpoint.every_updates and on a
 // clean stop; `--resume RUN_DIR` continues a run from its newest readable one (counters, curves in
 // metrics.jsonl, weights version and run id continue; the workers reconnect by themselves).
+#include <malloc.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 
@@ -166,6 +167,12 @@ void LogProgress(const nlohmann::json& rec) {
 }
 
 int RunLearner(const LearnerArgs& args) {
+  // Fixed malloc thresholds: buffers of 256 KB or more are mapped and unmapped one by one, so the
+  // memory a hostile sample took (a rogue's 4 MB of observations) goes back to the system once it
+  // is rejected. glibc otherwise raises its threshold to the largest chunk freed, and from then
+  // on keeps such buffers in its heaps.
+  ::mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+  ::mallopt(M_TRIM_THRESHOLD, 1024 * 1024);
   std::vector<std::string> extra;
   if (!args.algo.empty()) extra.push_back("train.algo=" + args.algo);
   ConfigArgs config_args = args.config;

@@ -39,13 +39,22 @@ AppliedQos InspectQosProfiles(const TransportOptions& options) {
                              tr.reliability().kind == dds::RELIABLE_RELIABILITY_QOS;
     q.transitions_keep_all = tw.history().kind == dds::KEEP_ALL_HISTORY_QOS &&
                              tr.history().kind == dds::KEEP_ALL_HISTORY_QOS;
-    q.transitions_dynamic_reusable = tw.endpoint().history_memory_policy ==
-                                         eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE &&
-                                     tr.endpoint().history_memory_policy ==
-                                         eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+    q.transitions_writer_dynamic_reusable =
+        tw.endpoint().history_memory_policy ==
+        eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+    q.transitions_reader_dynamic =
+        tr.endpoint().history_memory_policy == eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
     q.transitions_heartbeat_s = Seconds(tw.reliable_writer_qos().times.heartbeatPeriod);
     q.transitions_writer_max_samples = tw.resource_limits().max_samples;
     q.transitions_reader_max_samples = tr.resource_limits().max_samples;
+    auto* segments =
+        p.MakeTopic(kSegmentsTopic, dds::TypeSupport(new idl::RolloutSegmentPubSubType()));
+    const dds::DataWriterQos sw = p.MakeWriter(segments, "wingman_segments_writer")->get_qos();
+    const dds::DataReaderQos sr = p.MakeReader(segments, "wingman_segments_reader")->get_qos();
+    q.segments_transient_local = sw.durability().kind == dds::TRANSIENT_LOCAL_DURABILITY_QOS &&
+                                 sr.durability().kind == dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    q.segments_reader_dynamic =
+        sr.endpoint().history_memory_policy == eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
     const dds::DataWriterQos ww = p.MakeWriter(weights, "wingman_weights_writer")->get_qos();
     const dds::DataReaderQos wr = p.MakeReader(weights, "wingman_weights_reader")->get_qos();
     q.weights_reliable = ww.reliability().kind == dds::RELIABLE_RELIABILITY_QOS;

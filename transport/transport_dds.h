@@ -31,7 +31,10 @@ struct AppliedQos {
   bool builtin_transports = true;
   bool transitions_reliable = false;
   bool transitions_keep_all = false;
-  bool transitions_dynamic_reusable = false;
+  bool transitions_writer_dynamic_reusable = false;  // reuses its payloads (throughput)
+  bool transitions_reader_dynamic = false;  // frees each payload once taken (hostile sizes)
+  bool segments_transient_local = false;    // writer and reader: a restarted learner gets them
+  bool segments_reader_dynamic = false;
   double transitions_heartbeat_s = 0;
   int32_t transitions_writer_max_samples = 0;
   int32_t transitions_reader_max_samples = 0;

@@ -184,6 +184,10 @@
       </times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
+    <!-- The learner's readers free each payload once it is taken (DYNAMIC): DYNAMIC_REUSABLE kept
+         every payload at the largest size it ever held, so a rogue's 4 MB samples, refused, still
+         cost the learner +112 to +525 MB for good. Transport-only throughput was the same within
+         noise (0.90-0.95 vs 0.93-1.01 M transitions/s, alternated runs). -->
     <data_reader profile_name="wingman_transitions_reader">
       <topic>
         <historyQos>
@@ -204,7 +208,7 @@
           <kind>VOLATILE</kind>
         </durability>
       </qos>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>DYNAMIC</historyMemoryPolicy>
     </data_reader>
 
     <!-- Rollout segments (on-policy workers -> learner): reliable KEEP_ALL like the transitions,
@@ -269,7 +273,7 @@
           <kind>TRANSIENT_LOCAL</kind>
         </durability>
       </qos>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>DYNAMIC</historyMemoryPolicy>
     </data_reader>
 
     <!-- Weights (learner -> workers): the latest only, and late joiners get it (TRANSIENT_LOCAL).

@@ -11,7 +11,7 @@
 //   - a secured run (--secure) trains;
 //   - a rogue participant on the run's domain publishes bad samples of every kind and a flood:
 //     each is rejected and counted per reason, the weights stay finite, the memory stays bounded
-//     under the flood (not yet after the 4 MB samples: see the test).
+//     under the flood and goes back after the 4 MB samples.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -436,9 +436,15 @@ TEST(Faults, RogueSamplesAreRejectedPerReasonAndWeightsStayFinite) {
               rss_flood - rss_before, flood_mb);
   EXPECT_GT(flood_mb, 3 * 40.0);
   EXPECT_LT(rss_flood - rss_before, 40.0);
-  // Not bounded yet (issue 10, open): the 4 MB samples are refused, but the learner keeps the
-  // memory they took (measured: +226 MB for 5 of them, +336 MB for 20 with --huge 20), so no
-  // bound is asserted on rss_bad; only the count of samples in the reader's history is bounded.
+  // The 4 MB samples are refused and their memory goes back: the transitions reader frees each
+  // payload once taken (DYNAMIC history memory in deploy/qos/wingman.xml) and the learner maps
+  // buffers of 256 KB or more one by one (mallopt). Before, with DYNAMIC_REUSABLE payloads and
+  // glibc's rising mmap threshold, the learner kept +112 to +525 MB after these 5 samples. A
+  // learner that kept one copy of each would grow by kHuge * 4 MB.
+  const double huge_mb = kHuge * 4.0 * (1 << 20) / 1e6;
+  std::printf("RSS growth over the bad samples %.1f MB (bound %.0f MB)\n", rss_bad - rss_flood,
+              huge_mb);
+  EXPECT_LT(rss_bad - rss_flood, huge_mb);
   const learner::nn::Checkpoint net =
       learner::nn::ReadCheckpoint(run / "checkpoints" / "final.wnet");
   for (float w : net.params) ASSERT_TRUE(std::isfinite(w));

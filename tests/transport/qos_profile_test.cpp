@@ -26,7 +26,10 @@ TEST(QosProfiles, DeployProfilesReallyApply) {
   EXPECT_EQ(q.worker_shm_segment_size, 1u * 1024 * 1024);  // wingman_shm_worker_transport
   EXPECT_TRUE(q.transitions_reliable);
   EXPECT_TRUE(q.transitions_keep_all);
-  EXPECT_TRUE(q.transitions_dynamic_reusable);
+  EXPECT_TRUE(q.transitions_writer_dynamic_reusable);
+  EXPECT_TRUE(q.transitions_reader_dynamic);
+  EXPECT_TRUE(q.segments_transient_local);
+  EXPECT_TRUE(q.segments_reader_dynamic);
   EXPECT_DOUBLE_EQ(q.transitions_heartbeat_s, 0.010);
   EXPECT_EQ(q.transitions_writer_max_samples, 64);
   EXPECT_EQ(q.transitions_reader_max_samples, 1024);
