@@ -26,8 +26,17 @@ add_test(NAME multihost_netns_discovery_server
 add_test(NAME multihost_netns_secure_peers
   COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery peers --secure --domain 62
           --probe $<TARGET_FILE:wingman_dds_probe>)
-set_tests_properties(multihost_netns_discovery_server multihost_netns_secure_peers PROPERTIES
-  LABELS slow TIMEOUT 180 SKIP_RETURN_CODE 77)
+# The same with the real `wingman learner` and `wingman worker` processes, and training across
+# the namespaces (issue 10: "the run trains across them").
+add_test(NAME multihost_netns_wingman_training
+  COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery peers --domain 63 --processes wingman
+          --wingman $<TARGET_FILE:wingman>)
+add_test(NAME multihost_netns_wingman_training_secure
+  COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery peers --secure --domain 65
+          --processes wingman --wingman $<TARGET_FILE:wingman>)
+set_tests_properties(multihost_netns_discovery_server multihost_netns_secure_peers
+  multihost_netns_wingman_training multihost_netns_wingman_training_secure PROPERTIES
+  LABELS slow TIMEOUT 240 SKIP_RETURN_CODE 77)
 
 # The transport's own learner (transport/learner_dds.cpp) secured through site-profiles' XML.
 wingman_add_test(security_transport_tests
