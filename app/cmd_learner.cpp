@@ -252,13 +252,9 @@ int RunLearner(const LearnerArgs& args) {
       config.train.checkpoint_every > 0
           ? std::max<uint64_t>(1, config.train.checkpoint_every * config.train.replay_ratio)
           : 0;
-  o.resume = resumed.counters;
-  o.state_every = static_cast<uint64_t>(config.checkpoint.every_updates);
-  o.state_every_s = config.checkpoint.every_s;
-  o.save_state = [&](const transport::LearnerCounters& c) {
-    learner::WriteStateCheckpoint(dir.checkpoints_dir(), c.updates, trainer.SaveState(c, run_id),
-                                  config.checkpoint.keep);
-  };
+  SetStateCheckpoints(dir, config, resumed, &o, [&](const transport::LearnerCounters& c) {
+    return trainer.SaveState(c, run_id);
+  });
   const transport::LearnerServiceResult r = transport::RunLearnerService(
       o, &trainer, *transport, evaluate,
       [&](const nlohmann::json& rec) {

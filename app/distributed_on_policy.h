@@ -396,13 +396,9 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
   o.eval_period_s = config.launch.eval_period_s;
   o.target_success = config.launch.target_success;
   o.checkpoint_dir = dir.checkpoints_dir().string();
-  o.resume = resumed.counters;
-  o.state_every = static_cast<uint64_t>(config.checkpoint.every_updates);
-  o.state_every_s = config.checkpoint.every_s;
-  o.save_state = [&](const transport::LearnerCounters& c) {
-    learner::WriteStateCheckpoint(dir.checkpoints_dir(), c.updates, trainer.SaveState(c, run_id),
-                                  config.checkpoint.keep);
-  };
+  SetStateCheckpoints(dir, config, resumed, &o, [&](const transport::LearnerCounters& c) {
+    return trainer.SaveState(c, run_id);
+  });
   const transport::SegmentServiceResult sr = transport::RunSegmentLearnerService(
       o, &trainer, *transport, evaluate,
       [&](const nlohmann::json& rec) {

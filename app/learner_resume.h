@@ -100,4 +100,20 @@ inline Resumed ResumeTrainer(const RunDir& dir, const AppConfig& config,
   return out;
 }
 
+// The learner service's training-state options, for both families: continue from `resumed`;
+// a state checkpoint every checkpoint.every_updates updates, every checkpoint.every_s seconds and
+// on every stop, made by `save` (the trainer's SaveState) and written into the run's folder.
+inline void SetStateCheckpoints(
+    const RunDir& dir, const AppConfig& config, const Resumed& resumed,
+    transport::LearnerServiceOptions* o,
+    std::function<learner::StateFile(const transport::LearnerCounters&)> save) {
+  o->resume = resumed.counters;
+  o->state_every = static_cast<uint64_t>(config.checkpoint.every_updates);
+  o->state_every_s = config.checkpoint.every_s;
+  o->save_state = [&dir, &config, save = std::move(save)](const transport::LearnerCounters& c) {
+    learner::WriteStateCheckpoint(dir.checkpoints_dir(), c.updates, save(c),
+                                  config.checkpoint.keep);
+  };
+}
+
 }  // namespace wingman::app
