@@ -396,7 +396,11 @@ TEST(Faults, RogueSamplesAreRejectedPerReasonAndWeightsStayFinite) {
         {WINGMAN_ROGUE, "--domain", "185", "--run-id", run_id, "--obs-dim", m[1].str(), "--actions",
          m[2].str(), "--count", std::to_string(count), "--flood", std::to_string(flood)},
         (dir / out).string());
-    EXPECT_EQ(WaitExit(pid), 0) << "see " << dir / out;
+    const int status = WaitExit(pid);
+    std::ifstream in(dir / out);
+    const std::string said{std::istreambuf_iterator<char>(in), {}};
+    std::printf("%s: %s", out.c_str(), said.c_str());  // what it sent, per kind, and how long
+    EXPECT_EQ(status, 0) << said;
     std::this_thread::sleep_for(2s);
   };
   std::this_thread::sleep_for(3s);  // replay and buffers settle

@@ -9,7 +9,8 @@
 //   bad_worker            worker id beyond the learner's table -> rejected bad_worker
 //   foreign_run           well-formed, another run id          -> ignored, counted foreign_run
 // then `--flood` well-formed samples with another run id as fast as the writer takes them.
-// Prints one JSON line: {"sent": {"kind": n, ...}}. Exit 0 when every sample was handed over.
+// Prints one JSON line: {"sent": {"kind": n, ...}, "seconds": {"kind": s, ...}, "write_timeouts": n}.
+// Exit 0 when every sample was handed over before --give-up-s (600) seconds.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -43,7 +44,7 @@ TransitionBatch Valid(const std::string& run_id, uint32_t obs_dim, uint32_t coun
 int Usage() {
   std::fprintf(stderr,
                "usage: wingman_rogue --domain D --run-id R --obs-dim N --actions A "
-               "[--count K] [--flood F] [--huge H] [--qos FILE]\n");
+               "[--count K] [--flood F] [--huge H] [--give-up-s S] [--qos FILE]\n");
   return 2;
 }
 
@@ -53,7 +54,7 @@ int main(int argc, char** argv) {
   wingman::transport::TransportOptions options;
   options.worker_participant_profile = "wingman_shm";
   std::string run_id;
-  uint32_t obs_dim = 0, actions = 0, count = 20, flood = 0, huge = 5;
+  uint32_t obs_dim = 0, actions = 0, count = 20, flood = 0, huge = 5, give_up_s = 600;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--domain")
@@ -70,6 +71,8 @@ int main(int argc, char** argv) {
       flood = std::stoul(v);
     else if (k == "--huge")
       huge = std::stoul(v);
+    else if (k == "--give-up-s")
+      give_up_s = std::stoul(v);
     else if (k == "--qos")
       options.qos_file = v;
     else
@@ -91,17 +94,27 @@ int main(int argc, char** argv) {
   // An object from the start: value() on a null json throws (type_error 306), which aborted the
   // first run of the fault test with exit status 134 before its first count was kept.
   nlohmann::json sent = nlohmann::json::object();
+  nlohmann::json seconds = nlohmann::json::object();
+  uint64_t timeouts = 0;  // writes that timed out (max_blocking_time) and were retried
   bool all = true;
   uint64_t sequence = 0;
+  // The same back-pressure a worker lives with (transport/worker_loop.cpp): a write that times out
+  // is retried with the same sequence number, for as long as a worker would keep its samples
+  // (--give-up-s; a learner short of CPU in a loaded CI run takes minutes), never dropped silently.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(give_up_s);
   auto publish = [&](const char* kind, TransitionBatch b, uint32_t n) {
+    const auto t0 = std::chrono::steady_clock::now();
     for (uint32_t k = 0; k < n; ++k) {
       b.sequence = sequence++;
-      // The same back-pressure retries a worker does: a full learner queue only slows us down.
-      bool ok = false;
-      for (int attempt = 0; attempt < 100 && !ok; ++attempt) ok = transport->PublishTransitions(b);
+      bool ok = transport->PublishTransitions(b);
+      while (!ok && std::chrono::steady_clock::now() < give_up) {
+        ++timeouts;
+        ok = transport->PublishTransitions(b);
+      }
       all = all && ok;
       sent[kind] = sent.value(kind, 0) + (ok ? 1 : 0);
     }
+    seconds[kind] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   TransitionBatch b = Valid(run_id, obs_dim, 16, id);
   b.obs[3] = nan;
@@ -128,7 +141,12 @@ int main(int argc, char** argv) {
   b = Valid(run_id + "-forged", obs_dim, 16, id);
   publish("foreign_run", b, count);
   publish("flood_foreign_run", Valid("not-" + run_id, obs_dim, 64, id), flood);
-  std::printf("%s\n", nlohmann::json{{"sent", sent}, {"all_handed_over", all}}.dump().c_str());
+  std::printf("%s\n", nlohmann::json{{"sent", sent},
+                                      {"seconds", seconds},
+                                      {"write_timeouts", timeouts},
+                                      {"all_handed_over", all}}
+                          .dump()
+                          .c_str());
   std::fflush(stdout);
   // Let the learner acknowledge the tail before the participant goes away.
   std::this_thread::sleep_for(std::chrono::seconds(1));
