@@ -4,13 +4,21 @@
 // latest broadcast weights (Ape-X eps_i per environment by default), transition batches,
 // heartbeats and one summary per finished episode over DDS (transport/worker_loop.h).
 // Normally started by `wingman launch`; it stops on SIGINT/SIGTERM.
+//
+// build/wingman plans the worker's training scenarios (FM², Ceres) and then runs build/wingman-worker
+// in its place (exec: the same process), this sub-command built without the planner, the learner
+// commands and the dashboard, handing it the scenarios in a memory file (worker/scenario_file.h).
+// The worker process then maps none of the code and libraries it no longer runs: docs/memory.md.
 #include <signal.h>
 #include <spdlog/spdlog.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <filesystem>
 
 #include "app/command.h"
 #include "app/distributed_on_policy.h"
@@ -20,6 +28,7 @@
 #include "learner/nn/network.h"
 #include "transport/transport_dds.h"
 #include "transport/worker_loop.h"
+#include "worker/scenario_file.h"
 
 namespace wingman::app {
 namespace {
@@ -113,7 +122,81 @@ struct WorkerArgs {
   ConfigArgs config;
   uint32_t id = 0;
   std::string run_id;
+  int scenarios_fd = -1;  // the training scenarios, planned already (worker/scenario_file.h)
 };
+
+// The training scenarios from the file `wingman worker` left open as descriptor `fd`, closed after.
+std::vector<planner::Scenario> TakeScenarios(int fd) {
+  const std::string file = "/proc/self/fd/" + std::to_string(fd);
+  try {
+    std::vector<planner::Scenario> scenarios = worker::ReadScenarioFile(file);
+    ::close(fd);
+    return scenarios;
+  } catch (const worker::ScenarioFileError& e) {
+    throw ConfigError(e.what());  // bad input: exit status 2
+  }
+}
+
+#ifndef WINGMAN_WORKER_ONLY
+// Runs build/wingman-worker in this process's place with `scenarios` in a memory file, and
+// returns only when that program is not there or cannot be run (the worker then runs here).
+void RunWorkerProgram(const std::vector<planner::Scenario>& scenarios) {
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path program = self.parent_path() / WINGMAN_WORKER_PROGRAM;
+  if (ec || ::access(program.c_str(), X_OK) != 0) {
+    spdlog::info("no {}: the worker runs in this program", program.string());
+    return;
+  }
+  const int fd = ::memfd_create("wingman-scenarios", 0);  // no MFD_CLOEXEC: the program reads it
+  if (fd < 0) {
+    spdlog::warn("memfd_create: {}: the worker runs in this program", std::strerror(errno));
+    return;
+  }
+  try {
+    worker::WriteScenarioFile(scenarios, "/proc/self/fd/" + std::to_string(fd));
+  } catch (const worker::ScenarioFileError& e) {
+    spdlog::warn("{}: the worker runs in this program", e.what());
+    ::close(fd);
+    return;
+  }
+  spdlog::info("{} training scenarios planned: the worker goes on in {}", scenarios.size(),
+               program.string());
+  spdlog::default_logger()->flush();
+  // argv as given, so that ps and /proc/PID/cmdline still read `wingman worker ...`.
+  std::vector<std::string> args = ProgramArguments();
+  args.insert(args.end(), {"--scenarios-fd", std::to_string(fd)});
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  ::execv(program.c_str(), argv.data());
+  spdlog::warn("could not run {}: {}: the worker runs in this program", program.string(),
+               std::strerror(errno));
+  ::close(fd);
+}
+#endif
+
+// The worker's training scenarios: those handed over in args.scenarios_fd, or (build/wingman)
+// planned here, and then run in build/wingman-worker when it is there.
+std::shared_ptr<const worker::EnvScenarios> TrainingScenarios(const AppConfig& config,
+                                                              const WorkerArgs& args) {
+  std::vector<planner::Scenario> scenarios;
+  if (args.scenarios_fd >= 0) {
+    scenarios = TakeScenarios(args.scenarios_fd);
+  } else {
+#ifdef WINGMAN_WORKER_ONLY
+    throw ConfigError(
+        "no --scenarios-fd: this program runs the scenarios that `wingman worker` planned; start "
+        "the worker as `wingman worker`");
+#else
+    scenarios = PlanTrainingScenarios(config);
+    RunWorkerProgram(scenarios);
+#endif
+  }
+  auto set = worker::MakeEnvScenarios(std::move(scenarios), config.env);
+  ::malloc_trim(0);
+  return set;
+}
 
 int RunWorker(const WorkerArgs& args) {
   AppConfig config = ResolveAppConfig(args.config);
@@ -130,12 +213,11 @@ int RunWorker(const WorkerArgs& args) {
   SetupLogging("", config.run.log_level);  // the launcher writes our output to logs/worker-I.log
   ::signal(SIGINT, OnSignal);
   ::signal(SIGTERM, OnSignal);
-  if (IsOnPolicyAlgo(config.train.algo)) {  // A3C / A2C / PPO: app/distributed_on_policy.h
-    return RunOnPolicyWorkerProcess(config, args.id, args.run_id, g_stop);
-  }
-
   const auto t0 = std::chrono::steady_clock::now();
-  auto train_set = PlanTrainingSet(config);
+  auto train_set = TrainingScenarios(config, args);
+  if (IsOnPolicyAlgo(config.train.algo)) {  // A3C / A2C / PPO: app/distributed_on_policy.h
+    return RunOnPolicyWorkerProcess(config, args.id, args.run_id, train_set, t0, g_stop);
+  }
   const int E = static_cast<int>(config.launch.envs_per_worker);
   UavVectorEnv env(train_set, E, config.seed + 1000 * (uint64_t{args.id} + 1));
   auto spec = learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions());
@@ -196,6 +278,10 @@ CommandRun Setup(CLI::App& cmd) {
   cmd.add_option("--id", args->id, "worker id (0 .. launch.workers - 1): seeds its environments")
       ->required();
   cmd.add_option("--run-id", args->run_id, "run id: samples of other runs are ignored")->required();
+  cmd.add_option("--scenarios-fd", args->scenarios_fd,
+                 "the training scenarios, planned already, in this open file (set by `wingman "
+                 "worker` when it runs build/wingman-worker)")
+      ->group("");  // not for users
   return [args] { return RunWorker(*args); };
 }
 

@@ -33,6 +33,9 @@ AppConfig ResolveAppConfig(const ConfigArgs& args, const std::vector<std::string
 // If --print-config was given, prints the resolved config and returns true.
 bool MaybePrintConfig(const ConfigArgs& args, AppConfig& config);
 
+// The program's command line as main() received it (argv[0] first).
+std::vector<std::string>& ProgramArguments();
+
 // A sub-command: `setup` adds its options to `cmd` and returns the function that runs it.
 using CommandRun = std::function<int()>;
 using CommandSetup = std::function<CommandRun(CLI::App& cmd)>;

@@ -424,11 +424,13 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
 }
 
 // The worker process of the on-policy family: OnPolicyActor on its own EnvBatch (env e of worker
-// I seeded from seed + 1000 (I + 1) as the DQN workers), whole segments over DDS.
+// I seeded from seed + 1000 (I + 1) as the DQN workers) of the training scenarios `train_set`,
+// whole segments over DDS. `t0`: when the worker started (it logs its start-up time).
 inline int RunOnPolicyWorkerProcess(const AppConfig& config, uint32_t id,
-                                    const std::string& run_id, const std::atomic<bool>& stop) {
-  const auto t0 = std::chrono::steady_clock::now();
-  auto train_set = PlanTrainingSet(config);
+                                    const std::string& run_id,
+                                    std::shared_ptr<const worker::EnvScenarios> train_set,
+                                    std::chrono::steady_clock::time_point t0,
+                                    const std::atomic<bool>& stop) {
   const int E = static_cast<int>(config.launch.envs_per_worker);
   RecordingVecEnv env(train_set, E, config.seed + 1000 * (uint64_t{id} + 1));
   const learner::nn::ActorCriticSpec spec =

@@ -96,14 +96,15 @@ inline std::shared_ptr<const worker::EnvScenarios> MakeScenarioSet(planner::Scen
 // prepared set holds its own copies (without the raw FM² paths, which only plots draw), and the
 // planner's freed fields go back to the system (malloc_trim), so a worker process keeps only
 // what it flies.
+inline std::vector<planner::Scenario> PlanTrainingScenarios(const AppConfig& config) {
+  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
+  std::vector<planner::Scenario> scenarios = NonEmptySet(library, "train");
+  for (auto& s : scenarios) s.slave_raw_path = {};  // only plots (wingman plan, reports) draw it
+  return scenarios;
+}
+
 inline std::shared_ptr<const worker::EnvScenarios> PlanTrainingSet(const AppConfig& config) {
-  std::shared_ptr<const worker::EnvScenarios> set;
-  {
-    planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-    std::vector<planner::Scenario> scenarios = NonEmptySet(library, "train");
-    for (auto& s : scenarios) s.slave_raw_path = {};  // only plots (wingman plan, reports) draw it
-    set = worker::MakeEnvScenarios(std::move(scenarios), config.env);
-  }
+  auto set = worker::MakeEnvScenarios(PlanTrainingScenarios(config), config.env);
   ::malloc_trim(0);
   return set;
 }

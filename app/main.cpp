@@ -1,4 +1,5 @@
 // build/wingman: the single Wingman program. Sub-commands register themselves (app/cmd_*.cpp).
+// The same main() also builds build/wingman-worker, the worker sub-command alone (app/CMakeLists.txt).
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -25,6 +26,11 @@ std::vector<Entry>& Registry() {
 }
 
 }  // namespace
+
+std::vector<std::string>& ProgramArguments() {
+  static std::vector<std::string> args;
+  return args;
+}
 
 CommandRegistrar::CommandRegistrar(const char* name, const char* help, int order,
                                    CommandSetup setup) {
@@ -55,6 +61,7 @@ bool MaybePrintConfig(const ConfigArgs& args, AppConfig& config) {
 
 int main(int argc, char** argv) {
   using namespace wingman::app;
+  ProgramArguments().assign(argv, argv + argc);
   CLI::App app{"Wingman: train UAVs to dodge nearby UAVs with deep reinforcement learning"};
   app.set_version_flag("--version", std::string("wingman ") + wingman::kVersion);
   app.require_subcommand(1);

@@ -90,6 +90,11 @@ ParticipantDds::~ParticipantDds() {
 }
 
 dds::Topic* ParticipantDds::MakeTopic(const char* name, dds::TypeSupport type) {
+  // fastddsgen made our types without TypeObjects (no -typeobject), so endpoints match by type
+  // name; asking to fill in type information would only build Fast DDS's TypeObjectFactory, about
+  // 400 KB of built-in type objects in every process.
+  type->auto_fill_type_object(false);
+  type->auto_fill_type_information(false);
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error(std::string("DDS: cannot register type ") + type.get_type_name());
   }

@@ -5,6 +5,7 @@ set(WINGMAN_WORKER_SOURCES
   uav_env.cpp
   env_batch.cpp
   baselines.cpp
+  scenario_file.cpp
 )
 add_library(wingman_worker STATIC ${WINGMAN_WORKER_SOURCES})
 target_link_libraries(wingman_worker PUBLIC wingman_planner wingman_common Eigen3::Eigen)

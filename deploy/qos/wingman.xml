@@ -16,13 +16,14 @@
       <!-- One host: samples go through shared memory; UDP only carries discovery. The segment
            holds what the learner (or a dashboard) sends, mostly weights; every worker maps it
            and, as the learner's writes move through it, touches more of its pages: with 16 MB a
-           worker's RSS grew to 47.8 MB at N = 32, with 4 MB it stays at 35.7 (2026-12-13). Larger
-           samples go in 64 KB fragments: 4.3 MB weights (hidden 1024,1024) still reached the
-           workers through a 2 MB segment. -->
+           worker's RSS grew to 47.8 MB at N = 32, with 4 MB to 35.7 (2026-12-13); with 1 MB a
+           worker maps 1.3 MB of it instead of 2.7 after 30 s (2026-12-14). The default
+           networks' weights are 20-90 KB; larger samples go in 64 KB fragments: 4.3 MB weights
+           (hidden 1024,1024) still reached both workers through this 1 MB segment. -->
       <transport_descriptor>
         <transport_id>wingman_shm_transport</transport_id>
         <type>SHM</type>
-        <segment_size>4194304</segment_size>
+        <segment_size>1048576</segment_size>
         <port_queue_capacity>8192</port_queue_capacity>
       </transport_descriptor>
       <!-- A worker only sends transitions (about 7 KB per 64-transition sample; samples larger

@@ -432,7 +432,7 @@ TEST(Faults, RogueSamplesAreRejectedPerReasonAndWeightsStayFinite) {
   EXPECT_EQ(rogue_rejected, 6 * kCount + kHuge) << t["workers"].dump();
   // Bounded memory under the flood, from the QoS of deploy/qos/wingman.xml: the learner's
   // transitions reader keeps at most 1024 samples (one of 64 transitions is 64 (2 obs_dim + 3)
-  // 4 bytes, 7.8 KB here: 8 MB), the rogue's shared-memory segment (4 MB; 16 MB when this bound
+  // 4 bytes, 7.8 KB here: 8 MB), the rogue's shared-memory segment (1 MB; 16 MB when this bound
   // was set) is mapped into the learner while the rogue lives, and the replay buffer (5.6 MB) may
   // still be filling: 30 MB, 40 MB with margin. A learner that kept the flood would grow by
   // 156 MB.

@@ -251,6 +251,47 @@ TEST(Launch, PpoWithTwoWorkerProcessesReachesNinetyPercent) {
   fs::remove_all(dir);
 }
 
+// `wingman worker` plans its scenarios, then runs build/wingman-worker in its place (the same
+// process: the launcher's pid, the same command line) with them in a memory file, which the
+// worker program closes once read.
+void ExpectRunsInTheWorkerProgram(pid_t pid) {
+  const std::string proc = "/proc/" + std::to_string(pid);
+  EXPECT_EQ(fs::read_symlink(proc + "/exe").filename(), "wingman-worker") << pid;
+  std::ifstream cmd(proc + "/cmdline");
+  std::string program, command;
+  std::getline(cmd, program, '\0');
+  std::getline(cmd, command, '\0');
+  EXPECT_EQ(fs::path(program).filename(), "wingman");
+  EXPECT_EQ(command, "worker");
+  int fds = 0;
+  for (const auto& fd : fs::directory_iterator(proc + "/fd")) {
+    std::error_code ec;
+    const std::string target = fs::read_symlink(fd.path(), ec).string();
+    EXPECT_EQ(target.find("wingman-scenarios"), std::string::npos) << fd.path() << " " << target;
+    ++fds;
+  }
+  EXPECT_GT(fds, 2);
+}
+
+TEST(Launch, TheWorkerProgramRunsOnlyScenariosPlannedForIt) {
+  const fs::path dir = TempRunDir("worker-program");
+  const std::string program = (fs::path(WINGMAN_BINARY).parent_path() / "wingman-worker").string();
+  // No scenarios handed over: it does not plan (it has no planner) and says how to start it.
+  pid_t pid = SpawnProcess({program, "worker", "--id", "0", "--run-id", "r"}, (dir / "a.out").string());
+  EXPECT_EQ(WaitExit(pid), 2);
+  std::ifstream a(dir / "a.out");
+  const std::string said{std::istreambuf_iterator<char>(a), {}};
+  EXPECT_NE(said.find("start the worker as `wingman worker`"), std::string::npos) << said;
+  // A descriptor that is not open: refused as bad input, with the file it tried.
+  pid = SpawnProcess({program, "worker", "--id", "0", "--run-id", "r", "--scenarios-fd", "987"},
+                     (dir / "b.out").string());
+  EXPECT_EQ(WaitExit(pid), 2);
+  std::ifstream b(dir / "b.out");
+  const std::string refused{std::istreambuf_iterator<char>(b), {}};
+  EXPECT_NE(refused.find("/proc/self/fd/987: cannot open"), std::string::npos) << refused;
+  fs::remove_all(dir);
+}
+
 TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
   const fs::path dir = TempRunDir("kill");
   const std::string config = WriteConfig(
@@ -284,6 +325,7 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
   const pid_t victim = worker(0)["pid"].get<pid_t>();
   const uint64_t updates_at_kill = rec["updates"];
   ASSERT_GT(victim, 0);
+  ExpectRunsInTheWorkerProgram(victim);
   ASSERT_EQ(::kill(victim, SIGKILL), 0);
   // alive -> lost: silent for lost_after_s (the launcher restarts it only after 3 s).
   ASSERT_TRUE(WaitFor(
@@ -304,6 +346,7 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
       },
       300s))
       << rec.dump();
+  ExpectRunsInTheWorkerProgram(worker(0)["pid"].get<pid_t>());  // the relaunched one too
   const uint64_t worker0_transitions = worker(0)["transitions"];
   const uint64_t steps_after_restart = rec["env_steps"];
   ASSERT_TRUE(WaitFor(

@@ -21,7 +21,7 @@ TEST(QosProfiles, DeployProfilesReallyApply) {
   const AppliedQos q = InspectQosProfiles(TestOptions(151));
   EXPECT_TRUE(q.shm_transport);
   EXPECT_FALSE(q.builtin_transports);
-  EXPECT_EQ(q.shm_segment_size, 4u * 1024 * 1024);
+  EXPECT_EQ(q.shm_segment_size, 1u * 1024 * 1024);
   EXPECT_EQ(q.shm_port_queue_capacity, 8192u);
   EXPECT_EQ(q.worker_shm_segment_size, 1u * 1024 * 1024);  // wingman_shm_worker_transport
   EXPECT_TRUE(q.transitions_reliable);
