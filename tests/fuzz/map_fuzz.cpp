@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <string>
@@ -38,5 +39,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const wingman::planner::MapError& e) {
     if (std::string(e.what()).find(path) == std::string::npos) std::abort();  // must name the file
   }
+  std::remove(path.c_str());  // (left behind, 4 files per fuzzer process stayed in /dev/shm)
   return 0;
 }
