@@ -6,9 +6,18 @@
 //   wingman_bench_planner [google benchmark flags]
 //   wingman_bench_planner --export DIR   writes DIR/grid<N>_{occupancy,velocity,arrival}.npy and
 //                                        DIR/grids.json for bench/peers/skfmm_fm2.py, then exits
+//   wingman_bench_planner --plans G N [QUEUE]
+//                                        N full plans on grid G (0, 1, 2) and nothing else: the
+//                                        min and median of each phase (for quick A/B runs, and
+//                                        for valgrind, where Google Benchmark's timing loop is
+//                                        too long)
 #include <benchmark/benchmark.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -94,6 +103,9 @@ void BM_Fmm(benchmark::State& state, const char* queue) {
   o.marching.queue = queue;
   Fm2Planner planner(o);
   planner.SetMap(g.map);
+  // One wave before the timed ones: the first touches (page faults) of the wave's arrays are a
+  // cost per planner, not per wave (see BM_Fm2).
+  planner.SetGoal(g.goal + Eigen::Vector3d(0, 0, 1));
   bool flip = false;
   for (auto _ : state) {
     // Alternate between two goals so that the cached arrival time is never reused.
@@ -110,6 +122,12 @@ void BM_Fm2(benchmark::State& state, const char* queue) {
   Fm2Options o = ScaledFm2(s);
   o.marching.queue = queue;
   Fm2Planner planner(o);
+  // One plan before the timed ones, as a worker's planner has done: the first plan of a planner
+  // also faults in its arrays (about 200 MB on 280x280x80, some 0.2-0.3 s there), which is paid
+  // once per planner and grid size, not per plan. On the small grids Google Benchmark's hundreds
+  // of iterations hide it; on 280x280x80 one iteration is all that fits in --benchmark_min_time.
+  planner.SetMap(g.map);
+  planner.Plan(g.start, g.goal);
   for (auto _ : state) {
     planner.SetMap(g.map);  // drops the cached W and T: both waves every iteration
     const PlanResult r = planner.Plan(g.start, g.goal);
@@ -172,12 +190,46 @@ int Export(const std::filesystem::path& dir) {
   return 0;
 }
 
+int Plans(int grid, int n, const char* queue) {
+  const int s = kScales[std::clamp(grid, 0, 2)];
+  const Grid& g = GetGrid(s);
+  Fm2Options o = ScaledFm2(s);
+  o.marching.queue = queue;
+  Fm2Planner planner(o);
+  std::vector<double> velocity, arrival, path, total;
+  for (int i = 0; i < n; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const PlanSummary m = planner.SetMap(g.map);
+    const PlanResult r = planner.Plan(g.start, g.goal);
+    total.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    if (!m.ok() || !r.summary.ok()) {
+      std::cerr << "plans: " << (m.ok() ? r.summary.message : m.message) << "\n";
+      return 1;
+    }
+    velocity.push_back(m.velocity_ms);
+    arrival.push_back(r.summary.arrival_ms);
+    path.push_back(r.summary.path_ms);
+  }
+  auto line = [](const char* what, std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    std::printf("%-9s min %9.3f  median %9.3f ms\n", what, v.front(), v[v.size() / 2]);
+  };
+  std::printf("grid %d (%lld cells), %d plans, queue %s\n", grid, static_cast<long long>(g.map->cells()), n, queue);
+  line("velocity", velocity);
+  line("arrival", arrival);
+  line("path", path);
+  line("total", total);
+  return 0;
+}
+
 }  // namespace
 }  // namespace wingman::planner
 
 int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--export") == 0) return wingman::planner::Export(argv[i + 1]);
+    if (std::strcmp(argv[i], "--plans") == 0 && i + 2 < argc)
+      return wingman::planner::Plans(std::atoi(argv[i + 1]), std::atoi(argv[i + 2]), i + 3 < argc ? argv[i + 3] : "untidy");
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

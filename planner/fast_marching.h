@@ -20,7 +20,10 @@
 //           algorithm": a circular array of FIFO buckets of width bucket_width / F_max; a cell is
 //           frozen when its bucket comes up. O(1) per cell instead of O(log n); the order differs
 //           from the exact one only inside a bucket, so T differs from the heap's by at most about
-//           one bucket width (asserted in tests/planner/fast_marching_test.cpp).
+//           one bucket width (asserted in tests/planner/fast_marching_test.cpp). The default;
+//           in untidy_marching.cpp, with its memory layout (a per-cell record of the axis minima)
+//           and prefetching. The heap and the Eikonal update are in fast_marching.cpp and
+//           eikonal_update.h.
 #pragma once
 
 #include <chrono>
@@ -99,24 +102,33 @@ class FastMarcher {
     float key;
     int32_t cell;
   };
+  // What a neighbour update reads of a cell, in one 16-byte record: the least frozen time among
+  // its two neighbours on each axis (kUnreached while neither is frozen; kept by the untidy
+  // queue only) and its 1 / F (kBlockedInvSpeed for obstacles and padding). Freezing a cell
+  // lowers one axis of each of its six neighbours, so that the update of a neighbour reads one
+  // record instead of the six frozen times around it.
+  struct alignas(16) CellFront {
+    float x, y, z;
+    float inv_speed;
+  };
+  static constexpr float kBlockedInvSpeed = -1.0f;
+  bool Blocked(int32_t c) const { return front_[c].inv_speed < 0.0f; }
   void ResetForHeap();
   FmSummary RunHeap(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
   FmSummary RunUntidy(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
-  template <int kOrder>
+  template <int kOrder, bool kPrefetch>
   int64_t MarchUntidy(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0, double delta,
                       size_t mask, float base, bool* timed_out);
-  float Solve2(int32_t c) const;
   void Push(int32_t cell, float key);
   void Decrease(int32_t slot, float key);
   int32_t PopMin();
 
   int nx_ = 0, ny_ = 0, nz_ = 0;
   int32_t sx_ = 0, sy_ = 0, sz_ = 0;
-  HugeVector<float> inv_speed_;  // 1 / F, padded; 0 for blocked
+  HugeVector<CellFront> front_;  // padded
   HugeVector<float> t_;          // frozen times (kUnreached until frozen), padded
-  HugeVector<int32_t> pos_;      // >= 0: heap slot; kFar, kFrozen, kBlocked
+  HugeVector<int32_t> pos_;      // heap only (allocated by its first wave): slot, kFar, kFrozen, kBlocked
   std::vector<HeapEntry> heap_;
-  HugeVector<uint8_t> blocked_;  // padded: obstacle or padding
   std::vector<std::pair<int32_t, float>> seeds_;
   std::vector<std::vector<int32_t>> buckets_;
   int64_t last_bucket_ = 0;

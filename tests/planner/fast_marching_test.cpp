@@ -288,3 +288,36 @@ TEST(FastMarching, VectorisedUpdateEqualsTheScalarOneBitForBit) {
 
 }  // namespace
 }  // namespace wingman::planner
+
+namespace wingman::planner {
+namespace {
+
+// One marcher reused across queues and speed maps (the untidy queue's per-cell records and the
+// heap's lazily allocated index) gives the floats of a fresh one, bit for bit.
+TEST(FastMarching, AReusedMarcherGivesTheFloatsOfAFreshOne) {
+  const VoxelMap map = GenerateCity(CityOptions{}, 3);
+  const ScalarField clearance = ClearanceEdt(map);
+  std::vector<float> speed(clearance.values.size()), uniform(clearance.values.size(), 1.0f);
+  for (size_t c = 0; c < speed.size(); ++c)
+    speed[c] = map.occupancy()[c] ? 0.0f : std::max(std::min(clearance.values[c], 4.0f) / 4.0f, 0.01f);
+  FmSource goal{50, 40, 5, 0.25f};
+  while (map.Occupied(goal.i, goal.j, goal.k)) --goal.i;
+  FastMarcher reused;
+  reused.Resize(map.nx(), map.ny(), map.nz());
+  for (const char* q : {"untidy", "heap", "untidy", "heap"}) {
+    for (const std::vector<float>* s : {&uniform, &speed}) {
+      FastMarchingOptions o;
+      o.queue = q;
+      std::vector<float> fresh, again;
+      ASSERT_TRUE(FastMarch(map.nx(), map.ny(), map.nz(), *s, {goal}, o, &fresh).ok());
+      reused.SetSpeed(s->data());
+      ASSERT_TRUE(reused.Run({goal}, o).ok()) << q;
+      reused.ExportTimes(&again);
+      ASSERT_EQ(fresh.size(), again.size());
+      EXPECT_EQ(std::memcmp(fresh.data(), again.data(), fresh.size() * sizeof(float)), 0) << q;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace wingman::planner

@@ -1,0 +1,274 @@
+// FastMarcher's untidy narrow band: Yatziv, Bartesaghi & Sapiro (2006), "O(N) implementation of
+// the fast marching algorithm". The band is a circular array of FIFO buckets of width
+// delta = bucket_width * h / F_max; a cell goes into bucket floor((T~ - base) / delta) of its
+// tentative time T~ and is frozen when its bucket comes up, so a step costs O(1) instead of a
+// heap's O(log n). Inside a bucket the order is first in, first out rather than by T~, which is
+// what makes T differ from the exact order's by at most about one bucket width
+// (tests/planner/fast_marching_test.cpp).
+//
+// Freezing cell c at time T_c updates its six neighbours n with eikonal::Update1 (first order,
+// eq. 5.6-5.9) or Update2 (second order). For the first order each cell keeps, in its CellFront
+// record, the least frozen time among its two neighbours on each axis:
+//
+//   front[n].x = min(front[n].x, T_c) for n = c -+ 1,  .y for n = c -+ sy,  .z for n = c -+ sz
+//
+// so the update of n reads one 16-byte record (x, y, z, 1/F) instead of the six frozen times
+// around it (a 2-cell neighbourhood of c in 13 rows of memory). The minima are exactly the
+// values the six reads would give, so T is the same float for float.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "planner/eikonal_update.h"
+#include "planner/fast_marching.h"
+
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+#endif
+
+namespace wingman::planner {
+namespace {
+
+constexpr float kDone = -std::numeric_limits<float>::infinity();  // tent: frozen or blocked
+// Software prefetch, kPrefetchAhead bucket entries ahead, where the wave's arrays exceed
+// kPrefetchBytes (a core's L2 cache is 0.5-1 MB). Measured on this machine (best of 18 plans on
+// 140x140x40, 9 on 280x280x80, 80 on 70x70x20): the wave 53 -> 36.6 ms (8 ahead: 36.0) and
+// 460 -> 393 ms (8 ahead: 404), but 3.48 -> 3.59-3.69 ms (4-16 ahead) on 70x70x20, whose 2.5 MB
+// mostly stay in the caches.
+constexpr size_t kPrefetchAhead = 16;
+constexpr size_t kPrefetchBytes = size_t{4} << 20;
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+// The hot loop, on raw arrays with the strides in registers. A cell is queued again only when a
+// smaller candidate moves it to an earlier bucket.
+template <int kOrder, bool kPrefetch>
+int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time_point t0,
+                                 double delta, size_t mask, float base, bool* timed_out) {
+  const int32_t sy = sx_, sz = sx_ * sy_;
+  const float inv_delta = static_cast<float>(1.0 / delta);
+  const bool deadline = options.deadline_ms > 0.0;
+  float* const __restrict t = t_.data();
+  // tent: the tentative time of a far or band cell, kDone (-inf) once frozen or if blocked, so
+  // one load and one compare tell whether a neighbour can still change (no state array).
+  float* const __restrict tent = tent_.data();
+  CellFront* const __restrict front = front_.data();
+  std::vector<int32_t>* const buckets = buckets_.data();
+  int64_t frozen = 0;
+  int64_t last = last_bucket_;
+  // Neighbour m of cell c is c + offset[m]; axis m / 2.
+  const int32_t offset[6] = {-1, 1, -sy, sy, -sz, sz};
+#if defined(__AVX2__) && defined(__FMA__)
+  const bool vectorize = options.vectorize;
+  const __m128 inf4 = _mm_set1_ps(kUnreached);
+  const __m256 zero = _mm256_setzero_ps(), half = _mm256_set1_ps(0.5f),
+               three = _mm256_set1_ps(3.0f), third = _mm256_set1_ps(1.0f / 3.0f),
+               unreached = _mm256_set1_ps(kUnreached), top = _mm256_set1_ps(1.0e9f),
+               vbase = _mm256_set1_ps(base), vinv_delta = _mm256_set1_ps(inv_delta);
+#endif
+  for (int64_t current = 0; current <= last; ++current) {
+    std::vector<int32_t>& bucket = buckets[static_cast<size_t>(current) & mask];
+    for (size_t q = 0; q < bucket.size(); ++q) {
+      const int32_t c = bucket[q];
+      if (kPrefetch && q + kPrefetchAhead < bucket.size()) {
+        // The records and tentative times that the entry kPrefetchAhead on will read: on grids
+        // far larger than the caches the wave waits on memory, not on arithmetic.
+        const int32_t e = bucket[q + kPrefetchAhead];
+        for (const int32_t n : {e - sz, e - sy, e - 1, e + 1, e + sy, e + sz}) {
+          __builtin_prefetch(&front[n], 1, 3);
+        }
+        for (const int32_t n : {e - sz, e - sy, e, e + sy, e + sz})
+          __builtin_prefetch(&tent[n], 1, 3);
+      }
+      const float tc = tent[c];
+      if (tc == kDone) continue;  // a stale duplicate
+      tent[c] = kDone;
+      t[c] = tc;
+      ++frozen;
+#if defined(__AVX2__) && defined(__FMA__)
+      // (Bucket numbers in 32-bit lanes: far below 2^29 in any real grid; past that, the scalar
+      // loop below takes over.)
+      if (kOrder == 1 && vectorize && current < (int64_t{1} << 29)) {
+        // The six neighbours at once, in lanes 0-5 of AVX2 vectors (lanes 6 and 7 unused): the
+        // branches of the scalar update mispredict about one time in three, which costs more
+        // than the update itself. Same formulas and the same float results as eikonal::Update1.
+        // T_c lowers axis m / 2 of neighbour m's record (+inf leaves the other lanes as they are).
+        const __m128 vtc = _mm_set1_ps(tc);
+        const __m128 on_x = _mm_blend_ps(inf4, vtc, 1), on_y = _mm_blend_ps(inf4, vtc, 2),
+                     on_z = _mm_blend_ps(inf4, vtc, 4);
+        auto lower = [&](int32_t n, __m128 on_axis) {
+          float* p = &front[n].x;
+          const __m128 r = _mm_min_ps(_mm_load_ps(p), on_axis);
+          _mm_store_ps(p, r);
+          return r;
+        };
+        const __m128 r0 = lower(c - 1, on_x), r1 = lower(c + 1, on_x), r2 = lower(c - sy, on_y),
+                     r3 = lower(c + sy, on_y), r4 = lower(c - sz, on_z), r5 = lower(c + sz, on_z);
+        // Records to lanes: x, y, z, f = the six records' x, y, z and 1/F in lanes 0-5.
+        const __m256 p04 = _mm256_set_m128(r4, r0), p15 = _mm256_set_m128(r5, r1),
+                     p2 = _mm256_castps128_ps256(r2), p3 = _mm256_castps128_ps256(r3);
+        const __m256 lo01 = _mm256_unpacklo_ps(p04, p15), hi01 = _mm256_unpackhi_ps(p04, p15);
+        const __m256 lo23 = _mm256_unpacklo_ps(p2, p3), hi23 = _mm256_unpackhi_ps(p2, p3);
+        const __m256 x = _mm256_shuffle_ps(lo01, lo23, 0x44),
+                     y = _mm256_shuffle_ps(lo01, lo23, 0xEE);
+        const __m256 z = _mm256_shuffle_ps(hi01, hi23, 0x44),
+                     f = _mm256_shuffle_ps(hi01, hi23, 0xEE);
+        // Lanes 6 and 7 (upper halves of p2, p3: undefined) are masked off by old = kDone there.
+        const __m256 old = _mm256_setr_ps(tent[c - 1], tent[c + 1], tent[c - sy], tent[c + sy],
+                                          tent[c - sz], tent[c + sz], kDone, kDone);
+        const __m256 lo = _mm256_min_ps(x, y), hi = _mm256_max_ps(x, y);
+        const __m256 a = _mm256_min_ps(lo, z), mid = _mm256_max_ps(lo, z);
+        const __m256 b = _mm256_min_ps(mid, hi), d = _mm256_max_ps(mid, hi);
+        const __m256 bb = _mm256_sub_ps(b, a), dd = _mm256_sub_ps(d, a);
+        // The fused multiply-adds are where GCC contracts the scalar Update1 (-ffp-contract=fast),
+        // so that both give the same floats, bit for bit (tests/planner/fast_marching_test.cpp).
+        const __m256 bb2 = _mm256_mul_ps(bb, bb);
+        // max_ps(q, 0) gives 0 where q is NaN (an unselected lane with b or d unreached).
+        const __m256 q2 = _mm256_max_ps(_mm256_fmsub_ps(_mm256_add_ps(f, f), f, bb2), zero);
+        const __m256 r2d = _mm256_mul_ps(_mm256_add_ps(bb, _mm256_sqrt_ps(q2)), half);
+        const __m256 sum = _mm256_add_ps(bb, dd);
+        const __m256 sq = _mm256_fnmadd_ps(f, f, _mm256_fmadd_ps(dd, dd, bb2));
+        const __m256 q3 = _mm256_max_ps(_mm256_fmsub_ps(sum, sum, _mm256_mul_ps(sq, three)), zero);
+        const __m256 t3 = _mm256_fmadd_ps(_mm256_add_ps(sum, _mm256_sqrt_ps(q3)), third, a);
+        const __m256 t23 =
+            _mm256_blendv_ps(t3, _mm256_add_ps(a, r2d), _mm256_cmp_ps(r2d, dd, _CMP_LE_OQ));
+        const __m256 cand =
+            _mm256_blendv_ps(t23, _mm256_add_ps(a, f), _mm256_cmp_ps(f, bb, _CMP_LE_OQ));
+        // Ordered: false for NaN and for done cells (-inf).
+        const __m256 better = _mm256_cmp_ps(cand, old, _CMP_LT_OQ);
+        const int better_bits = _mm256_movemask_ps(better);
+        if (better_bits == 0) continue;
+        // Bucket numbers, clamped before the conversion (min_ps(x, top) maps NaN to top).
+        const __m256i cur = _mm256_set1_epi32(static_cast<int32_t>(current));
+        const __m256i bn = _mm256_max_epi32(
+            _mm256_cvttps_epi32(_mm256_max_ps(
+                _mm256_min_ps(_mm256_mul_ps(_mm256_sub_ps(cand, vbase), vinv_delta), top), zero)),
+            cur);
+        const __m256i bo = _mm256_max_epi32(
+            _mm256_cvttps_epi32(_mm256_max_ps(
+                _mm256_min_ps(_mm256_mul_ps(_mm256_sub_ps(old, vbase), vinv_delta), top), zero)),
+            cur);
+        const __m256 fresh = _mm256_cmp_ps(old, unreached, _CMP_EQ_OQ);
+        const __m256 moved = _mm256_castsi256_ps(
+            _mm256_xor_si256(_mm256_cmpeq_epi32(bn, bo), _mm256_set1_epi32(-1)));
+        int queue_bits = _mm256_movemask_ps(_mm256_and_ps(better, _mm256_or_ps(fresh, moved)));
+        alignas(32) float cand_l[8];
+        alignas(32) int32_t bn_l[8];
+        _mm256_store_ps(cand_l, cand);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(bn_l), bn);
+        for (int bits = better_bits; bits; bits &= bits - 1) {
+          const int m = __builtin_ctz(bits);
+          tent[c + offset[m]] = cand_l[m];
+        }
+        for (; queue_bits; queue_bits &= queue_bits - 1) {
+          const int m = __builtin_ctz(queue_bits);
+          last = std::max<int64_t>(last, bn_l[m]);
+          buckets[static_cast<size_t>(bn_l[m]) & mask].push_back(c + offset[m]);
+        }
+        continue;
+      }
+#endif
+      for (int m = 0; m < 6; ++m) {
+        const int32_t n = c + offset[m];
+        CellFront& r = front[n];
+        if (kOrder == 1) {
+          float& axis = m < 2 ? r.x : m < 4 ? r.y : r.z;
+          axis = std::min(axis, tc);
+        }
+        const float old = tent[n];
+        if (old == kDone) continue;  // frozen or blocked
+        const float cand = kOrder == 2 ? eikonal::Update2(t, n, sy, sz, r.inv_speed)
+                                       : eikonal::Update1(r.x, r.y, r.z, r.inv_speed);
+        if (cand < old) {
+          tent[n] = cand;
+          const int64_t bn = std::max(static_cast<int64_t>((cand - base) * inv_delta), current);
+          if (old == kUnreached ||
+              bn != std::max(static_cast<int64_t>((old - base) * inv_delta), current)) {
+            last = std::max(last, bn);
+            buckets[static_cast<size_t>(bn) & mask].push_back(n);
+          }
+        }
+      }
+    }
+    bucket.clear();
+    if (deadline && (current & 63) == 0 && MsSince(t0) > options.deadline_ms) {
+      *timed_out = true;
+      break;
+    }
+  }
+  return frozen;
+}
+
+FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time_point t0) {
+  FmSummary summary;
+  // Bucket width delta = bucket_width * h / F_max; a candidate exceeds the cell just frozen by at
+  // most h / F_min, so a circular window of h / (F_min delta) + 2 buckets never wraps onto itself.
+  const double delta = options.bucket_width / max_speed_;
+  const double window = (1.0 / min_speed_) / delta + 2.0;
+  if (!(window < double(1 << 22))) return RunHeap(options, t0);  // speeds too uneven for buckets
+  size_t nb = 1;
+  while (nb < static_cast<size_t>(window)) nb <<= 1;
+  if (buckets_.size() < nb) buckets_.resize(nb);
+  for (auto& b : buckets_) b.clear();
+  const size_t mask = nb - 1;
+  {
+    // One branch-free pass: every time unreached, no axis minimum yet, and blocked cells
+    // (obstacles, padding) start done.
+    CellFront* front = front_.data();
+    float* tent = tent_.data();
+    float* t = t_.data();
+    const size_t n = tent_.size();
+    for (size_t c = 0; c < n; ++c) {
+      t[c] = kUnreached;
+      tent[c] = front[c].inv_speed < 0.0f ? kDone : kUnreached;
+    }
+#if defined(__AVX2__)
+    const __m128 inf4 = _mm_set1_ps(kUnreached);
+    for (size_t c = 0; c < n; ++c)
+      _mm_store_ps(&front[c].x, _mm_blend_ps(inf4, _mm_load_ps(&front[c].x), 8));
+#else
+    for (size_t c = 0; c < n; ++c) front[c].x = front[c].y = front[c].z = kUnreached;
+#endif
+  }
+  // Bucket numbers are relative to the least source time so that they start at 0.
+  float base = kUnreached;
+  for (const auto& sd : seeds_) base = std::min(base, sd.second);
+  last_bucket_ = 0;
+  for (const auto& [c, time] : seeds_) {
+    if (time < tent_[c]) {
+      tent_[c] = time;
+      const int64_t b = static_cast<int64_t>((time - base) / delta);
+      last_bucket_ = std::max(last_bucket_, b);
+      buckets_[static_cast<size_t>(b) & mask].push_back(c);
+    }
+  }
+  bool timed_out = false;
+  const bool prefetch = front_.size() * (sizeof(CellFront) + 2 * sizeof(float)) > kPrefetchBytes;
+  int64_t frozen;
+  if (options.order == 2) {
+    frozen = prefetch ? MarchUntidy<2, true>(options, t0, delta, mask, base, &timed_out)
+                      : MarchUntidy<2, false>(options, t0, delta, mask, base, &timed_out);
+  } else {
+    frozen = prefetch ? MarchUntidy<1, true>(options, t0, delta, mask, base, &timed_out)
+                      : MarchUntidy<1, false>(options, t0, delta, mask, base, &timed_out);
+  }
+  summary.frozen = frozen;
+  summary.elapsed_ms = MsSince(t0);
+  if (timed_out) {
+    summary.status = FmStatus::kDeadlineExceeded;
+    summary.message = "deadline of " + std::to_string(options.deadline_ms) + " ms exceeded after " +
+                      std::to_string(frozen) + " frozen cells";
+    return summary;
+  }
+  summary.status = FmStatus::kSuccess;
+  summary.message = "success: " + std::to_string(frozen) + " cells frozen";
+  return summary;
+}
+
+}  // namespace wingman::planner
