@@ -10,6 +10,7 @@
 
 #include "tests/transport/test_batches.h"
 #include "tests/transport/test_doubles.h"
+#include "tests/transport/wait_for.h"
 #include "transport/dummy_env.h"
 #include "transport/learner_service.h"
 #include "transport/transport_dds.h"
@@ -30,15 +31,7 @@ TransportOptions Options(uint32_t domain) {
   return o;
 }
 
-// Polls `done` until it holds or 30 s passed (a bound against hanging, not a timing assertion).
-bool WaitFor(const std::function<bool()>& done) {
-  const auto deadline = std::chrono::steady_clock::now() + 30s;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(5ms);
-  }
-  return true;
-}
+using testing::WaitFor;
 
 TEST(DdsTransport, WorkersAndLearnerExchangeEverythingExactly) {
   const TransportOptions t = Options(161);

@@ -19,6 +19,7 @@
 #include <string>
 #include <thread>
 
+#include "tests/transport/wait_for.h"
 #include "transport/participant_dds.h"
 #include "transport/transport_dds.h"
 
@@ -29,15 +30,7 @@ namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
 using namespace std::chrono_literals;
 
-// Polls `done` until it holds or 30 s passed (a bound against hanging, not a timing assertion).
-bool WaitFor(const std::function<bool()>& done) {
-  const auto deadline = std::chrono::steady_clock::now() + 30s;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(5ms);
-  }
-  return true;
-}
+using testing::WaitFor;
 
 // The names of the participants a probe participant has discovered (and not lost since).
 class DiscoveryLog final : public dds::DomainParticipantListener {
