@@ -9,6 +9,7 @@
 // in its place (exec: the same process), this sub-command built without the planner, the learner
 // commands and the dashboard, handing it the scenarios in a memory file (worker/scenario_file.h).
 // The worker process then maps none of the code and libraries it no longer runs: docs/memory.md.
+#include <malloc.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <sys/mman.h>

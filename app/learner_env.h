@@ -5,7 +5,6 @@
 //   - DqnTrainConfigOf picks the learner's sections out of the config tree.
 #pragma once
 
-#include <malloc.h>
 
 #include <atomic>
 #include <chrono>
@@ -92,21 +91,14 @@ inline std::shared_ptr<const worker::EnvScenarios> MakeScenarioSet(planner::Scen
   return worker::MakeEnvScenarios(NonEmptySet(library, set), config.env);
 }
 
-// A worker's training scenarios, planned by a library that is gone when this returns: the
-// prepared set holds its own copies (without the raw FM² paths, which only plots draw), and the
-// planner's freed fields go back to the system (malloc_trim), so a worker process keeps only
-// what it flies.
+// A worker's training scenarios, planned by a library that is gone when this returns, without
+// the raw FM² paths (only plots draw them). app/cmd_worker.cpp prepares them for its environments
+// and gives the planner's freed memory back (malloc_trim), so a worker keeps only what it flies.
 inline std::vector<planner::Scenario> PlanTrainingScenarios(const AppConfig& config) {
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
   std::vector<planner::Scenario> scenarios = NonEmptySet(library, "train");
   for (auto& s : scenarios) s.slave_raw_path = {};  // only plots (wingman plan, reports) draw it
   return scenarios;
-}
-
-inline std::shared_ptr<const worker::EnvScenarios> PlanTrainingSet(const AppConfig& config) {
-  auto set = worker::MakeEnvScenarios(PlanTrainingScenarios(config), config.env);
-  ::malloc_trim(0);
-  return set;
 }
 
 // The evaluation scenarios: config.eval.set, spread evenly (planner::EvenlySpread) to
