@@ -288,13 +288,22 @@ int RunLaunch(const LaunchArgs& args) {
   std::map<uint32_t, pid_t> worker_pid;
   std::map<uint32_t, double> restart_at;  // worker id -> time to restart it
   uint64_t restarts = 0;
+  // Workers below the learner (launch.worker_nice); outside the launcher's process group they
+  // get SIGTERM should the launcher die.
+  transport::SpawnOptions worker_spawn;
+  if (config.launch.worker_nice > 0) {
+    worker_spawn.own_session = true;
+    worker_spawn.parent_death_signal = SIGTERM;
+    worker_spawn.nice = config.launch.worker_nice;
+  }
   auto spawn_worker = [&](uint32_t id) {
     const pid_t pid =
         transport::SpawnProcess(Concat(Concat({self, "worker", "--id", std::to_string(id),
                                                "--run-id", run_id, "--config", config_file},
                                               role_args("worker")),
                                        participant_ids.Next()),
-                                (dir.logs_dir() / fmt::format("worker-{}.log", id)).string());
+                                (dir.logs_dir() / fmt::format("worker-{}.log", id)).string(),
+                                worker_spawn);
     live[pid] = fmt::format("worker {}", id);
     worker_pid[id] = pid;
   };

@@ -24,6 +24,11 @@ struct LaunchOptions {
   // The learner in a session of its own: where the kernel schedules by session (autogroup), it
   // gets as much CPU as all the workers together, at any N (it sets the pace: replay ratio).
   bool learner_own_session = true;
+  // Workers at this nice, each in a session of its own whose autogroup has the same nice: the
+  // learner then gets the CPU it asks for before the workers, at any N. Its receive threads cost
+  // more with more workers; with an equal share it trained at 44% of a core at N = 32 (66% of
+  // the time waiting for a CPU), with the workers at nice 19 at full speed (2026-12-14).
+  int32_t worker_nice = 19;
   std::string exploration = "apex";  // apex: eps_i over all N * E actors; config: explore section
 
   template <class V>
@@ -49,6 +54,11 @@ struct LaunchOptions {
     v.Field("learner_own_session", learner_own_session,
             "start the learner in its own session: with the kernel's autogroup scheduling it then "
             "gets as much CPU as all the workers together (else one share among N + 1)");
+    v.Field("worker_nice", worker_nice,
+            "nice value of the worker processes, 0-19; above 0 each also runs in a session of "
+            "its own whose scheduling group (autogroup) gets that nice, so that the learner, "
+            "which sets the pace, comes first",
+            0, 19);
     v.Field("path_points", path_points, "points of the downsampled flown path per episode", 2,
             4096);
   }

@@ -48,6 +48,7 @@ struct Args {
   int transport_only_workers = 8;
   int envs_per_worker = 16;
   int batch_transitions = 0;  // transport-only: transitions per DDS sample (0: the default)
+  int weights_every = 0;      // scaling: launch.weights_every (0: the default)
   bool scaling = true;
   bool transport_only = true;
 };
@@ -76,6 +77,8 @@ Args ParseArgs(int argc, char** argv) {
       a.warmup = std::stod(next());
     else if (s == "--workers")
       a.workers = ParseList(next());
+    else if (s == "--weights-every")
+      a.weights_every = std::stoi(next());
     else if (s == "--transport-only-workers")
       a.transport_only_workers = std::stoi(next());
     else if (s == "--envs-per-worker")
@@ -233,7 +236,7 @@ std::string WingmanBinary() {
 // A small fixture scenario set (the speed of an env step does not depend on how many scenarios
 // there are; generating the default 1300 in each of 32 workers would dominate the benchmark).
 std::string ScalingConfig(const fs::path& dir, int workers, int envs, double seconds,
-                          uint32_t domain) {
+                          uint32_t domain, int weights_every) {
   const fs::path file = dir / "bench.yaml";
   std::ofstream out(file);
   out << "seed: 1\n"
@@ -244,7 +247,8 @@ std::string ScalingConfig(const fs::path& dir, int workers, int envs, double sec
       << "replay: {capacity: 200000, n_step: 1}\n"
       << "eval: {set: held_out, episodes: 30}\n"
       << "launch: {workers: " << workers << ", envs_per_worker: " << envs
-      << ", max_seconds: " << seconds << ", eval_period_s: 1000000, target_success: 0}\n"
+      << ", max_seconds: " << seconds << ", eval_period_s: 1000000, target_success: 0"
+      << (weights_every > 0 ? ", weights_every: " + std::to_string(weights_every) : "") << "}\n"
       << "transport: {domain_id: " << domain << "}\n";
   return file.string();
 }
@@ -256,7 +260,7 @@ json RunScalingPoint(const Args& args, int workers, uint32_t domain) {
   // Start-up (scenario preparation, discovery) grows with N on 2 cores: the window starts when all
   // N workers are alive and the learner has updated, then lasts args.seconds.
   const double budget = 120 + args.warmup + args.seconds;
-  const std::string config = ScalingConfig(dir, workers, args.envs_per_worker, budget, domain);
+  const std::string config = ScalingConfig(dir, workers, args.envs_per_worker, budget, domain, args.weights_every);
   const pid_t launch =
       SpawnProcess({WingmanBinary(), "launch", "--config", config},
                    (dir / ("launch-" + std::to_string(workers) + ".log")).string());

@@ -1,6 +1,7 @@
 #include "transport/process.h"
 
 #include <sys/prctl.h>
+#include <sys/resource.h>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -34,6 +35,19 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
     ::signal(SIGINT, SIG_DFL);
     ::signal(SIGTERM, SIG_DFL);
     if (options.own_session) ::setsid();
+    if (options.nice > 0) {
+      // Raw system calls only: the parent may have threads, so nothing that allocates or locks.
+      if (options.own_session) {
+        char text[8];
+        const int len = std::snprintf(text, sizeof text, "%d", options.nice);
+        const int fd = ::open("/proc/self/autogroup", O_WRONLY);
+        if (fd >= 0) {  // absent without CONFIG_SCHED_AUTOGROUP
+          (void)!::write(fd, text, static_cast<size_t>(len));
+          ::close(fd);
+        }
+      }
+      ::setpriority(PRIO_PROCESS, 0, options.nice);
+    }
     if (options.parent_death_signal != 0) {
       ::prctl(PR_SET_PDEATHSIG, options.parent_death_signal);
       if (::getppid() != parent) std::_Exit(127);  // the parent died before prctl

@@ -23,6 +23,10 @@ struct SpawnOptions {
   // prctl(PR_SET_PDEATHSIG): the signal the child gets when the parent dies (0: none), so that a
   // child outside the parent's process group does not outlive it.
   int parent_death_signal = 0;
+  // Nice value of the child, 0-19 (0: inherited). With own_session it is also written to
+  // /proc/self/autogroup, the nice of the child's new scheduling group: where the kernel groups
+  // by session, a task's own nice only weighs against the tasks of its group (sched(7)).
+  int nice = 0;
 };
 pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_file,
                    const SpawnOptions& options);

@@ -26,8 +26,8 @@ struct TransportOptions {
   std::string qos_file;      // empty: $FASTRTPS_DEFAULT_PROFILES_FILE, else deploy/qos/wingman.xml
   std::string participant_profile = "wingman_shm";  // the learner (and dashboards)
   std::string worker_participant_profile = "wingman_shm_worker";
-  uint32_t batch_transitions = 64;  // transitions per TransitionBatch sample
-  uint32_t inbox_batches = 64;      // learner's bounded queue (batches): small = low policy lag
+  uint32_t batch_transitions = 256;  // transitions per TransitionBatch sample (see the QoS file)
+  uint32_t inbox_batches = 16;      // learner's bounded queue (batches): small = low policy lag
   double heartbeat_s = 0.25;        // worker status period
   double lost_after_s = 2.0;        // a worker silent this long is marked lost
   // The DDS participant id (it fixes the participant's UDP and shared-memory port numbers); -1:

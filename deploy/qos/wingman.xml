@@ -153,18 +153,26 @@
 
     <!-- Transitions (worker -> learner): reliable, bounded KEEP_ALL history (back-pressure, no loss).
          The bounds are small on purpose: what waits in these queues was acted with old weights
-         (policy lag); 1024 + 64 per worker samples of 64 transitions keep it well under a second
-         of learner consumption while still pipelining enough for a million transitions/s. -->
+         (policy lag); 256 + 16 per worker samples of 256 transitions (65,536 + 4,096 per worker
+         transitions, as many as 1024 + 64 samples of 64 did) keep it well under a second of
+         learner consumption while still pipelining enough for a million transitions/s.
+         Samples of 256 transitions (about 31 KB): every sample costs the learner's receive
+         thread dozens of system calls in Debian's Fast DDS 2.9 (built with assertions:
+         WriterProxy calls gettid for each), and a system call costs 1.45 us on this machine
+         (page-table isolation). 8 workers carried 0.89 M transitions/s in samples of 64 and
+         1.21 M in samples of 256 (2026-12-14). What a worker has in flight must fit its 1 MB
+         shared-memory segment: 16 x 31 KB do; 64 x 31 KB, or 128 x 7.9 KB, did not, and
+         throughput fell twenty-fold. -->
     <data_writer profile_name="wingman_transitions_writer">
       <topic>
         <historyQos>
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>64</max_samples>
+          <max_samples>16</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>64</max_samples_per_instance>
-          <allocated_samples>16</allocated_samples>
+          <max_samples_per_instance>16</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -200,10 +208,10 @@
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>1024</max_samples>
+          <max_samples>256</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>1024</max_samples_per_instance>
-          <allocated_samples>64</allocated_samples>
+          <max_samples_per_instance>256</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>

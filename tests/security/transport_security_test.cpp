@@ -90,6 +90,8 @@ TEST_F(TransportSecurity, SecuredLearnerTransportAcceptsOnlyAuthenticatedWorkers
   options.domain_id = kDomain;
   options.qos_file = (dir_ / "learner.xml").string();
   options.participant_profile = "wingman_shm";
+  constexpr int kBatches = 50;
+  options.inbox_batches = kBatches;  // nothing drains the inbox here: room for every batch
   auto learner = transport::MakeDdsLearnerTransport(options, kRunId, {kObsDim, kActions, 4096});
 
   ParticipantOptions worker_o, intruder_o;
@@ -106,7 +108,6 @@ TEST_F(TransportSecurity, SecuredLearnerTransportAcceptsOnlyAuthenticatedWorkers
   auto spy = WeightsReader::Create(intruder, kWeightsTopic, {}, 1);
 
   ASSERT_TRUE(WaitFor([&] { return batches->matched() == 1 && weights->matched() == 1; }, 15));
-  constexpr int kBatches = 50;
   for (int i = 1; i <= kBatches; ++i) {
     auto good = ValidBatch(1, i);
     ASSERT_TRUE(batches->Write(good));

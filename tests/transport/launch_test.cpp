@@ -15,6 +15,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 #include "app/learner_env.h"
@@ -271,6 +272,22 @@ void ExpectRunsInTheWorkerProgram(pid_t pid) {
     ++fds;
   }
   EXPECT_GT(fds, 2);
+  // Below the learner (launch.worker_nice, 19 by default): nice 19, in a session of its own
+  // (it leads it), whose scheduling group has nice 19 where the kernel groups by session.
+  std::ifstream stat_file(proc + "/stat");
+  const std::string stat((std::istreambuf_iterator<char>(stat_file)), {});
+  std::istringstream fields(stat.substr(stat.rfind(')') + 2));
+  std::vector<std::string> f(3);  // f[3] is field 3 (state) of proc(5), f[6] the session
+  for (std::string x; fields >> x;) f.push_back(x);
+  ASSERT_GT(f.size(), 19u) << stat;
+  EXPECT_EQ(std::stoi(f[6]), pid) << "session of worker " << pid;
+  EXPECT_NE(std::stoi(f[6]), ::getsid(0));
+  EXPECT_EQ(std::stoi(f[19]), 19) << "nice of worker " << pid;
+  std::ifstream autogroup(proc + "/autogroup");
+  std::string group;
+  if (std::getline(autogroup, group)) {
+    EXPECT_NE(group.find("nice 19"), std::string::npos) << group;
+  }
 }
 
 TEST(Launch, TheWorkerProgramRunsOnlyScenariosPlannedForIt) {

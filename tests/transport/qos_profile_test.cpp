@@ -31,8 +31,8 @@ TEST(QosProfiles, DeployProfilesReallyApply) {
   EXPECT_TRUE(q.segments_transient_local);
   EXPECT_TRUE(q.segments_reader_dynamic);
   EXPECT_DOUBLE_EQ(q.transitions_heartbeat_s, 0.010);
-  EXPECT_EQ(q.transitions_writer_max_samples, 64);
-  EXPECT_EQ(q.transitions_reader_max_samples, 1024);
+  EXPECT_EQ(q.transitions_writer_max_samples, 16);
+  EXPECT_EQ(q.transitions_reader_max_samples, 256);
   EXPECT_TRUE(q.weights_reliable);
   EXPECT_TRUE(q.weights_transient_local);
   EXPECT_TRUE(q.weights_keep_last_1);
