@@ -64,6 +64,7 @@ void FastMarcher::Resize(int nx, int ny, int nz) {
     front_.assign(n, CellFront{kUnreached, kUnreached, kUnreached, kBlockedInvSpeed});
     t_.assign(n, kUnreached);
     tent_.assign(n, kUnreached);
+    times_in_tent_ = false;
     pos_.clear();
     pos_.shrink_to_fit();
     heap_.clear();
@@ -103,9 +104,8 @@ void FastMarcher::ExportTimes(std::vector<float>* out) const {
   float* o = out->data();
   for (int k = 0; k < nz_; ++k)
     for (int j = 0; j < ny_; ++j) {
-      const float* row = t_.data() + PaddedIndex(0, j, k);
-      std::copy(row, row + nx_, o);
-      o += nx_;
+      const int32_t row = PaddedIndex(0, j, k);
+      for (int i = 0; i < nx_; ++i) *o++ = TimeAt(row + i);
     }
 }
 
@@ -169,6 +169,7 @@ FmSummary FastMarcher::Run(const std::vector<FmSource>& sources, const FastMarch
   // A rejected wave leaves every time unreached, as a wave that reaches nothing.
   auto reject = [&](FmStatus status, std::string message) {
     std::fill(t_.begin(), t_.end(), kUnreached);
+    times_in_tent_ = false;
     summary.status = status;
     summary.message = std::move(message);
     return summary;
@@ -181,7 +182,11 @@ FmSummary FastMarcher::Run(const std::vector<FmSource>& sources, const FastMarch
       return reject(FmStatus::kInvalidInput, where + " is outside the grid");
     const int32_t c = PaddedIndex(s.i, s.j, s.k);
     if (Blocked(c)) return reject(FmStatus::kInvalidInput, where + " is an obstacle");
-    seeds_.push_back({c, s.time});
+    if (!(s.time >= 0.0f) || !std::isfinite(s.time)) {
+      return reject(FmStatus::kInvalidInput, where + " has time " + std::to_string(s.time) +
+                                                 ": a source time must be finite and >= 0");
+    }
+    seeds_.push_back({c, s.time + 0.0f});  // -0 becomes +0: the sign bit marks frozen cells
   }
   return options.queue == "heap" ? RunHeap(options, t0) : RunUntidy(options, t0);
 }
@@ -190,6 +195,7 @@ FmSummary FastMarcher::Run(const std::vector<FmSource>& sources, const FastMarch
 // t_ in its own pass; its fallback to the heap, for very uneven speeds, comes here too.)
 void FastMarcher::ResetForHeap() {
   std::fill(t_.begin(), t_.end(), kUnreached);
+  times_in_tent_ = false;
   const size_t n = front_.size();
   pos_.resize(n);
   for (size_t c = 0; c < n; ++c) pos_[c] = Blocked(static_cast<int32_t>(c)) ? kBlocked : kFar;

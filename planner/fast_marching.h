@@ -27,6 +27,7 @@
 #pragma once
 
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -88,12 +89,11 @@ class FastMarcher {
   int nz() const { return nz_; }
   // Arrival time of cell (i, j, k) after Run (kUnreached when not reached). Bounds are not checked
   // beyond the two-cell padding: any i in [-2, nx + 1] is valid and padding reads kUnreached.
-  float Time(int i, int j, int k) const { return t_[PaddedIndex(i, j, k)]; }
+  float Time(int i, int j, int k) const { return TimeAt(PaddedIndex(i, j, k)); }
   // Copies the arrival times into an unpadded array (x fastest).
   void ExportTimes(std::vector<float>* out) const;
 
   int32_t PaddedIndex(int i, int j, int k) const { return (i + 2) + sx_ * ((j + 2) + sy_ * (k + 2)); }
-  const float* padded_times() const { return t_.data(); }
   int32_t stride_y() const { return sx_; }
   int32_t stride_z() const { return sx_ * sy_; }
 
@@ -113,6 +113,13 @@ class FastMarcher {
   };
   static constexpr float kBlockedInvSpeed = -1.0f;
   bool Blocked(int32_t c) const { return front_[c].inv_speed < 0.0f; }
+  // A first-order untidy wave leaves T in tent_: -T where frozen (the sign bit set, -inf for a
+  // blocked cell), a positive tentative time or +inf elsewhere; t_ is then not written.
+  float TimeAt(int32_t c) const {
+    if (!times_in_tent_) return t_[c];
+    const float v = tent_[c];
+    return std::signbit(v) && v != -std::numeric_limits<float>::infinity() ? -v : kUnreached;
+  }
   void ResetForHeap();
   FmSummary RunHeap(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
   FmSummary RunUntidy(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
@@ -132,7 +139,8 @@ class FastMarcher {
   std::vector<std::pair<int32_t, float>> seeds_;
   std::vector<std::vector<int32_t>> buckets_;
   int64_t last_bucket_ = 0;
-  HugeVector<float> tent_;       // untidy: tentative times, padded; -inf once frozen or blocked
+  HugeVector<float> tent_;       // untidy: tentative times, padded; -T or -inf once frozen, -inf if blocked
+  bool times_in_tent_ = false;   // T is in tent_ (TimeAt), not in t_
   float max_speed_ = 1.0f, min_speed_ = 1.0f;
 };
 

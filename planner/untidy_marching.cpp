@@ -15,6 +15,11 @@
 // so the update of n reads one 16-byte record (x, y, z, 1/F) instead of the six frozen times
 // around it (a 2-cell neighbourhood of c in 13 rows of memory). The minima are exactly the
 // values the six reads would give, so T is the same float for float.
+//
+// The first order also keeps T in the tentative array: a frozen cell's entry becomes -T_c (its
+// sign bit says frozen, as -inf does for a blocked cell), and Time() reads it back. Freezing then
+// writes one array instead of two: on 280x280x80 the frozen-time array is 25 MB of random stores
+// (and of resets), which the second order, reading the frozen times of its neighbours, keeps.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -55,8 +60,9 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
   const float inv_delta = static_cast<float>(1.0 / delta);
   const bool deadline = options.deadline_ms > 0.0;
   float* const __restrict t = t_.data();
-  // tent: the tentative time of a far or band cell, kDone (-inf) once frozen or if blocked, so
-  // one load and one compare tell whether a neighbour can still change (no state array).
+  // tent: the tentative time of a far or band cell (+0 or more), kDone (-inf) if blocked, and once
+  // frozen -T (first order) or kDone (second order): the sign bit alone tells whether a
+  // neighbour can still change (no state array).
   float* const __restrict tent = tent_.data();
   CellFront* const __restrict front = front_.data();
   std::vector<int32_t>* const buckets = buckets_.data();
@@ -87,9 +93,13 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
           __builtin_prefetch(&tent[n], 1, 3);
       }
       const float tc = tent[c];
-      if (tc == kDone) continue;  // a stale duplicate
-      tent[c] = kDone;
-      t[c] = tc;
+      if (std::signbit(tc)) continue;  // a stale duplicate
+      if (kOrder == 1) {
+        tent[c] = -tc;
+      } else {
+        tent[c] = kDone;
+        t[c] = tc;
+      }
       ++frozen;
 #if defined(__AVX2__) && defined(__FMA__)
       // (Bucket numbers in 32-bit lanes: far below 2^29 in any real grid; past that, the scalar
@@ -140,7 +150,7 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
             _mm256_blendv_ps(t3, _mm256_add_ps(a, r2d), _mm256_cmp_ps(r2d, dd, _CMP_LE_OQ));
         const __m256 cand =
             _mm256_blendv_ps(t23, _mm256_add_ps(a, f), _mm256_cmp_ps(f, bb, _CMP_LE_OQ));
-        // Ordered: false for NaN and for done cells (-inf).
+        // Ordered: false for NaN and for done cells (-T <= -0 or -inf; a candidate is >= +0).
         const __m256 better = _mm256_cmp_ps(cand, old, _CMP_LT_OQ);
         const int better_bits = _mm256_movemask_ps(better);
         if (better_bits == 0) continue;
@@ -182,7 +192,7 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
           axis = std::min(axis, tc);
         }
         const float old = tent[n];
-        if (old == kDone) continue;  // frozen or blocked
+        if (std::signbit(old)) continue;  // frozen or blocked
         const float cand = kOrder == 2 ? eikonal::Update2(t, n, sy, sz, r.inv_speed)
                                        : eikonal::Update1(r.x, r.y, r.z, r.inv_speed);
         if (cand < old) {
@@ -224,9 +234,14 @@ FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time
     float* tent = tent_.data();
     float* t = t_.data();
     const size_t n = tent_.size();
-    for (size_t c = 0; c < n; ++c) {
-      t[c] = kUnreached;
-      tent[c] = front[c].inv_speed < 0.0f ? kDone : kUnreached;
+    times_in_tent_ = options.order == 1;
+    if (options.order == 1) {
+      for (size_t c = 0; c < n; ++c) tent[c] = front[c].inv_speed < 0.0f ? kDone : kUnreached;
+    } else {
+      for (size_t c = 0; c < n; ++c) {
+        t[c] = kUnreached;
+        tent[c] = front[c].inv_speed < 0.0f ? kDone : kUnreached;
+      }
     }
 #if defined(__AVX2__)
     const __m128 inf4 = _mm_set1_ps(kUnreached);

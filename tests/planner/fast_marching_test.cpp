@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "planner/edt.h"
 #include "planner/fast_marching.h"
@@ -235,6 +236,21 @@ TEST(FastMarching, Statuses) {
   EXPECT_EQ(FastMarch(n, n, n, speed, {}, {}, &t).status, FmStatus::kNoSource);
   EXPECT_EQ(FastMarch(n, n, n, speed, {{3, 3, 3, 0.0f}}, {}, &t).status, FmStatus::kInvalidInput);
   EXPECT_EQ(FastMarch(n, n, n, speed, {{10, 0, 0, 0.0f}}, {}, &t).status, FmStatus::kInvalidInput);
+  // Source times: finite and >= 0 (-0 is +0), in both queues.
+  for (const char* q : {"heap", "untidy"}) {
+    FastMarchingOptions o;
+    o.queue = q;
+    for (const float bad_time : {-0.5f, std::numeric_limits<float>::quiet_NaN(),
+                                 std::numeric_limits<float>::infinity()}) {
+      const FmSummary s = FastMarch(n, n, n, speed, {{1, 2, 3, bad_time}}, o, &t);
+      EXPECT_EQ(s.status, FmStatus::kInvalidInput) << q << " " << bad_time;
+      EXPECT_NE(s.message.find("source cell (1, 2, 3) has time"), std::string::npos) << s.message;
+      EXPECT_EQ(std::count(t.begin(), t.end(), kUnreached), static_cast<long>(t.size()));
+    }
+    ASSERT_TRUE(FastMarch(n, n, n, speed, {{1, 2, 3, -0.0f}}, o, &t).ok()) << q;
+    EXPECT_FALSE(std::signbit(t[1 + n * (2 + n * 3)])) << q;
+    EXPECT_EQ(t[1 + n * (2 + n * 3)], 0.0f);
+  }
   FastMarchingOptions bad;
   bad.order = 3;
   std::string why;
@@ -304,17 +320,22 @@ TEST(FastMarching, AReusedMarcherGivesTheFloatsOfAFreshOne) {
   while (map.Occupied(goal.i, goal.j, goal.k)) --goal.i;
   FastMarcher reused;
   reused.Resize(map.nx(), map.ny(), map.nz());
-  for (const char* q : {"untidy", "heap", "untidy", "heap"}) {
+  // (The first-order untidy wave keeps T in its tentative array, the others in their own: the
+  // order alternates too, so that neither reads what the other left.)
+  int run = 0;
+  for (const char* q : {"untidy", "heap", "untidy", "heap", "untidy", "untidy"}) {
     for (const std::vector<float>* s : {&uniform, &speed}) {
       FastMarchingOptions o;
       o.queue = q;
+      o.order = 1 + (run++ / 3) % 2;
       std::vector<float> fresh, again;
       ASSERT_TRUE(FastMarch(map.nx(), map.ny(), map.nz(), *s, {goal}, o, &fresh).ok());
       reused.SetSpeed(s->data());
       ASSERT_TRUE(reused.Run({goal}, o).ok()) << q;
       reused.ExportTimes(&again);
       ASSERT_EQ(fresh.size(), again.size());
-      EXPECT_EQ(std::memcmp(fresh.data(), again.data(), fresh.size() * sizeof(float)), 0) << q;
+      EXPECT_EQ(std::memcmp(fresh.data(), again.data(), fresh.size() * sizeof(float)), 0)
+          << q << " order " << o.order;
     }
   }
 }
