@@ -11,6 +11,7 @@
 // dashboard.port, a free one if taken) and prints its URL; --no-dashboard or dashboard.launch =
 // false turns it off. The dashboard is stopped last, after the learner and the workers.
 #include <arpa/inet.h>
+#include <sched.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -295,6 +296,25 @@ int RunLaunch(const LaunchArgs& args) {
     worker_spawn.own_session = true;
     worker_spawn.parent_death_signal = SIGTERM;
     worker_spawn.nice = config.launch.worker_nice;
+  }
+  // Workers off the last launch.learner_cpus CPUs of the launcher's set, which the learner (its
+  // training thread) then has to itself.
+  if (config.launch.learner_cpus > 0) {
+    cpu_set_t mine;
+    CPU_ZERO(&mine);
+    if (::sched_getaffinity(0, sizeof mine, &mine) == 0) {
+      std::vector<int> cpus;
+      for (int c = 0; c < CPU_SETSIZE; ++c) {
+        if (CPU_ISSET(c, &mine)) cpus.push_back(c);
+      }
+      if (cpus.size() > config.launch.learner_cpus) {
+        const std::vector<int> kept(cpus.end() - config.launch.learner_cpus, cpus.end());
+        cpus.resize(cpus.size() - config.launch.learner_cpus);
+        worker_spawn.cpus = cpus;
+        spdlog::info("workers on CPUs {}; CPUs {} kept for the learner (launch.learner_cpus)",
+                     fmt::join(cpus, ","), fmt::join(kept, ","));
+      }
+    }
   }
   auto spawn_worker = [&](uint32_t id) {
     const pid_t pid =

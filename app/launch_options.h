@@ -29,6 +29,10 @@ struct LaunchOptions {
   // more with more workers; with an equal share it trained at 44% of a core at N = 32 (66% of
   // the time waiting for a CPU), with the workers at nice 19 at full speed (2026-12-14).
   int32_t worker_nice = 19;
+  // CPUs (the last ones of the launcher's affinity set) that no worker may run on, so that the
+  // learner's training thread has a core to itself and its caches are not shared with N workers.
+  // Applies only when the set has more CPUs than this.
+  uint32_t learner_cpus = 1;
   std::string exploration = "apex";  // apex: eps_i over all N * E actors; config: explore section
 
   template <class V>
@@ -59,6 +63,10 @@ struct LaunchOptions {
             "its own whose scheduling group (autogroup) gets that nice, so that the learner, "
             "which sets the pace, comes first",
             0, 19);
+    v.Field("learner_cpus", learner_cpus,
+            "CPUs kept free of workers for the learner: the last ones the launcher may use "
+            "(0: workers may run anywhere; ignored when there are no more CPUs than this)",
+            0, 1024);
     v.Field("path_points", path_points, "points of the downsampled flown path per episode", 2,
             4096);
   }

@@ -1,5 +1,6 @@
 #include "transport/process.h"
 
+#include <sched.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 
@@ -47,6 +48,12 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
         }
       }
       ::setpriority(PRIO_PROCESS, 0, options.nice);
+    }
+    if (!options.cpus.empty()) {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      for (const int c : options.cpus) CPU_SET(c, &set);
+      ::sched_setaffinity(0, sizeof set, &set);
     }
     if (options.parent_death_signal != 0) {
       ::prctl(PR_SET_PDEATHSIG, options.parent_death_signal);

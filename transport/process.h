@@ -27,6 +27,8 @@ struct SpawnOptions {
   // /proc/self/autogroup, the nice of the child's new scheduling group: where the kernel groups
   // by session, a task's own nice only weighs against the tasks of its group (sched(7)).
   int nice = 0;
+  // CPUs the child may run on (sched_setaffinity; empty: the parent's).
+  std::vector<int> cpus;
 };
 pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_file,
                    const SpawnOptions& options);

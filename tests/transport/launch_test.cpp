@@ -5,6 +5,7 @@
 //   - a worker killed with SIGKILL mid-run is seen lost, restarted by the launcher, seen back
 //     (a new incarnation), and training goes on.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -254,7 +255,7 @@ TEST(Launch, PpoWithTwoWorkerProcessesReachesNinetyPercent) {
 
 // `wingman worker` plans its scenarios, then runs build/wingman-worker in its place (the same
 // process: the launcher's pid, the same command line) with them in a memory file, which the
-// worker program closes once read.
+// worker program closes once read. It runs below the learner: nice 19, and off the learner's CPU.
 void ExpectRunsInTheWorkerProgram(pid_t pid) {
   const std::string proc = "/proc/" + std::to_string(pid);
   EXPECT_EQ(fs::read_symlink(proc + "/exe").filename(), "wingman-worker") << pid;
@@ -288,6 +289,19 @@ void ExpectRunsInTheWorkerProgram(pid_t pid) {
   if (std::getline(autogroup, group)) {
     EXPECT_NE(group.find("nice 19"), std::string::npos) << group;
   }
+  // Off the last CPU (launch.learner_cpus = 1), where there is more than one.
+  cpu_set_t mine, its;
+  ASSERT_EQ(::sched_getaffinity(0, sizeof mine, &mine), 0);
+  ASSERT_EQ(::sched_getaffinity(pid, sizeof its, &its), 0);
+  int last = -1;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &mine)) last = c;
+  }
+  if (CPU_COUNT(&mine) > 1) {
+    CPU_CLR(last, &mine);
+    EXPECT_FALSE(CPU_ISSET(last, &its)) << "worker " << pid << " may run on CPU " << last;
+  }
+  EXPECT_TRUE(CPU_EQUAL(&mine, &its)) << "worker " << pid << ": " << CPU_COUNT(&its) << " CPUs";
 }
 
 TEST(Launch, TheWorkerProgramRunsOnlyScenariosPlannedForIt) {
