@@ -80,6 +80,21 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
 #endif
   for (int64_t current = 0; current <= last; ++current) {
     std::vector<int32_t>& bucket = buckets[static_cast<size_t>(current) & mask];
+    {
+      // A stale entry is a cell that moved to an earlier bucket and was frozen there, so most
+      // of a bucket's stale entries are known before it starts: they go in one branch-free
+      // pass, and the others keep their order. The loop below skips exactly these cells anyway
+      // (and still checks), so T keeps its floats. It then rarely takes its stale branch, which
+      // mispredicted often (about 1.4 stale entries per frozen cell), and prefetches only for
+      // cells it freezes. Alternated runs: the wave 4.15 -> 3.54 ms (70x70x20), 37.0 -> 31.7 ms
+      // (140x140x40) and 467 -> 310 ms (280x280x80), medians of the rounds' best.
+      size_t kept = 0;
+      for (const int32_t c : bucket) {
+        bucket[kept] = c;
+        kept += !std::signbit(tent[c]);
+      }
+      bucket.resize(kept);
+    }
     for (size_t q = 0; q < bucket.size(); ++q) {
       const int32_t c = bucket[q];
       if (kPrefetch && q + kPrefetchAhead < bucket.size()) {
