@@ -24,15 +24,17 @@ struct LaunchOptions {
   // The learner in a session of its own: where the kernel schedules by session (autogroup), it
   // gets as much CPU as all the workers together, at any N (it sets the pace: replay ratio).
   bool learner_own_session = true;
-  // Workers at this nice, each in a session of its own whose autogroup has the same nice: the
-  // learner then gets the CPU it asks for before the workers, at any N. Its receive threads cost
-  // more with more workers; with an equal share it trained at 44% of a core at N = 32 (66% of
-  // the time waiting for a CPU), with the workers at nice 19 at full speed (2026-12-14).
-  int32_t worker_nice = 19;
+  // For a machine given to training (both off by default). Workers at this nice, each in a
+  // session of its own whose autogroup has the same nice: the learner then gets the CPU it asks
+  // for before the workers, at any N. With an equal share it trained at 44% of a core at N = 32
+  // (66% of the time waiting for a CPU), with the workers at nice 19 at 90% (2026-12-14). But
+  // then any other program on the machine comes before the workers too: next to one busy
+  // process, nice-19 workers get about 1.5% of its CPU (a PPO fault test stalled that way).
+  int32_t worker_nice = 0;
   // CPUs (the last ones of the launcher's affinity set) that no worker may run on, so that the
-  // learner's training thread has a core to itself and its caches are not shared with N workers.
-  // Applies only when the set has more CPUs than this.
-  uint32_t learner_cpus = 1;
+  // learner's training thread has a core and its caches to itself (ignored when the set has no
+  // more CPUs than this). The workers then cannot move away from other load either.
+  uint32_t learner_cpus = 0;
   std::string exploration = "apex";  // apex: eps_i over all N * E actors; config: explore section
 
   template <class V>
@@ -61,11 +63,13 @@ struct LaunchOptions {
     v.Field("worker_nice", worker_nice,
             "nice value of the worker processes, 0-19; above 0 each also runs in a session of "
             "its own whose scheduling group (autogroup) gets that nice, so that the learner, "
-            "which sets the pace, comes first",
+            "which sets the pace, comes first (for a machine given to training: any other "
+            "program comes first too)",
             0, 19);
     v.Field("learner_cpus", learner_cpus,
             "CPUs kept free of workers for the learner: the last ones the launcher may use "
-            "(0: workers may run anywhere; ignored when there are no more CPUs than this)",
+            "(0: workers may run anywhere; ignored when there are no more CPUs than this; for "
+            "a machine given to training)",
             0, 1024);
     v.Field("path_points", path_points, "points of the downsampled flown path per episode", 2,
             4096);

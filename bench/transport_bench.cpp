@@ -49,6 +49,7 @@ struct Args {
   int envs_per_worker = 16;
   int batch_transitions = 0;  // transport-only: transitions per DDS sample (0: the default)
   int weights_every = 0;      // scaling: launch.weights_every (0: the default)
+  std::vector<std::string> sets;  // scaling: --set KEY=VALUE for `wingman launch` (repeatable)
   bool scaling = true;
   bool transport_only = true;
 };
@@ -79,6 +80,8 @@ Args ParseArgs(int argc, char** argv) {
       a.workers = ParseList(next());
     else if (s == "--weights-every")
       a.weights_every = std::stoi(next());
+    else if (s == "--set")
+      a.sets.push_back(next());
     else if (s == "--transport-only-workers")
       a.transport_only_workers = std::stoi(next());
     else if (s == "--envs-per-worker")
@@ -248,9 +251,21 @@ std::string ScalingConfig(const fs::path& dir, int workers, int envs, double sec
       << "eval: {set: held_out, episodes: 30}\n"
       << "launch: {workers: " << workers << ", envs_per_worker: " << envs
       << ", max_seconds: " << seconds << ", eval_period_s: 1000000, target_success: 0"
+      // A machine given to training: the workers below the learner and off its CPU
+      // (--set launch.worker_nice=0 --set launch.learner_cpus=0 for the defaults).
+      << ", worker_nice: 19, learner_cpus: 1"
       << (weights_every > 0 ? ", weights_every: " + std::to_string(weights_every) : "") << "}\n"
       << "transport: {domain_id: " << domain << "}\n";
   return file.string();
+}
+
+std::vector<std::string> LaunchArgs(const std::string& config, const std::vector<std::string>& sets) {
+  std::vector<std::string> argv = {WingmanBinary(), "launch", "--config", config};
+  for (const std::string& kv : sets) {
+    argv.push_back("--set");
+    argv.push_back(kv);
+  }
+  return argv;
 }
 
 json RunScalingPoint(const Args& args, int workers, uint32_t domain) {
@@ -262,7 +277,7 @@ json RunScalingPoint(const Args& args, int workers, uint32_t domain) {
   const double budget = 120 + args.warmup + args.seconds;
   const std::string config = ScalingConfig(dir, workers, args.envs_per_worker, budget, domain, args.weights_every);
   const pid_t launch =
-      SpawnProcess({WingmanBinary(), "launch", "--config", config},
+      SpawnProcess(LaunchArgs(config, args.sets),
                    (dir / ("launch-" + std::to_string(workers) + ".log")).string());
   const fs::path metrics = dir / ("n" + std::to_string(workers)) / "metrics.jsonl";
   std::vector<Sample> samples;

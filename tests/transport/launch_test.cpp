@@ -255,8 +255,9 @@ TEST(Launch, PpoWithTwoWorkerProcessesReachesNinetyPercent) {
 
 // `wingman worker` plans its scenarios, then runs build/wingman-worker in its place (the same
 // process: the launcher's pid, the same command line) with them in a memory file, which the
-// worker program closes once read. It runs below the learner: nice 19, and off the learner's CPU.
-void ExpectRunsInTheWorkerProgram(pid_t pid) {
+// worker program closes once read. With launch.worker_nice and learner_cpus set it runs below the
+// learner (at that nice, in a session and scheduling group of its own) and off the learner's CPU.
+void ExpectRunsInTheWorkerProgram(pid_t pid, int nice) {
   const std::string proc = "/proc/" + std::to_string(pid);
   EXPECT_EQ(fs::read_symlink(proc + "/exe").filename(), "wingman-worker") << pid;
   std::ifstream cmd(proc + "/cmdline");
@@ -273,8 +274,8 @@ void ExpectRunsInTheWorkerProgram(pid_t pid) {
     ++fds;
   }
   EXPECT_GT(fds, 2);
-  // Below the learner (launch.worker_nice, 19 by default): nice 19, in a session of its own
-  // (it leads it), whose scheduling group has nice 19 where the kernel groups by session.
+  // Below the learner: at `nice`, in a session of its own (it leads it), whose scheduling group
+  // has that nice where the kernel groups by session.
   std::ifstream stat_file(proc + "/stat");
   const std::string stat((std::istreambuf_iterator<char>(stat_file)), {});
   std::istringstream fields(stat.substr(stat.rfind(')') + 2));
@@ -283,11 +284,11 @@ void ExpectRunsInTheWorkerProgram(pid_t pid) {
   ASSERT_GT(f.size(), 19u) << stat;
   EXPECT_EQ(std::stoi(f[6]), pid) << "session of worker " << pid;
   EXPECT_NE(std::stoi(f[6]), ::getsid(0));
-  EXPECT_EQ(std::stoi(f[19]), 19) << "nice of worker " << pid;
+  EXPECT_EQ(std::stoi(f[19]), nice) << "nice of worker " << pid;
   std::ifstream autogroup(proc + "/autogroup");
   std::string group;
   if (std::getline(autogroup, group)) {
-    EXPECT_NE(group.find("nice 19"), std::string::npos) << group;
+    EXPECT_NE(group.find("nice " + std::to_string(nice)), std::string::npos) << group;
   }
   // Off the last CPU (launch.learner_cpus = 1), where there is more than one.
   cpu_set_t mine, its;
@@ -330,7 +331,7 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
       "replay: {capacity: 200000, n_step: 1}\n"
       "train: {algo: ddqn, budget: 100000000, replay_ratio: 0.25, learning_starts: 2000}\n"
       "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 100000, target_success: 0, "
-      "max_seconds: 600, restart_delay_s: 3}\n",
+      "max_seconds: 600, restart_delay_s: 3, worker_nice: 5, learner_cpus: 1}\n",
       ", lost_after_s: 1.0");
   const pid_t launch =
       SpawnProcess({WINGMAN_BINARY, "launch", "--config", config}, (dir / "launch.out").string());
@@ -356,7 +357,7 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
   const pid_t victim = worker(0)["pid"].get<pid_t>();
   const uint64_t updates_at_kill = rec["updates"];
   ASSERT_GT(victim, 0);
-  ExpectRunsInTheWorkerProgram(victim);
+  ExpectRunsInTheWorkerProgram(victim, 5);
   ASSERT_EQ(::kill(victim, SIGKILL), 0);
   // alive -> lost: silent for lost_after_s (the launcher restarts it only after 3 s).
   ASSERT_TRUE(WaitFor(
@@ -377,7 +378,7 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
       },
       300s))
       << rec.dump();
-  ExpectRunsInTheWorkerProgram(worker(0)["pid"].get<pid_t>());  // the relaunched one too
+  ExpectRunsInTheWorkerProgram(worker(0)["pid"].get<pid_t>(), 5);  // the relaunched one too
   const uint64_t worker0_transitions = worker(0)["transitions"];
   const uint64_t steps_after_restart = rec["env_steps"];
   ASSERT_TRUE(WaitFor(
