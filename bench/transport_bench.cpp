@@ -253,8 +253,9 @@ std::string ScalingConfig(const fs::path& dir, int workers, int envs, double sec
       << ", max_seconds: " << seconds << ", eval_period_s: 1000000, target_success: 0"
       // A machine given to training: the workers below the learner and off its CPU
       // (--set launch.worker_nice=0 --set launch.learner_cpus=0 for the defaults).
-      << ", worker_nice: 19, learner_cpus: 1"
-      << (weights_every > 0 ? ", weights_every: " + std::to_string(weights_every) : "") << "}\n"
+      << ", worker_nice: 19, learner_cpus: 1";
+  if (weights_every > 0) out << ", weights_every: " << weights_every;
+  out << "}\n"
       << "transport: {domain_id: " << domain << "}\n";
   return file.string();
 }

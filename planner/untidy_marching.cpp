@@ -247,17 +247,11 @@ FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time
     // (obstacles, padding) start done.
     CellFront* front = front_.data();
     float* tent = tent_.data();
-    float* t = t_.data();
     const size_t n = tent_.size();
+    for (size_t c = 0; c < n; ++c) tent[c] = front[c].inv_speed < 0.0f ? kDone : kUnreached;
+    // The first order leaves T in tent (TimeAt); the second writes t as cells freeze.
     times_in_tent_ = options.order == 1;
-    if (options.order == 1) {
-      for (size_t c = 0; c < n; ++c) tent[c] = front[c].inv_speed < 0.0f ? kDone : kUnreached;
-    } else {
-      for (size_t c = 0; c < n; ++c) {
-        t[c] = kUnreached;
-        tent[c] = front[c].inv_speed < 0.0f ? kDone : kUnreached;
-      }
-    }
+    if (!times_in_tent_) std::fill(t_.begin(), t_.end(), kUnreached);
 #if defined(__AVX2__)
     const __m128 inf4 = _mm_set1_ps(kUnreached);
     for (size_t c = 0; c < n; ++c)
