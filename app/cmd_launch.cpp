@@ -159,7 +159,8 @@ struct DashboardProcess {
 };
 
 DashboardProcess SpawnDashboard(const std::string& self, const std::string& config_file,
-                                const RunDir& dir, const std::string& run_id, ParticipantIds& ids) {
+                                const RunDir& dir, const std::string& run_id, ParticipantIds& ids,
+                                const std::vector<int>& cpus) {
   DashboardProcess d;
   d.url_file = dir.root() / "dashboard.url";
   std::error_code ec;
@@ -168,7 +169,8 @@ DashboardProcess SpawnDashboard(const std::string& self, const std::string& conf
                                           dir.root().string(), "--run-id", run_id, "--record",
                                           dir.root().string(), "--url-file", d.url_file.string()},
                                          ids.Next()),
-                                  (dir.logs_dir() / "dashboard.log").string());
+                                  (dir.logs_dir() / "dashboard.log").string(),
+                                  transport::SpawnOptions{.cpus = cpus});
   return d;
 }
 
@@ -282,8 +284,16 @@ int RunLaunch(const LaunchArgs& args) {
   ParticipantIds participant_ids(config.transport.domain_id, run_id);
   // The dashboard first, so that its page shows the run from the start.
   DashboardProcess dashboard;
+  // The workers and the dashboard off the last launch.learner_cpus CPUs of the launcher's set:
+  // the learner's training thread has them to itself (cmd_learner.cpp).
+  const transport::CpuSplit split = transport::SplitLastCpus(config.launch.learner_cpus);
+  if (!split.empty()) {
+    spdlog::info("workers and dashboard on CPUs {}; CPUs {} kept for the learner's training "
+                 "thread (launch.learner_cpus)",
+                 fmt::join(split.rest, ","), fmt::join(split.last, ","));
+  }
   if (config.dashboard.launch) {
-    dashboard = SpawnDashboard(self, config_file, dir, run_id, participant_ids);
+    dashboard = SpawnDashboard(self, config_file, dir, run_id, participant_ids, split.rest);
   }
   std::map<pid_t, std::string> live;  // pid -> role
   std::map<uint32_t, pid_t> worker_pid;
@@ -297,25 +307,7 @@ int RunLaunch(const LaunchArgs& args) {
     worker_spawn.parent_death_signal = SIGTERM;
     worker_spawn.nice = config.launch.worker_nice;
   }
-  // Workers off the last launch.learner_cpus CPUs of the launcher's set, which the learner (its
-  // training thread) then has to itself.
-  if (config.launch.learner_cpus > 0) {
-    cpu_set_t mine;
-    CPU_ZERO(&mine);
-    if (::sched_getaffinity(0, sizeof mine, &mine) == 0) {
-      std::vector<int> cpus;
-      for (int c = 0; c < CPU_SETSIZE; ++c) {
-        if (CPU_ISSET(c, &mine)) cpus.push_back(c);
-      }
-      if (cpus.size() > config.launch.learner_cpus) {
-        const std::vector<int> kept(cpus.end() - config.launch.learner_cpus, cpus.end());
-        cpus.resize(cpus.size() - config.launch.learner_cpus);
-        worker_spawn.cpus = cpus;
-        spdlog::info("workers on CPUs {}; CPUs {} kept for the learner (launch.learner_cpus)",
-                     fmt::join(cpus, ","), fmt::join(kept, ","));
-      }
-    }
-  }
+  worker_spawn.cpus = split.rest;
   auto spawn_worker = [&](uint32_t id) {
     const pid_t pid =
         transport::SpawnProcess(Concat(Concat({self, "worker", "--id", std::to_string(id),
@@ -335,8 +327,11 @@ int RunLaunch(const LaunchArgs& args) {
                       role_args("learner")),
                participant_ids.Next()),
         (dir.logs_dir() / "learner.log").string(),
-        transport::SpawnOptions{config.launch.learner_own_session,
-                                config.launch.learner_own_session ? SIGTERM : 0});
+        transport::SpawnOptions{.own_session = config.launch.learner_own_session,
+                                .parent_death_signal =
+                                    config.launch.learner_own_session ? SIGTERM : 0,
+                                .nice = 0,
+                                .cpus = {}});
   };
   pid_t learner = spawn_learner(!args.resume.empty());
   uint64_t learner_restarts = 0;

@@ -229,8 +229,8 @@ int RunLearner(const LearnerArgs& args) {
     return j;
   };
 
-  auto transport = transport::MakeDdsLearnerTransport(
-      config.transport, run_id,
+  auto transport = MakeLearnerTransportOffTrainingCpus(
+      config, run_id,
       transport::TransitionSpec{static_cast<uint32_t>(spec.obs_dim),
                                 static_cast<uint32_t>(spec.num_actions), 4096});
   spdlog::info("learner {} (run {}): {} on {}, {} {} scenarios for evaluation, replay {} MB",

@@ -22,6 +22,7 @@
 
 #include "app/app_config.h"
 #include "app/learner_env.h"
+#include "app/learner_cpus.h"
 #include "app/learner_resume.h"
 #include "app/train_on_policy.h"
 #include "learner/a3c.h"
@@ -382,7 +383,7 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
   };
   transport::TransitionSpec tspec{static_cast<uint32_t>(spec.obs_dim),
                                   static_cast<uint32_t>(spec.num_actions), 4096};
-  auto transport = transport::MakeDdsLearnerTransport(config.transport, run_id, tspec);
+  auto transport = MakeLearnerTransportOffTrainingCpus(config, run_id, tspec);
   spdlog::info("learner {} (run {}): {} on {}, {} segments of {} steps per version per worker "
                "(0: no limit), {} {} scenarios for evaluation",
                dir.root().string(), run_id, config.train.algo, spec.ToString(),

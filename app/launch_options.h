@@ -31,9 +31,10 @@ struct LaunchOptions {
   // then any other program on the machine comes before the workers too: next to one busy
   // process, nice-19 workers get about 1.5% of its CPU (a PPO fault test stalled that way).
   int32_t worker_nice = 0;
-  // CPUs (the last ones of the launcher's affinity set) that no worker may run on, so that the
-  // learner's training thread has a core and its caches to itself (ignored when the set has no
-  // more CPUs than this). The workers then cannot move away from other load either.
+  // CPUs (the last ones of the launcher's affinity set) that only the learner's training thread
+  // runs on: the workers, the dashboard and the learner's Fast DDS threads run on the others
+  // (app/learner_cpus.h; ignored when the set has no more CPUs than this). The workers then
+  // cannot move away from other load either.
   uint32_t learner_cpus = 0;
   std::string exploration = "apex";  // apex: eps_i over all N * E actors; config: explore section
 
@@ -67,9 +68,10 @@ struct LaunchOptions {
             "program comes first too)",
             0, 19);
     v.Field("learner_cpus", learner_cpus,
-            "CPUs kept free of workers for the learner: the last ones the launcher may use "
-            "(0: workers may run anywhere; ignored when there are no more CPUs than this; for "
-            "a machine given to training)",
+            "CPUs kept for the learner's training thread alone: the last ones the launcher may "
+            "use; the workers, the dashboard and the learner's DDS threads run on the others "
+            "(0: everything may run anywhere; ignored when there are no more CPUs than this; "
+            "for a machine given to training)",
             0, 1024);
     v.Field("path_points", path_points, "points of the downsampled flown path per episode", 2,
             4096);

@@ -48,7 +48,6 @@ struct Args {
   int transport_only_workers = 8;
   int envs_per_worker = 16;
   int batch_transitions = 0;  // transport-only: transitions per DDS sample (0: the default)
-  int weights_every = 0;      // scaling: launch.weights_every (0: the default)
   std::vector<std::string> sets;  // scaling: --set KEY=VALUE for `wingman launch` (repeatable)
   bool scaling = true;
   bool transport_only = true;
@@ -78,8 +77,6 @@ Args ParseArgs(int argc, char** argv) {
       a.warmup = std::stod(next());
     else if (s == "--workers")
       a.workers = ParseList(next());
-    else if (s == "--weights-every")
-      a.weights_every = std::stoi(next());
     else if (s == "--set")
       a.sets.push_back(next());
     else if (s == "--transport-only-workers")
@@ -239,7 +236,7 @@ std::string WingmanBinary() {
 // A small fixture scenario set (the speed of an env step does not depend on how many scenarios
 // there are; generating the default 1300 in each of 32 workers would dominate the benchmark).
 std::string ScalingConfig(const fs::path& dir, int workers, int envs, double seconds,
-                          uint32_t domain, int weights_every) {
+                          uint32_t domain) {
   const fs::path file = dir / "bench.yaml";
   std::ofstream out(file);
   out << "seed: 1\n"
@@ -254,7 +251,6 @@ std::string ScalingConfig(const fs::path& dir, int workers, int envs, double sec
       // A machine given to training: the workers below the learner and off its CPU
       // (--set launch.worker_nice=0 --set launch.learner_cpus=0 for the defaults).
       << ", worker_nice: 19, learner_cpus: 1";
-  if (weights_every > 0) out << ", weights_every: " << weights_every;
   out << "}\n"
       << "transport: {domain_id: " << domain << "}\n";
   return file.string();
@@ -276,7 +272,7 @@ json RunScalingPoint(const Args& args, int workers, uint32_t domain) {
   // Start-up (scenario preparation, discovery) grows with N on 2 cores: the window starts when all
   // N workers are alive and the learner has updated, then lasts args.seconds.
   const double budget = 120 + args.warmup + args.seconds;
-  const std::string config = ScalingConfig(dir, workers, args.envs_per_worker, budget, domain, args.weights_every);
+  const std::string config = ScalingConfig(dir, workers, args.envs_per_worker, budget, domain);
   const pid_t launch =
       SpawnProcess(LaunchArgs(config, args.sets),
                    (dir / ("launch-" + std::to_string(workers) + ".log")).string());

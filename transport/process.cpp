@@ -73,6 +73,48 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
   return pid;
 }
 
+CpuSplit SplitLastCpus(uint32_t k) {
+  CpuSplit split;
+  cpu_set_t mine;
+  CPU_ZERO(&mine);
+  if (k == 0 || ::sched_getaffinity(0, sizeof mine, &mine) != 0) return split;
+  std::vector<int> cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &mine)) cpus.push_back(c);
+  }
+  if (cpus.size() <= k) return split;
+  split.last.assign(cpus.end() - k, cpus.end());
+  split.rest.assign(cpus.begin(), cpus.end() - k);
+  return split;
+}
+
+bool PinCallingThread(const std::vector<int>& cpus) {
+  if (cpus.empty()) return false;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  for (const int c : cpus) CPU_SET(c, &set);
+  return ::sched_setaffinity(0, sizeof set, &set) == 0;  // 0: the calling thread
+}
+
+std::vector<int> ThreadCpus(pid_t pid, pid_t tid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/task/" + std::to_string(tid) +
+                       "/status");
+  std::string line;
+  std::vector<int> cpus;
+  while (std::getline(status, line)) {
+    if (line.rfind("Cpus_allowed_list:", 0) != 0) continue;
+    std::stringstream ss(line.substr(line.find(':') + 1));
+    std::string range;
+    while (std::getline(ss, range, ',')) {
+      const size_t dash = range.find('-');
+      const int a = std::stoi(range.substr(0, dash));
+      const int b = dash == std::string::npos ? a : std::stoi(range.substr(dash + 1));
+      for (int c = a; c <= b; ++c) cpus.push_back(c);
+    }
+  }
+  return cpus;
+}
+
 bool ReadProcessUsage(pid_t pid, ProcessUsage* out) {
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");
   if (!status) return false;

@@ -33,6 +33,22 @@ struct SpawnOptions {
 pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_file,
                    const SpawnOptions& options);
 
+// The calling thread's CPU set split in two: `last`, its last k CPUs, and `rest`, the others.
+// Both are empty when the set has k CPUs or fewer (nothing to split). `wingman launch` with
+// launch.learner_cpus = k keeps the workers off `last`; the learner runs its training thread
+// there alone and its other threads (Fast DDS's) on `rest`.
+struct CpuSplit {
+  std::vector<int> rest, last;
+  bool empty() const { return last.empty(); }
+};
+CpuSplit SplitLastCpus(uint32_t k);
+// sched_setaffinity of the calling thread only (threads it creates afterwards inherit the set);
+// false if `cpus` is empty or the call fails.
+bool PinCallingThread(const std::vector<int>& cpus);
+// The CPUs thread `tid` of process `pid` may run on (/proc/PID/task/TID/status,
+// Cpus_allowed_list); empty if it is gone.
+std::vector<int> ThreadCpus(pid_t pid, pid_t tid);
+
 struct ProcessUsage {
   double rss_mb = 0;  // VmRSS: counts every shared-library page the process touched in full
   double private_mb = 0;  // RssAnon: the process's own heap, stacks and anonymous maps

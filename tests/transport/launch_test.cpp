@@ -305,6 +305,43 @@ void ExpectRunsInTheWorkerProgram(pid_t pid, int nice) {
   EXPECT_TRUE(CPU_EQUAL(&mine, &its)) << "worker " << pid << ": " << CPU_COUNT(&its) << " CPUs";
 }
 
+// With launch.learner_cpus = 1 the learner's training thread (its main thread) runs on the last
+// CPU alone and the threads Fast DDS started in it on the others, where there is more than one.
+void ExpectLearnerTrainsAloneOnTheLastCpu(pid_t launch) {
+  pid_t learner = -1;
+  std::ifstream children("/proc/" + std::to_string(launch) + "/task/" + std::to_string(launch) +
+                         "/children");
+  for (pid_t child; children >> child;) {
+    std::ifstream cmd("/proc/" + std::to_string(child) + "/cmdline");
+    std::string program, command;
+    std::getline(cmd, program, '\0');
+    std::getline(cmd, command, '\0');
+    if (command == "learner") learner = child;
+  }
+  ASSERT_GT(learner, 0) << "no learner among the children of " << launch;
+  cpu_set_t mine;
+  ASSERT_EQ(::sched_getaffinity(0, sizeof mine, &mine), 0);
+  std::vector<int> all;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &mine)) all.push_back(c);
+  }
+  if (all.size() < 2) return;  // one CPU: nothing kept for the learner, nothing pinned
+  const std::vector<int> last = {all.back()}, rest(all.begin(), all.end() - 1);
+  int others = 0;
+  for (const auto& task : fs::directory_iterator("/proc/" + std::to_string(learner) + "/task")) {
+    const pid_t tid = std::stoi(task.path().filename().string());
+    const std::vector<int> cpus = ThreadCpus(learner, tid);
+    if (cpus.empty()) continue;  // the thread ended meanwhile
+    if (tid == learner) {
+      EXPECT_EQ(cpus, last) << "training thread of learner " << learner;
+    } else {
+      EXPECT_EQ(cpus, rest) << "thread " << tid << " of learner " << learner;
+      ++others;
+    }
+  }
+  EXPECT_GT(others, 3) << "Fast DDS starts several threads in the learner";
+}
+
 TEST(Launch, TheWorkerProgramRunsOnlyScenariosPlannedForIt) {
   const fs::path dir = TempRunDir("worker-program");
   const std::string program = (fs::path(WINGMAN_BINARY).parent_path() / "wingman-worker").string();
@@ -358,6 +395,7 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
   const uint64_t updates_at_kill = rec["updates"];
   ASSERT_GT(victim, 0);
   ExpectRunsInTheWorkerProgram(victim, 5);
+  ExpectLearnerTrainsAloneOnTheLastCpu(launch);
   ASSERT_EQ(::kill(victim, SIGKILL), 0);
   // alive -> lost: silent for lost_after_s (the launcher restarts it only after 3 s).
   ASSERT_TRUE(WaitFor(
