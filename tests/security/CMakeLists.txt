@@ -37,6 +37,11 @@ add_test(NAME multihost_netns_wingman_training_secure
 set_tests_properties(multihost_netns_discovery_server multihost_netns_secure_peers
   multihost_netns_wingman_training multihost_netns_wingman_training_secure PROPERTIES
   LABELS slow TIMEOUT 240 SKIP_RETURN_CODE 77)
+# The two with real processes alone: in a clean-clone CI run (2026-12-20), beside the rogue-sample
+# fault test, the secured worker 1 came back once after its link was restored (one heartbeat)
+# and was then silent for 40 s; alone it came back every time (3 of 3, 47-51 s).
+set_tests_properties(multihost_netns_wingman_training multihost_netns_wingman_training_secure
+  PROPERTIES RUN_SERIAL TRUE)
 
 # The transport's own learner (transport/learner_dds.cpp) secured through site-profiles' XML.
 wingman_add_test(security_transport_tests
