@@ -49,12 +49,7 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
       }
       ::setpriority(PRIO_PROCESS, 0, options.nice);
     }
-    if (!options.cpus.empty()) {
-      cpu_set_t set;
-      CPU_ZERO(&set);
-      for (const int c : options.cpus) CPU_SET(c, &set);
-      ::sched_setaffinity(0, sizeof set, &set);
-    }
+    PinCallingThread(options.cpus);  // no-op when empty; a system call, nothing allocated
     if (options.parent_death_signal != 0) {
       ::prctl(PR_SET_PDEATHSIG, options.parent_death_signal);
       if (::getppid() != parent) std::_Exit(127);  // the parent died before prctl
