@@ -33,6 +33,14 @@ class BoundedQueue {
     return true;
   }
 
+  // Waits up to `timeout` until there is room (a Push would not wait) or the queue is closed;
+  // true when there is room.
+  bool WaitForRoom(std::chrono::milliseconds timeout) {
+    std::unique_lock lock(mutex_);
+    not_full_.wait_for(lock, timeout, [&] { return closed_ || items_.size() < capacity_; });
+    return !closed_ && items_.size() < capacity_;
+  }
+
   // Moves up to `max_items` into `out` (appending); waits up to `timeout` for the first one.
   size_t PopMany(std::vector<T>* out, size_t max_items, std::chrono::milliseconds timeout) {
     std::unique_lock lock(mutex_);

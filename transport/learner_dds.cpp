@@ -1,11 +1,18 @@
 // The learner's DDS role: readers for transitions, rollout segments, episodes and worker status,
 // drained by one thread (a WaitSet, so no Fast DDS receive thread ever blocks) into the LearnerInbox;
-// writers for weights and metrics.
+// writers for weights and metrics. With transport.weights_async the weights are written by a
+// thread of their own: the training thread only leaves a copy in a slot (the newest replaces one
+// not yet written; readers keep only the last anyway, KEEP_LAST 1), so that the serialisation and
+// the delivery to N readers run on the DDS threads' CPUs, not on the training thread's.
+#include <spdlog/spdlog.h>
+
 #include <atomic>
+#include <condition_variable>
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <mutex>
 #include <thread>
 
 #include "transport/convert_dds.h"
@@ -46,9 +53,18 @@ class LearnerDds final : public LearnerTransport {
     }
     wait_set_.attach_condition(stop_);
     drain_ = std::thread([this] { DrainLoop(); });
+    if (options.weights_async) weights_thread_ = std::thread([this] { WeightsLoop(); });
   }
 
   ~LearnerDds() override {
+    if (weights_thread_.joinable()) {
+      {
+        std::lock_guard<std::mutex> lock(weights_mutex_);
+        weights_closing_ = true;  // the loop still writes what is pending (the final weights)
+      }
+      weights_cv_.notify_one();
+      weights_thread_.join();
+    }
     stopping_ = true;
     inbox_.Close();  // unblocks a drain waiting for room in the queue
     stop_.set_trigger_value(true);
@@ -62,10 +78,20 @@ class LearnerDds final : public LearnerTransport {
 
   LearnerInbox& inbox() override { return inbox_; }
 
+  // Asynchronous: true once the weights are in the slot; a failed write is logged and counted
+  // by the writing thread (and the next version is written all the same).
   bool PublishWeights(const WeightsMessage& weights) override {
-    idl::Weights sample;
-    ToIdl(weights, &sample);
-    return weights_->write(&sample);
+    if (!weights_thread_.joinable()) return WriteWeights(weights);
+    {
+      std::lock_guard<std::mutex> lock(weights_mutex_);
+      pending_weights_.run_id = weights.run_id;  // into the slot's buffers
+      pending_weights_.version = weights.version;
+      pending_weights_.architecture = weights.architecture;
+      pending_weights_.params.assign(weights.params.begin(), weights.params.end());
+      weights_pending_ = true;
+    }
+    weights_cv_.notify_one();
+    return true;
   }
   bool PublishMetrics(const LearnerMetricsMessage& metrics) override {
     idl::LearnerMetrics sample;
@@ -74,6 +100,28 @@ class LearnerDds final : public LearnerTransport {
   }
 
  private:
+  bool WriteWeights(const WeightsMessage& weights) {
+    ToIdl(weights, &weights_sample_);
+    return weights_->write(&weights_sample_);
+  }
+
+  void WeightsLoop() {
+    WeightsMessage w;
+    std::unique_lock<std::mutex> lock(weights_mutex_);
+    while (true) {
+      weights_cv_.wait(lock, [this] { return weights_pending_ || weights_closing_; });
+      if (!weights_pending_) break;  // closing, nothing pending
+      std::swap(w, pending_weights_);  // the slot keeps the buffers of the last one written
+      weights_pending_ = false;
+      lock.unlock();
+      if (!WriteWeights(w)) spdlog::warn("learner: weights version {} not published", w.version);
+      lock.lock();
+    }
+  }
+
+  // How long the drain thread waits for room in a full inbox before it takes heartbeats again.
+  static constexpr std::chrono::milliseconds kFullWait{10};
+
   void DrainLoop() {
     dds::ConditionSeq active;
     idl::TransitionBatch transition;
@@ -98,9 +146,19 @@ class LearnerDds final : public LearnerTransport {
         FromIdl(std::move(episode), &m);
         inbox_.OnEpisode(std::move(m));
       }
-      // Bounded per pass so heartbeats are not starved by a flood of transitions.
+      // Bounded per pass so heartbeats are not starved by a flood of transitions. A sample is
+      // taken only when the inbox has room for it: while the inbox is full the samples wait in
+      // the reader's history (which, full in turn, holds the writers back), and this thread
+      // goes on taking heartbeats and episodes. (It used to wait inside OnTransitions, for up
+      // to 1024 samples in a row: at the replay ratio's pace the heartbeats then waited 3 s on
+      // median and up to 8 s, and at N = 32 workers were reported lost, 2026-12-20.)
       more = false;
+      bool transitions_full = false, segments_full = false;
       for (int i = 0; i < 1024 && !stopping_; ++i) {
+        if (!inbox_.HasTransitionRoom()) {
+          transitions_full = true;
+          break;
+        }
         if (transitions_->take_next_sample(&transition, &info) != ReturnCode_t::RETCODE_OK) break;
         more = i == 1023;
         if (!info.valid_data) continue;
@@ -109,12 +167,25 @@ class LearnerDds final : public LearnerTransport {
         inbox_.OnTransitions(std::move(m));
       }
       for (int i = 0; i < 64 && !stopping_; ++i) {
+        if (!inbox_.HasSegmentRoom()) {
+          segments_full = true;
+          break;
+        }
         if (segments_->take_next_sample(&segment, &info) != ReturnCode_t::RETCODE_OK) break;
         more = more || i == 63;
         if (!info.valid_data) continue;
         RolloutSegment m;
         FromIdl(std::move(segment), &m);
         inbox_.OnSegment(std::move(m));
+      }
+      // Full: wait for room (woken as soon as the learner drains), at most kFullWait, then take
+      // heartbeats again and try once more, without waiting for a new DDS trigger.
+      if (transitions_full && !stopping_) {
+        inbox_.WaitForTransitionRoom(kFullWait);
+        more = true;
+      } else if (segments_full && !stopping_) {
+        inbox_.WaitForSegmentRoom(kFullWait);
+        more = true;
       }
     }
   }
@@ -131,6 +202,13 @@ class LearnerDds final : public LearnerTransport {
   dds::GuardCondition stop_;
   std::atomic<bool> stopping_{false};
   std::thread drain_;
+  idl::Weights weights_sample_;  // written by one thread: the caller's or weights_thread_
+  std::mutex weights_mutex_;
+  std::condition_variable weights_cv_;
+  WeightsMessage pending_weights_;  // the newest weights not yet written, if weights_pending_
+  bool weights_pending_ = false;
+  bool weights_closing_ = false;
+  std::thread weights_thread_;
 };
 
 std::unique_ptr<LearnerTransport> MakeDdsLearnerTransport(const TransportOptions& options,

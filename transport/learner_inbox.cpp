@@ -178,6 +178,22 @@ void LearnerInbox::PushWithBackPressure(BoundedQueue<Sample>& queue, Sample&& sa
   }
 }
 
+bool LearnerInbox::WaitForTransitionRoom(std::chrono::milliseconds timeout) {
+  {
+    std::lock_guard lock(mutex_);
+    ++stats_.queue_waits;
+  }
+  return queue_.WaitForRoom(timeout);
+}
+
+bool LearnerInbox::WaitForSegmentRoom(std::chrono::milliseconds timeout) {
+  {
+    std::lock_guard lock(mutex_);
+    ++stats_.queue_waits;
+  }
+  return segments_.WaitForRoom(timeout);
+}
+
 void LearnerInbox::OnTransitions(TransitionBatch&& batch) {
   RejectReason reason{};
   const bool valid = ValidateBatch(batch, spec_, &reason);
@@ -232,6 +248,7 @@ void LearnerInbox::OnStatus(const WorkerStatusMessage& status) {
   if (status.incarnation == w.incarnation) {
     w.pid = status.pid;
     w.status = status;
+    w.status_s = w.last_seen_s;
   }
 }
 

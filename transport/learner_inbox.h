@@ -56,6 +56,7 @@ struct WorkerRecord {
   uint64_t max_policy_lag = 0;
   uint64_t next_sequence = 0;  // expected sequence of the next batch of this incarnation
   WorkerStatusMessage status;  // last heartbeat
+  double status_s = 0;         // inbox clock when it arrived
 };
 
 struct InboxStats {
@@ -68,7 +69,7 @@ struct InboxStats {
   uint64_t lost_batches = 0;
   uint64_t episodes = 0;
   uint64_t statuses = 0;
-  uint64_t queue_waits = 0;        // pushes that found the queue full and waited (back-pressure)
+  uint64_t queue_waits = 0;  // the receive side found the queue full and waited (back-pressure)
   uint64_t episodes_overflow = 0;  // episode summaries dropped because nobody drained them
 };
 
@@ -83,6 +84,14 @@ class LearnerInbox {
   // The same for the on-policy learners' rollout segments (one sequence per worker incarnation:
   // a worker sends either transitions or segments).
   void OnSegment(RolloutSegment&& segment);
+  // For a receive side that leaves samples in the transport while the queue is full (the DDS
+  // reader's history, so that DDS holds the writers back), free to handle heartbeats meanwhile:
+  // whether OnTransitions / OnSegment would find room now (with one producer: will find it).
+  bool HasTransitionRoom() const { return queue_.size() < queue_.capacity(); }
+  bool HasSegmentRoom() const { return segments_.size() < segments_.capacity(); }
+  // Waits up to `timeout` for room, counted as a queue wait; true when there is room.
+  bool WaitForTransitionRoom(std::chrono::milliseconds timeout);
+  bool WaitForSegmentRoom(std::chrono::milliseconds timeout);
   void OnEpisode(EpisodeSummaryMessage&& episode);
   void OnStatus(const WorkerStatusMessage& status);
   // Samples of other topics the transport saw with a foreign run id.

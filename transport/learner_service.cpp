@@ -48,6 +48,7 @@ nlohmann::json InboxJson(LearnerInbox& inbox) {
   }
   nlohmann::json workers = nlohmann::json::array();
   size_t alive = 0;
+  const double now = inbox.Now();
   for (const WorkerRecord& w : inbox.Workers()) {
     alive += w.state == WorkerState::kAlive;
     workers.push_back({{"id", w.worker_id},
@@ -64,6 +65,7 @@ nlohmann::json InboxJson(LearnerInbox& inbox) {
                        {"max_policy_lag", w.max_policy_lag},
                        {"env_steps", w.status.env_steps},
                        {"env_steps_per_s", w.status.env_steps_per_s},
+                       {"heartbeat_age_s", now - w.status_s},  // env_steps is this old
                        {"publish_failures", w.status.publish_failures}});
   }
   return {{"batches", s.batches},

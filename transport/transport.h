@@ -36,6 +36,8 @@ struct TransportOptions {
   // the dead one's shared-memory port names, and Fast DDS 2.9.1 recreates such a "zombie" port
   // while its peers still write into the old, unlinked segment (they never reach the new process).
   int32_t participant_id = -1;
+  // The learner writes its weights from a thread of its own (see learner_dds.cpp).
+  bool weights_async = true;
 
   template <class V>
   void Visit(V& v) {
@@ -61,6 +63,10 @@ struct TransportOptions {
             "DDS participant id (-1: the lowest free one; wingman launch sets a new one for every "
             "process it starts, so that no restart reuses a dead process's shared-memory ports)",
             -1, kMaxParticipantId);
+    v.Field("weights_async", weights_async,
+            "the learner writes its weights from a thread of its own (on the DDS threads' CPUs, "
+            "see launch.learner_cpus), not from the training thread; a version not yet written "
+            "when the next comes is replaced by it");
   }
 };
 
@@ -86,6 +92,8 @@ class LearnerTransport {
  public:
   virtual ~LearnerTransport() = default;
   virtual LearnerInbox& inbox() = 0;
+  // May return before the weights are written (DDS with transport.weights_async): then true once
+  // they are handed over, and a newer version may replace one not yet written.
   virtual bool PublishWeights(const WeightsMessage& weights) = 0;
   virtual bool PublishMetrics(const LearnerMetricsMessage& metrics) = 0;
 };

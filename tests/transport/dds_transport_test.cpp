@@ -3,6 +3,8 @@
 // the learner sees a worker go and come back.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -159,6 +161,111 @@ TEST(DdsTransport, LateJoinerGetsTheLatestWeightsAndIgnoresOtherRuns) {
     EXPECT_FALSE(late->PollWeights(5, &ignored));
     return late->foreign_weights() >= 1;
   }));
+}
+
+// A burst of versions, written by the learner's weights thread (transport.weights_async) or by
+// the caller: a matched reader sees them in order, each whole (every parameter holds its own
+// version: no sample mixes two), and the newest last.
+class DdsWeightsBurst : public ::testing::TestWithParam<bool> {};
+
+TEST_P(DdsWeightsBurst, AMatchedReaderSeesWholeVersionsInOrderEndingWithTheNewest) {
+  TransportOptions t = Options(GetParam() ? 165 : 166);
+  t.weights_async = GetParam();
+  auto learner = MakeDdsLearnerTransport(t, "run-b", TransitionSpec{3, 2, 64});
+  auto worker = MakeDdsWorkerTransport(t, "run-b");
+  WeightsMessage w;
+  w.run_id = "run-b";
+  w.architecture = "mlp";
+  w.version = 1;
+  w.params.assign(19000, 1.f);
+  ASSERT_TRUE(learner->PublishWeights(w));
+  WeightsMessage got;
+  ASSERT_TRUE(WaitFor([&] { return worker->PollWeights(0, &got); }));
+  ASSERT_EQ(got.version, 1u);
+  constexpr uint64_t kLast = 300;
+  std::atomic<bool> done{false};
+  std::vector<uint64_t> seen;  // read after the join
+  std::atomic<uint64_t> newest_seen{1};
+  bool whole = true;
+  std::thread reader([&] {
+    WeightsMessage m;
+    uint64_t have = 1;
+    while (have < kLast && !done) {
+      if (!worker->PollWeights(have, &m)) {
+        std::this_thread::sleep_for(100us);
+        continue;
+      }
+      have = m.version;
+      seen.push_back(m.version);
+      newest_seen = m.version;
+      for (float p : m.params) whole = whole && p == static_cast<float>(m.version);
+    }
+  });
+  for (uint64_t v = 2; v <= kLast; ++v) {
+    w.version = v;
+    std::fill(w.params.begin(), w.params.end(), static_cast<float>(v));
+    ASSERT_TRUE(learner->PublishWeights(w));
+  }
+  const bool newest = WaitFor([&] { return newest_seen == kLast; });
+  done = true;
+  reader.join();
+  EXPECT_TRUE(newest);
+  EXPECT_TRUE(whole);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_EQ(std::adjacent_find(seen.begin(), seen.end()), seen.end());  // no version twice
+}
+
+INSTANTIATE_TEST_SUITE_P(WeightsThread, DdsWeightsBurst, ::testing::Bool(),
+                         [](const auto& info) { return info.param ? "Async" : "Sync"; });
+
+// While the learner's inbox is full and nothing drains it, the transitions wait in DDS (the
+// worker is held back) and the heartbeats still get through: the drain thread does not sit in a
+// blocked push (it once did, for up to 1024 samples, and at the replay ratio's pace heartbeats
+// arrived 3-8 s late).
+TEST(DdsTransport, HeartbeatsGetThroughWhileTheInboxIsFull) {
+  TransportOptions t = Options(167);
+  t.inbox_batches = 2;
+  auto learner = MakeDdsLearnerTransport(t, "run-f", TransitionSpec{3, 2, 64});
+  auto worker = MakeDdsWorkerTransport(t, "run-f");
+  ASSERT_TRUE(WaitFor([&] { return worker->LearnerConnected(); }));
+  std::atomic<bool> stop{false};
+  std::atomic<uint64_t> published{0};
+  struct Flood {  // stopped and joined however the test ends
+    std::atomic<bool>& stop;
+    std::thread thread;
+    ~Flood() {
+      stop = true;
+      thread.join();
+    }
+  } flood{stop, std::thread([&] {
+            for (uint64_t seq = 0; !stop; ++seq) {
+              while (!stop && !worker->PublishTransitions(MakeBatch("run-f", 1, seq))) {
+              }
+              ++published;
+            }
+          })};
+  // More published than the inbox (2) and the writer's history (16) hold: the rest waits in the
+  // learner's reader.
+  ASSERT_TRUE(WaitFor([&] { return learner->inbox().queued_batches() == 2 && published > 100; }))
+      << "published " << published << ", queued " << learner->inbox().queued_batches();
+  WorkerStatusMessage st;
+  st.run_id = "run-f";
+  st.worker_id = 1;
+  st.incarnation = 1;
+  const uint64_t statuses_before = learner->inbox().Stats().statuses;
+  for (uint64_t i = 1; i <= 5; ++i) {
+    st.env_steps = i;
+    ASSERT_TRUE(worker->PublishStatus(st));
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_TRUE(WaitFor([&] {
+    const auto w = learner->inbox().Workers();
+    return learner->inbox().Stats().statuses >= statuses_before + 5 && !w.empty() &&
+           w[0].status.env_steps == 5;
+  }));
+  EXPECT_EQ(learner->inbox().queued_batches(), 2u);  // still full, and nothing was dropped
+  EXPECT_EQ(learner->inbox().Stats().lost_batches, 0u);
+  EXPECT_GT(learner->inbox().Stats().queue_waits, 0u);
 }
 
 TEST(DdsTransport, LearnerSeesAWorkerGoLostAndComeBack) {

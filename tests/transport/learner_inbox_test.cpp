@@ -165,6 +165,26 @@ TEST(LearnerInbox, FullQueueBlocksTheProducerInsteadOfDropping) {
   EXPECT_EQ(inbox.Stats().lost_batches, 0u);
 }
 
+TEST(LearnerInbox, SaysWhenThereIsRoomAndWakesAWaiterWhenTheLearnerDrains) {
+  LearnerInbox inbox("run", kSpec, /*capacity=*/2, 10.0);
+  EXPECT_TRUE(inbox.HasTransitionRoom());
+  inbox.OnTransitions(MakeBatch("run", 0, 0));
+  inbox.OnTransitions(MakeBatch("run", 0, 1));
+  EXPECT_FALSE(inbox.HasTransitionRoom());
+  EXPECT_TRUE(inbox.HasSegmentRoom());  // its own queue
+  EXPECT_FALSE(inbox.WaitForTransitionRoom(20ms));  // nobody drains: no room after the wait
+  std::atomic<bool> room{false};
+  std::thread receiver([&] { room = inbox.WaitForTransitionRoom(10s); });
+  std::vector<TransitionBatch> out;
+  inbox.DrainTransitions(&out, 1, 0ms);
+  receiver.join();  // woken by the drain, long before 10 s
+  EXPECT_TRUE(room.load());
+  EXPECT_TRUE(inbox.HasTransitionRoom());
+  EXPECT_EQ(inbox.Stats().queue_waits, 2u);
+  inbox.Close();
+  EXPECT_FALSE(inbox.WaitForTransitionRoom(10s));  // closed: no room, and no wait
+}
+
 TEST(LearnerInbox, RejectsAnImpossibleSpec) {
   EXPECT_THROW(LearnerInbox("run", TransitionSpec{0, 2, 64}, 4, 1.0), std::invalid_argument);
 }
