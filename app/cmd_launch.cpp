@@ -170,7 +170,8 @@ DashboardProcess SpawnDashboard(const std::string& self, const std::string& conf
                                           dir.root().string(), "--url-file", d.url_file.string()},
                                          ids.Next()),
                                   (dir.logs_dir() / "dashboard.log").string(),
-                                  transport::SpawnOptions{.cpus = cpus});
+                                  transport::SpawnOptions{.parent_death_signal = SIGTERM,
+                                                          .cpus = cpus});
   return d;
 }
 
@@ -299,12 +300,12 @@ int RunLaunch(const LaunchArgs& args) {
   std::map<uint32_t, pid_t> worker_pid;
   std::map<uint32_t, double> restart_at;  // worker id -> time to restart it
   uint64_t restarts = 0;
-  // Workers below the learner (launch.worker_nice); outside the launcher's process group they
-  // get SIGTERM should the launcher die.
+  // Workers below the learner (launch.worker_nice). Like the learner and the dashboard, they get
+  // SIGTERM should the launcher die (even by SIGKILL): nothing of a run outlives its launcher.
   transport::SpawnOptions worker_spawn;
+  worker_spawn.parent_death_signal = SIGTERM;
   if (config.launch.worker_nice > 0) {
     worker_spawn.own_session = true;
-    worker_spawn.parent_death_signal = SIGTERM;
     worker_spawn.nice = config.launch.worker_nice;
   }
   worker_spawn.cpus = split.rest;
@@ -328,8 +329,7 @@ int RunLaunch(const LaunchArgs& args) {
                participant_ids.Next()),
         (dir.logs_dir() / "learner.log").string(),
         transport::SpawnOptions{.own_session = config.launch.learner_own_session,
-                                .parent_death_signal =
-                                    config.launch.learner_own_session ? SIGTERM : 0,
+                                .parent_death_signal = SIGTERM,
                                 .nice = 0,
                                 .cpus = {}});
   };

@@ -1,5 +1,5 @@
 // Real-process fault tests (labels dds, slow): `wingman launch` on the small fixture scenario set
-// (as tests/transport/launch_test.cpp), each test on its own DDS domain (181-188).
+// (as tests/transport/launch_test.cpp), each test on its own DDS domain (181-189).
 //   - workers are SIGKILLed at random every few seconds: the launcher restarts them, training
 //     goes on, nothing is rejected;
 //   - the learner is SIGKILLed many times, at random moments and right while a checkpoint is being
@@ -9,6 +9,7 @@
 //   - a run stopped at its budget and resumed with a larger one continues its counters and curve
 //     (DDQN and PPO);
 //   - a secured run (--secure) trains;
+//   - the launcher SIGKILLed: its learner, workers and dashboard stop too;
 //   - a rogue participant on the run's domain publishes bad samples of every kind and a flood:
 //     each is rejected and counted per reason, the weights stay finite, the memory stays bounded
 //     under the flood and goes back after the 4 MB samples.
@@ -29,6 +30,7 @@
 
 #include "learner/learner_state.h"
 #include "learner/nn/checkpoint.h"
+#include "tests/transport/kill_on_exit.h"
 #include "transport/process.h"
 
 namespace wingman {
@@ -133,6 +135,7 @@ TEST(Faults, WorkersKilledAtRandomAreRestartedAndTrainingGoesOn) {
   const fs::path run = dir / "run";
   const pid_t launch = transport::SpawnProcess({WINGMAN_BINARY, "launch", "--config", config},
                                                (dir / "launch.out").string());
+  const transport::testing::KillOnExit stop_launch(launch);
   ASSERT_TRUE(WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > 0; }, 120s));
   std::mt19937 rng(7);
   int kills = 0;
@@ -199,6 +202,7 @@ void KillLearnerRepeatedly(const std::string& name, uint32_t domain,
   const fs::path checkpoints = run / "checkpoints";
   const pid_t launch = transport::SpawnProcess({WINGMAN_BINARY, "launch", "--config", config},
                                                (dir / "launch.out").string());
+  const transport::testing::KillOnExit stop_launch(launch);
   std::mt19937 rng(11);
   uint64_t resumed_updates = 0;
   int during_write = 0, stale_seen = 0;
@@ -296,6 +300,7 @@ void StopAndResume(const std::string& name, uint32_t domain, const std::string& 
   const fs::path run = dir / "run";
   pid_t launch = transport::SpawnProcess({WINGMAN_BINARY, "launch", "--config", config},
                                          (dir / "launch1.out").string());
+  const transport::testing::KillOnExit stop_launch(launch);
   ASSERT_EQ(WaitExit(launch), 0) << "see " << dir / "launch1.out";
   const json first = ReadJson(run / "learner.json");
   const json s1 = ReadJson(run / "summary.json");
@@ -347,6 +352,7 @@ TEST(Faults, SecuredRunTrains) {
       "max_seconds: 300}\n");
   const pid_t launch = transport::SpawnProcess(
       {WINGMAN_BINARY, "launch", "--config", config, "--secure"}, (dir / "launch.out").string());
+  const transport::testing::KillOnExit stop_launch(launch);
   ASSERT_EQ(WaitExit(launch), 0) << "see " << dir / "launch.out";
   const fs::path run = dir / "run";
   const json s = ReadJson(run / "summary.json");
@@ -366,6 +372,53 @@ TEST(Faults, SecuredRunTrains) {
   fs::remove_all(dir);
 }
 
+// A process is gone when it no longer exists or is a zombie (an orphan is re-parented to PID 1,
+// which in a container need not reap it).
+bool Gone(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  if (!std::getline(in, text)) return true;
+  const size_t close = text.rfind(')');  // pid (comm) state ...
+  return close == std::string::npos || text.substr(close + 2, 1) == "Z";
+}
+
+// The launcher SIGKILLed (it cannot stop anything itself): its learner, workers and dashboard get
+// SIGTERM from the kernel (PR_SET_PDEATHSIG) and stop, whatever session they run in.
+TEST(Faults, NothingOutlivesAKilledLauncher) {
+  const fs::path dir = TempDir("orphans");
+  const std::string config = WriteConfig(
+      dir, 189,
+      "train: {algo: ddqn, budget: 1000000000, learning_starts: 2000}\n"
+      "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
+      "max_seconds: 0, worker_nice: 5}\n");
+  const fs::path run = dir / "run";
+  const pid_t launch = transport::SpawnProcess(
+      {WINGMAN_BINARY, "launch", "--config", config, "--set", "dashboard.launch=true", "--set",
+       "dashboard.port=0", "--set", "dashboard.open_browser=false"},
+      (dir / "launch.out").string());
+  const transport::testing::KillOnExit stop_launch(launch);
+  std::vector<pid_t> run_processes;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        if (LastUpdates(run / "metrics.jsonl") == 0) return false;
+        const auto learner = Children(launch, "learner"), workers = Children(launch, "worker"),
+                   dashboard = Children(launch, "dashboard");
+        if (learner.size() != 1 || workers.size() != 2 || dashboard.size() != 1) return false;
+        run_processes = learner;
+        run_processes.insert(run_processes.end(), workers.begin(), workers.end());
+        run_processes.push_back(dashboard[0]);
+        return true;
+      },
+      120s))
+      << "see " << dir;
+  ASSERT_EQ(::kill(launch, SIGKILL), 0);
+  EXPECT_EQ(WaitExit(launch), 128 + SIGKILL);
+  for (pid_t pid : run_processes) {
+    EXPECT_TRUE(WaitFor([&] { return Gone(pid); }, 60s)) << "process " << pid << " outlived it";
+  }
+  fs::remove_all(dir);
+}
+
 // A rogue participant on the run's domain (tests/reliability/rogue_publisher.cpp: the workers' own
 // DDS writer): first a flood of kFlood well-formed samples of another run (the learner's memory
 // is measured around it), then kCount samples of every bad kind (5 of them 4 MB each). (Was
@@ -381,6 +434,7 @@ TEST(Faults, RogueSamplesAreRejectedPerReasonAndWeightsStayFinite) {
   const fs::path run = dir / "run";
   const pid_t launch = transport::SpawnProcess({WINGMAN_BINARY, "launch", "--config", config},
                                                (dir / "launch.out").string());
+  const transport::testing::KillOnExit stop_launch(launch);
   ASSERT_TRUE(WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > 1000; }, 120s));
   std::string run_id;
   std::getline(std::ifstream(run / "run_id"), run_id);

@@ -21,6 +21,7 @@
 
 #include "app/learner_env.h"
 #include "learner/on_policy_trainer.h"
+#include "tests/transport/kill_on_exit.h"
 #include "transport/process.h"
 
 namespace wingman::transport {
@@ -372,6 +373,7 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
       ", lost_after_s: 1.0");
   const pid_t launch =
       SpawnProcess({WINGMAN_BINARY, "launch", "--config", config}, (dir / "launch.out").string());
+  const testing::KillOnExit stop_launch(launch);
   const fs::path metrics = dir / "run" / "metrics.jsonl";
   json rec;
   auto worker = [&](int id) -> json {
