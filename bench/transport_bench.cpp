@@ -5,13 +5,16 @@
 //     per worker, idle CPU.
 //   scaling: `wingman learner` (DDQN, training) and N `wingman worker` processes on the real UAV
 //     environment, N = 1, 2, 4, 8, 16, 32: total env steps/s, transitions/s received, lost, learner
-//     updates/s, RSS and threads per worker, idle CPU.
+//     updates/s, RSS and threads per worker, idle CPU. The host's speed moves by a third from one
+//     minute to the next, so every N is measured in --rounds R rounds (3), the order of N reversed
+//     every other round, and each row gives the medians over the rounds (lost: the sum).
 // --json prints one line:
 // {"suite":"transport","scaling":[...],"transport_only_transitions_per_s":..}
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -44,6 +47,7 @@ struct Args {
   bool json = false;
   double seconds = 8;  // measured window per configuration (after a warm-up)
   double warmup = 2;
+  int rounds = 3;  // scaling: each N this many times, alternating the order of N
   std::vector<int> workers = {1, 2, 4, 8, 16, 32};
   int transport_only_workers = 8;
   int envs_per_worker = 16;
@@ -73,7 +77,10 @@ Args ParseArgs(int argc, char** argv) {
       a.json = true;
     else if (s == "--seconds")
       a.seconds = std::stod(next());
-    else if (s == "--warmup")
+    else if (s == "--rounds") {
+      a.rounds = std::stoi(next());
+      if (a.rounds < 1) throw std::invalid_argument("--rounds must be at least 1");
+    } else if (s == "--warmup")
       a.warmup = std::stod(next());
     else if (s == "--workers")
       a.workers = ParseList(next());
@@ -127,7 +134,7 @@ struct Sample {
   double wall_s = 0;
   uint64_t env_steps = 0;  // transitions received by the learner
   uint64_t updates = 0;
-  uint64_t worker_steps = 0;  // env steps the workers report in their heartbeats
+  double worker_steps = 0;  // env steps the workers report in their heartbeats
 };
 
 json WorkerUsage(const std::vector<pid_t>& pids) {
@@ -152,7 +159,8 @@ json WorkerUsage(const std::vector<pid_t>& pids) {
 }
 
 // Rate between the first sample at or after `from` and the last one.
-double Rate(const std::vector<Sample>& samples, double from, uint64_t Sample::*field) {
+template <class T>
+double Rate(const std::vector<Sample>& samples, double from, T Sample::*field) {
   const Sample* a = nullptr;
   for (const auto& s : samples) {
     if (s.wall_s >= from) {
@@ -161,7 +169,8 @@ double Rate(const std::vector<Sample>& samples, double from, uint64_t Sample::*f
     }
   }
   if (!a || samples.back().wall_s <= a->wall_s) return 0;
-  return (samples.back().*field - a->*field) / (samples.back().wall_s - a->wall_s);
+  return (static_cast<double>(samples.back().*field) - static_cast<double>(a->*field)) /
+         (samples.back().wall_s - a->wall_s);
 }
 
 json RunTransportOnly(const Args& args, int workers, uint32_t domain) {
@@ -273,13 +282,17 @@ json RunScalingPoint(const Args& args, int workers, uint32_t domain) {
   // N workers are alive and the learner has updated, then lasts args.seconds.
   const double budget = 120 + args.warmup + args.seconds;
   const std::string config = ScalingConfig(dir, workers, args.envs_per_worker, budget, domain);
+  std::string name = "n";  // the run folder (ScalingConfig's run.name)
+  name += std::to_string(workers);
+  const fs::path run = dir / name;
   const pid_t launch =
-      SpawnProcess(LaunchArgs(config, args.sets),
-                   (dir / ("launch-" + std::to_string(workers) + ".log")).string());
-  const fs::path metrics = dir / ("n" + std::to_string(workers)) / "metrics.jsonl";
+      SpawnProcess(LaunchArgs(config, args.sets), (dir / ("launch-" + name + ".log")).string());
+  const fs::path metrics = run / "metrics.jsonl";
   std::vector<Sample> samples;
   json usage, last;
-  double window_start = -1;
+  std::vector<Sample> warmup;  // from all workers alive (ready_at) to the window
+  double ready_at = -1, window_start = -1;
+  bool steady = false;
   std::unique_ptr<IdleCpuMeter> meter;
   double idle_fraction = 0;
   size_t lines_seen = 0;
@@ -303,19 +316,47 @@ json RunScalingPoint(const Args& args, int workers, uint32_t domain) {
     lines_seen = n;
     if (last.is_null()) continue;
     const double now = last["wall_s"];
+    // The workers' env steps at the record's time: each heartbeat's count, moved on by the
+    // worker's own rate for the heartbeat's age, at most one heartbeat period (0.25 s, the
+    // default transport.heartbeat_s: unmoved, at N = 1 the count lags by up to a quarter of a
+    // second's steps; a worker silent for longer is not assumed to have stepped).
+    double worker_steps = 0;
+    for (const auto& w : last["inbox"]["workers"]) {
+      const double age = std::clamp(w.value("heartbeat_age_s", 0.0), 0.0, 0.25);
+      worker_steps += w["env_steps"].get<double>() + w["env_steps_per_s"].get<double>() * age;
+    }
+    const Sample sample{now, last["env_steps"], last["updates"], worker_steps};
     if (window_start < 0) {
-      if (last["inbox"]["workers_alive"].get<int>() < workers ||
-          last["updates"].get<uint64_t>() == 0)
-        continue;
-      window_start = now + args.warmup;
+      if (ready_at < 0) {
+        if (last["inbox"]["workers_alive"].get<int>() < workers ||
+            last["updates"].get<uint64_t>() == 0)
+          continue;
+        ready_at = now;
+      }
+      if (warmup.empty() || warmup.back().wall_s < now) warmup.push_back(sample);
+      if (now < ready_at + args.warmup) continue;
+      // The window opens once the queues between the workers and the learner are full (the
+      // workers held back by it): until then the workers step faster than the learner takes
+      // in, by up to the queues' size (32 workers: 16 samples of 256 in each writer, 256 in
+      // the reader, 16 in the inbox: about 4 s of the learner's intake). Full: the transitions
+      // in flight (stepped, not yet received) grew by less than 3% of those received over the
+      // last 4 s; at the latest after 30 s more.
+      const Sample* before = nullptr;
+      for (const Sample& w : warmup) {
+        if (w.wall_s <= now - 4) before = &w;
+      }
+      const auto in_flight = [](const Sample& x) {
+        return x.worker_steps - static_cast<double>(x.env_steps);
+      };
+      const bool full =
+          before && in_flight(sample) - in_flight(*before) <
+                        0.03 * static_cast<double>(sample.env_steps - before->env_steps);
+      if (!full && now < ready_at + args.warmup + 30) continue;
+      window_start = now;
+      steady = full;
     }
-    if (now < window_start) continue;
     if (!meter) meter = std::make_unique<IdleCpuMeter>();
-    if (samples.empty() || samples.back().wall_s < now) {
-      uint64_t worker_steps = 0;
-      for (const auto& w : last["inbox"]["workers"]) worker_steps += w["env_steps"].get<uint64_t>();
-      samples.push_back({now, last["env_steps"], last["updates"], worker_steps});
-    }
+    if (samples.empty() || samples.back().wall_s < now) samples.push_back(sample);
     if (usage.is_null() && now >= window_start + args.seconds / 2) {
       std::vector<pid_t> pids;
       for (const auto& w : last["inbox"]["workers"]) pids.push_back(w["pid"].get<pid_t>());
@@ -332,10 +373,12 @@ json RunScalingPoint(const Args& args, int workers, uint32_t domain) {
               {"env_steps_per_s", samples.size() > 1 ? Rate(samples, 0, &Sample::worker_steps) : 0},
               {"transitions_per_s", samples.size() > 1 ? Rate(samples, 0, &Sample::env_steps) : 0},
               {"updates_per_s", samples.size() > 1 ? Rate(samples, 0, &Sample::updates) : 0},
-              {"idle_cpu", idle_fraction}};
+              {"idle_cpu", idle_fraction},
+              {"warmup_s", window_start >= 0 ? window_start - ready_at : 0.0},
+              {"queues_full", steady}};
   // Lost and rejected over the whole run, from the learner's final record.
   try {
-    std::ifstream in(dir / ("n" + std::to_string(workers)) / "learner.json");
+    std::ifstream in(run / "learner.json");
     const json l = json::parse(in);
     out["lost"] = l["transport"]["lost_batches"];
     out["rejected"] = l["transport"]["rejected_total"];
@@ -347,6 +390,48 @@ json RunScalingPoint(const Args& args, int workers, uint32_t domain) {
   std::error_code ec;
   fs::remove_all(dir, ec);
   return out;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : (v[m - 1] + v[m]) / 2;
+}
+
+// One row per N from its rounds: the medians of the rates and sizes, the sums of the counts
+// (lost, rejected, received), and the rounds' own rates.
+json MergeRounds(int workers, const std::vector<json>& rounds) {
+  json row = {{"workers", workers}, {"rounds", rounds.size()}};
+  for (const char* key : {"env_steps_per_s", "transitions_per_s", "updates_per_s", "idle_cpu",
+                          "rss_mb_per_worker", "pss_mb_per_worker", "private_mb_per_worker",
+                          "threads_per_worker", "warmup_s"}) {
+    std::vector<double> v;
+    for (const json& r : rounds) v.push_back(r.value(key, 0.0));
+    row[key] = Median(v);
+  }
+  for (const char* key : {"lost", "rejected", "received"}) {
+    uint64_t sum = 0;
+    bool known = true;  // null unless every round knew it
+    for (const json& r : rounds) {
+      if (r.contains(key) && r[key].is_number_unsigned())
+        sum += r[key].get<uint64_t>();
+      else
+        known = false;
+    }
+    row[key] = known ? json(sum) : json();
+  }
+  bool full = true;
+  for (const json& r : rounds) full = full && r.value("queues_full", false);
+  row["queues_full"] = full;  // every round's window opened with the queues full
+  json each = json::array();
+  for (const json& r : rounds) {
+    each.push_back({{"env_steps_per_s", r["env_steps_per_s"]},
+                    {"transitions_per_s", r["transitions_per_s"]},
+                    {"updates_per_s", r["updates_per_s"]}});
+  }
+  row["each_round"] = each;
+  return row;
 }
 }  // namespace
 
@@ -377,25 +462,63 @@ int main(int argc, char** argv) {
     }
   }
   if (args.scaling) {
-    json rows = json::array();
-    for (int n : args.workers) {
-      const json row = RunScalingPoint(args, n, domain + 1);
-      rows.push_back(row);
-      if (!args.json) {
-        std::printf(
-            "scaling, %2d workers x %d envs: %8.0f env steps/s, %8.0f transitions/s, "
-            "lost %s, %6.0f updates/s, RSS %.1f MB (PSS %.1f, private %.1f) and %.0f threads "
-            "per worker, idle CPU %.0f%%\n",
-            n, args.envs_per_worker, row["env_steps_per_s"].get<double>(),
-            row["transitions_per_s"].get<double>(), row["lost"].dump().c_str(),
-            row["updates_per_s"].get<double>(), row["rss_mb_per_worker"].get<double>(),
-            row["pss_mb_per_worker"].get<double>(), row["private_mb_per_worker"].get<double>(),
-            row["threads_per_worker"].get<double>(), 100 * row["idle_cpu"].get<double>());
-        std::fflush(stdout);
+    std::vector<std::vector<json>> by_n(args.workers.size());
+    for (int round = 0; round < args.rounds && !g_stop; ++round) {
+      for (size_t k = 0; k < args.workers.size() && !g_stop; ++k) {
+        const size_t i = round % 2 == 0 ? k : args.workers.size() - 1 - k;
+        const int n = args.workers[i];
+        const json row = RunScalingPoint(args, n, domain + 1);
+        by_n[i].push_back(row);
+        if (!args.json) {
+          std::printf(
+              "scaling, round %d, %2d workers x %d envs: %8.0f env steps/s, %8.0f transitions/s, "
+              "lost %s, %6.0f updates/s, RSS %.1f MB (PSS %.1f, private %.1f) and %.0f threads "
+              "per worker, idle CPU %.0f%% (window after %.0f s%s)\n",
+              round + 1, n, args.envs_per_worker, row["env_steps_per_s"].get<double>(),
+              row["transitions_per_s"].get<double>(), row["lost"].dump().c_str(),
+              row["updates_per_s"].get<double>(), row["rss_mb_per_worker"].get<double>(),
+              row["pss_mb_per_worker"].get<double>(), row["private_mb_per_worker"].get<double>(),
+              row["threads_per_worker"].get<double>(), 100 * row["idle_cpu"].get<double>(),
+              row["warmup_s"].get<double>(), row["queues_full"].get<bool>() ? "" : ", queues not full");
+          std::fflush(stdout);
+        }
       }
-      if (g_stop) break;
+    }
+    json rows = json::array();
+    double best_steps = 0, best_transitions = 0;
+    for (size_t i = 0; i < args.workers.size(); ++i) {
+      if (by_n[i].empty()) continue;
+      rows.push_back(MergeRounds(args.workers[i], by_n[i]));
+      best_steps = std::max(best_steps, rows.back()["env_steps_per_s"].get<double>());
+      best_transitions = std::max(best_transitions, rows.back()["transitions_per_s"].get<double>());
     }
     result["scaling"] = rows;
+    if (!rows.empty() && best_steps > 0 && best_transitions > 0) {
+      // The largest N against the best N, by the medians.
+      const json& last = rows.back();
+      result["largest_vs_best"] = {
+          {"workers", last["workers"]},
+          {"env_steps", last["env_steps_per_s"].get<double>() / best_steps},
+          {"transitions", last["transitions_per_s"].get<double>() / best_transitions}};
+    }
+    if (!args.json) {
+      std::printf("scaling, medians over %d round(s):\n", args.rounds);
+      for (const json& row : rows) {
+        std::printf(
+            "  %2d workers: %8.0f env steps/s, %8.0f transitions/s, %6.0f updates/s, lost %s, "
+            "RSS %.1f MB, %.0f threads per worker, idle CPU %.0f%%\n",
+            row["workers"].get<int>(), row["env_steps_per_s"].get<double>(),
+            row["transitions_per_s"].get<double>(), row["updates_per_s"].get<double>(),
+            row["lost"].dump().c_str(), row["rss_mb_per_worker"].get<double>(),
+            row["threads_per_worker"].get<double>(), 100 * row["idle_cpu"].get<double>());
+      }
+      if (result.contains("largest_vs_best")) {
+        const json& r = result["largest_vs_best"];
+        std::printf("  %d workers against the best: %.0f%% by env steps, %.0f%% by transitions\n",
+                    r["workers"].get<int>(), 100 * r["env_steps"].get<double>(),
+                    100 * r["transitions"].get<double>());
+      }
+    }
   }
   CleanDdsSharedMemory();
   if (args.json) std::cout << result.dump() << std::endl;
