@@ -403,9 +403,9 @@ double Median(std::vector<double> v) {
 // (lost, rejected, received), and the rounds' own rates.
 json MergeRounds(int workers, const std::vector<json>& rounds) {
   json row = {{"workers", workers}, {"rounds", rounds.size()}};
-  for (const char* key : {"env_steps_per_s", "transitions_per_s", "updates_per_s", "idle_cpu",
-                          "rss_mb_per_worker", "pss_mb_per_worker", "private_mb_per_worker",
-                          "threads_per_worker", "warmup_s"}) {
+  for (const char* key :
+       {"env_steps_per_s", "transitions_per_s", "updates_per_s", "idle_cpu", "rss_mb_per_worker",
+        "pss_mb_per_worker", "private_mb_per_worker", "threads_per_worker", "warmup_s"}) {
     std::vector<double> v;
     for (const json& r : rounds) v.push_back(r.value(key, 0.0));
     row[key] = Median(v);
@@ -479,7 +479,8 @@ int main(int argc, char** argv) {
               row["updates_per_s"].get<double>(), row["rss_mb_per_worker"].get<double>(),
               row["pss_mb_per_worker"].get<double>(), row["private_mb_per_worker"].get<double>(),
               row["threads_per_worker"].get<double>(), 100 * row["idle_cpu"].get<double>(),
-              row["warmup_s"].get<double>(), row["queues_full"].get<bool>() ? "" : ", queues not full");
+              row["warmup_s"].get<double>(),
+              row["queues_full"].get<bool>() ? "" : ", queues not full");
           std::fflush(stdout);
         }
       }

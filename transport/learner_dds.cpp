@@ -1,9 +1,10 @@
 // The learner's DDS role: readers for transitions, rollout segments, episodes and worker status,
-// drained by one thread (a WaitSet, so no Fast DDS receive thread ever blocks) into the LearnerInbox;
-// writers for weights and metrics. With transport.weights_async the weights are written by a
-// thread of their own: the training thread only leaves a copy in a slot (the newest replaces one
-// not yet written; readers keep only the last anyway, KEEP_LAST 1), so that the serialisation and
-// the delivery to N readers run on the DDS threads' CPUs, not on the training thread's.
+// drained by one thread (a WaitSet, so no Fast DDS receive thread ever blocks) into the
+// LearnerInbox; writers for weights and metrics. With transport.weights_async the weights are
+// written by a thread of their own: the training thread only leaves a copy in a slot (the newest
+// replaces one not yet written; readers keep only the last anyway, KEEP_LAST 1), so that the
+// serialisation and the delivery to N readers run on the DDS threads' CPUs, not on the training
+// thread's.
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -78,8 +79,8 @@ class LearnerDds final : public LearnerTransport {
 
   LearnerInbox& inbox() override { return inbox_; }
 
-  // Asynchronous: true once the weights are in the slot; a failed write is logged and counted
-  // by the writing thread (and the next version is written all the same).
+  // Asynchronous: true once the weights are in the slot; the writing thread logs a failed write
+  // (and writes the next version all the same).
   bool PublishWeights(const WeightsMessage& weights) override {
     if (!weights_thread_.joinable()) return WriteWeights(weights);
     {
@@ -110,7 +111,7 @@ class LearnerDds final : public LearnerTransport {
     std::unique_lock<std::mutex> lock(weights_mutex_);
     while (true) {
       weights_cv_.wait(lock, [this] { return weights_pending_ || weights_closing_; });
-      if (!weights_pending_) break;  // closing, nothing pending
+      if (!weights_pending_) break;    // closing, nothing pending
       std::swap(w, pending_weights_);  // the slot keeps the buffers of the last one written
       weights_pending_ = false;
       lock.unlock();
@@ -150,8 +151,8 @@ class LearnerDds final : public LearnerTransport {
       // taken only when the inbox has room for it: while the inbox is full the samples wait in
       // the reader's history (which, full in turn, holds the writers back), and this thread
       // goes on taking heartbeats and episodes. (It used to wait inside OnTransitions, for up
-      // to 1024 samples in a row: at the replay ratio's pace the heartbeats then waited 3 s on
-      // median and up to 8 s, and at N = 32 workers were reported lost, 2026-12-20.)
+      // to 1024 samples in a row: at the replay ratio's pace the heartbeats then waited 3.3 s on
+      // median and up to 8 s at N = 2, 2026-12-20.)
       more = false;
       bool transitions_full = false, segments_full = false;
       for (int i = 0; i < 1024 && !stopping_; ++i) {

@@ -171,7 +171,7 @@ TEST(LearnerInbox, SaysWhenThereIsRoomAndWakesAWaiterWhenTheLearnerDrains) {
   inbox.OnTransitions(MakeBatch("run", 0, 0));
   inbox.OnTransitions(MakeBatch("run", 0, 1));
   EXPECT_FALSE(inbox.HasTransitionRoom());
-  EXPECT_TRUE(inbox.HasSegmentRoom());  // its own queue
+  EXPECT_TRUE(inbox.HasSegmentRoom());              // its own queue
   EXPECT_FALSE(inbox.WaitForTransitionRoom(20ms));  // nobody drains: no room after the wait
   std::atomic<bool> room{false};
   std::thread receiver([&] { room = inbox.WaitForTransitionRoom(10s); });
