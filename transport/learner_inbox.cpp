@@ -172,25 +172,21 @@ void LearnerInbox::PushWithBackPressure(BoundedQueue<Sample>& queue, Sample&& sa
     if (queue.closed()) return;
     waited = true;
   }
-  if (waited) {
-    std::lock_guard lock(mutex_);
-    ++stats_.queue_waits;
-  }
+  if (waited) CountQueueWait();
+}
+
+void LearnerInbox::CountQueueWait() {
+  std::lock_guard lock(mutex_);
+  ++stats_.queue_waits;
 }
 
 bool LearnerInbox::WaitForTransitionRoom(std::chrono::milliseconds timeout) {
-  {
-    std::lock_guard lock(mutex_);
-    ++stats_.queue_waits;
-  }
+  CountQueueWait();
   return queue_.WaitForRoom(timeout);
 }
 
 bool LearnerInbox::WaitForSegmentRoom(std::chrono::milliseconds timeout) {
-  {
-    std::lock_guard lock(mutex_);
-    ++stats_.queue_waits;
-  }
+  CountQueueWait();
   return segments_.WaitForRoom(timeout);
 }
 

@@ -125,6 +125,7 @@ class LearnerInbox {
   bool Account(const Sample& sample, bool valid, RejectReason reason, uint64_t transitions);
   template <class Sample>
   void PushWithBackPressure(BoundedQueue<Sample>& queue, Sample&& sample);
+  void CountQueueWait();  // takes mutex_
   void UpdateStatesLocked(double now);
 
   const std::string run_id_;
