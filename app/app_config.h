@@ -40,6 +40,7 @@ struct AppConfig {
   planner::PlannerOptions planner;    // planner: FM² and Ceres smoothing
   planner::ScenarioOptions scenarios; // planner: training / held-out scenarios
   worker::EnvOptions env;             // worker: the UAV avoidance environment
+  worker::TrainingVariation randomize;  // worker: what training varies on top of env
   learner::nn::NetworkOptions network;      // learner: the Q-network (fig. 6.3 preset)
   learner::DqnOptions dqn;                  // learner: DQN family (table 4.1)
   learner::ReplayOptions replay;            // learner: experience replay
@@ -63,6 +64,7 @@ struct AppConfig {
     v.Section("planner", planner);
     v.Section("scenarios", scenarios);
     v.Section("env", env);
+    v.Section("randomize", randomize);
     v.Section("network", network);
     v.Section("dqn", dqn);
     v.Section("replay", replay);

@@ -15,6 +15,8 @@
 //
 // A checkpoint inside a run folder (RUN/checkpoints/x.wnet) is evaluated with that run's
 // config.yaml unless --config is given, so the environment matches the one it was trained on.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -25,6 +27,7 @@
 #include "app/learner_env.h"
 #include "learner/nn/checkpoint.h"
 #include "report/evaluation.h"
+#include "report/tiers.h"
 
 namespace wingman::app {
 namespace {
@@ -34,6 +37,8 @@ namespace fs = std::filesystem;
 struct EvalArgs {
   ConfigArgs config;
   std::string checkpoint;
+  std::string tier;                // T1 .. T8 | all
+  std::vector<std::string> maps;   // extra T4 maps
   std::string scenarios;
   std::string out;
   int64_t episodes = 0;
@@ -105,6 +110,64 @@ void PrintTable(const nlohmann::json& j) {
   }
 }
 
+void PrintTier(const nlohmann::json& t) {
+  const auto ci = [](const nlohmann::json& j) {
+    return j.contains("ci95") ? fmt::format("[{:.3f}, {:.3f}]", j["ci95"][0].get<double>(), j["ci95"][1].get<double>())
+                              : std::string("-");
+  };
+  std::printf("%s  %s\n", t["tier"].get<std::string>().c_str(), t["description"].get<std::string>().c_str());
+  std::printf("  %-12s %8s %8s %18s %9s %8s\n", "part", "episodes", "success", "95% interval", "straight", "avoider");
+  const auto row = [&](const std::string& name, const nlohmann::json& j) {
+    std::printf("  %-12s %8ld %8.3f %18s %9.3f %8.3f\n", name.c_str(), static_cast<long>(j["episodes"].get<int64_t>()),
+                j.value("success_rate", 0.0), ci(j).c_str(), j["baselines"].value("straight", 0.0),
+                j["baselines"].value("avoider", 0.0));
+  };
+  if (t["parts"].size() > 1) {
+    for (const auto& p : t["parts"]) row(p["part"].get<std::string>(), p);
+  }
+  row("all", t);
+  for (const char* place : {"near-start", "middle", "near-goal"}) {
+    if (t.contains("by_place") && t["by_place"].contains(place)) {
+      std::printf("    %-10s %8ld %8.3f %18s\n", place, static_cast<long>(t["by_place"][place]["episodes"].get<int64_t>()),
+                  t["by_place"][place].value("success_rate", 0.0), ci(t["by_place"][place]).c_str());
+    }
+  }
+}
+
+// `--tier`: builds the tiers for the checkpoint's run config and flies them (report/tiers.h).
+int RunTiers(const EvalArgs& args, const AppConfig& config) {
+  std::vector<std::string> names;
+  try {
+    names = report::ResolveTiers({args.tier}, ScenarioOptionsOf(config));
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(std::string("--tier: ") + e.what());
+  }
+  report::TierRequest request = TierRequestOf(config, config.eval.episodes);
+  if (!args.maps.empty()) {
+    request.maps = report::DefaultT4Maps();
+    request.maps.insert(request.maps.end(), args.maps.begin(), args.maps.end());
+  }
+  nlohmann::json tiers;
+  try {
+    tiers = report::EvaluateCheckpointTiers(args.checkpoint, request, names, config.eval.envs);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError("--checkpoint '" + args.checkpoint + "': " + e.what());
+  } catch (const learner::nn::CheckpointError& e) {
+    throw ConfigError("--checkpoint '" + args.checkpoint + "': " + e.what());
+  } catch (const planner::MapError& e) {
+    throw ConfigError(std::string("--map: ") + e.what());
+  }
+  for (auto& t : tiers) {
+    t["checkpoint"] = args.checkpoint;
+    if (args.json) {
+      std::cout << t.dump() << std::endl;
+    } else {
+      PrintTier(t);
+    }
+  }
+  return kExitOk;
+}
+
 int RunEval(const EvalArgs& args) {
   if (!fs::is_regular_file(args.checkpoint)) {
     throw ConfigError("--checkpoint '" + args.checkpoint + "': no such file");
@@ -118,12 +181,17 @@ int RunEval(const EvalArgs& args) {
   if (args.envs > 0) extra.push_back("eval.envs=" + std::to_string(args.envs));
   AppConfig config = ResolveAppConfig(config_args, extra);
   if (MaybePrintConfig(config_args, config)) return kExitOk;
+  if (!args.tier.empty()) {
+    if (!set.empty()) throw ConfigError("--tier and --scenarios name two evaluations: give one");
+    return RunTiers(args, config);
+  }
+  if (!args.maps.empty()) throw ConfigError("--map adds a map to tier T4: use it with --tier T4 or --tier all");
   if (set.empty()) {
     if (config.eval.set == "train") {
       throw ConfigError("eval.set = 'train': `wingman eval` evaluates held-out scenarios only (" +
                         SetNames() + ")");
     }
-    set = config.eval.set == "held_out_maps" ? "unseen-maps" : "held-out";
+    set = config.eval.set == "held_out_maps" ? "unseen-maps" : config.eval.set == "validation" ? "validation" : "held-out";
   }
 
   report::EvalRequest req;
@@ -167,6 +235,10 @@ CommandRun Setup(CLI::App& cmd) {
                  "evaluation set: held-out | unseen-maps | near-start | middle | near-goal "
                  "(also accepted as a bare --set NAME)");
   cmd.add_option("--envs", args->envs, "environments stepped at once (sets eval.envs)");
+  cmd.add_option("--tier", args->tier,
+                 "test tier T1 .. T8 or all (report/tiers.h): the policy and the straight and avoider "
+                 "baselines on the same episodes, one JSON object per tier with --json");
+  cmd.add_option("--map", args->maps, "with --tier T4 or all: a map spec added to tier T4 (repeatable)");
   cmd.add_option("--out", args->out, "also write OUT/<set>.json (with example paths) and the example SVGs");
   cmd.add_flag("--json", args->json, "print one JSON object");
   return [args] { return RunEval(*args); };

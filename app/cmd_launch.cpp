@@ -32,6 +32,7 @@
 
 #include "app/command.h"
 #include "app/launch_security.h"
+#include "app/learner_env.h"
 #include "common/run_dir.h"
 #include "transport/process.h"
 
@@ -460,8 +461,9 @@ int RunLaunch(const LaunchArgs& args) {
       {"shm_cleaned", cleaned},
       {"run_id", run_id}};
   WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
+  if (!g_stop) WriteTestTiers(config, dir, report::FindCheckpoint(dir.root()));
   spdlog::info(
-      "done ({}) in {:.0f} s: {} env steps, {} updates, held-out success {}; {}",
+      "done ({}) in {:.0f} s: {} env steps, {} updates, validation success {}; {}",
       summary["stop_reason"].get<std::string>(), Since(t0), summary["env_steps"].dump(),
       summary["updates"].dump(),
       summary["final_eval"].is_object() ? summary["final_eval"]["success_rate"].dump() : "-",

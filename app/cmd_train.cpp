@@ -62,16 +62,18 @@ int RunTrain(const TrainArgs& args) {
   spdlog::info("run folder {}", dir.root().string());
 
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  auto train_set = MakeScenarioSet(library, config, "train");
+  auto train_set = MakeTrainingFeed(config, 0);
   auto eval_set = MakeEvalScenarioSet(library, config);
-  spdlog::info("{} training scenarios, {} {} scenarios; {} envs, algo {}", train_set->size(),
-               eval_set->size(), config.eval.set, config.train.envs, config.train.algo);
+  spdlog::info("training on {} ({} scenarios now), {} {} scenarios; {} envs, algo {}, budget {}",
+               config.scenarios.mode == "stream" ? "a stream of fresh cities" : "the library",
+               train_set->Window(0)->size(), eval_set->size(), config.eval.set, config.train.envs,
+               config.train.algo, config.train.budget);
   WorkerVecEnv eval_env(eval_set, std::min(config.eval.envs, config.eval.episodes),
                         config.seed + 1000003, worker::ScenarioOrder::kCycle);
   if (IsOnPolicyAlgo(config.train.algo)) {  // A2C / A3C / PPO: app/train_on_policy.h
     return RunOnPolicyTrain(config, dir, metrics, train_set, eval_env);
   }
-  WorkerVecEnv env(train_set, config.train.envs, config.seed, worker::ScenarioOrder::kRandom);
+  WorkerVecEnv env(train_set, config.train.envs, config.seed);
 
   learner::TrainHooks hooks;
   hooks.metrics = [&](const nlohmann::json& j) { metrics.Write(j); };
@@ -117,12 +119,14 @@ int RunTrain(const TrainArgs& args) {
       {"rejected_batches", result.learner->rejected_batches()},
       {"replay_rejected", result.replay_rejected},
       {"replay_memory_bytes", result.replay_memory_bytes},
-      {"train_outcomes", train_outcomes}, {"final_eval", eval_json}};
+      {"train_outcomes", train_outcomes}, {"final_eval", eval_json},
+      {"scenario_stream", FeedJson(*train_set)}};
   WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
-  spdlog::info("done: {} steps, {} updates in {:.1f} s; held-out success {:.3f} ({} of {}), "
+  spdlog::info("done: {} steps, {} updates in {:.1f} s; {} success {:.3f} ({} of {}), "
                "checkpoint {}",
-               p.env_steps, p.updates, p.wall_s, eval.success_rate(),
+               p.env_steps, p.updates, p.wall_s, config.eval.set, eval.success_rate(),
                eval.outcomes[learner::kOutcomeGoal], eval.episodes, final_ckpt.string());
+  WriteTestTiers(config, dir, final_ckpt);
   return kExitOk;
 }
 

@@ -40,9 +40,8 @@ void OnSignal(int) { g_stop = true; }
 // worker::EnvBatch as the worker loop's VectorEnv, keeping each finished episode's flown path.
 class UavVectorEnv final : public transport::VectorEnv {
  public:
-  UavVectorEnv(std::shared_ptr<const worker::EnvScenarios> scenarios, int num_envs, uint64_t seed)
-      : scenarios_(scenarios),
-        batch_(std::move(scenarios), num_envs, seed, worker::ScenarioOrder::kRandom) {}
+  UavVectorEnv(std::shared_ptr<worker::ScenarioFeed> feed, int num_envs, uint64_t seed)
+      : batch_(std::move(feed), num_envs, seed, worker::ScenarioOrder::kRandom) {}
   int num_envs() const override { return batch_.num_envs(); }
   int obs_dim() const override { return batch_.obs_dim(); }
   int num_actions() const override { return worker::kNumActions; }
@@ -73,7 +72,7 @@ class UavVectorEnv final : public transport::VectorEnv {
       end.length = r.length;
       end.min_separation = r.min_separation;
       end.path = std::move(r.path);
-      const planner::Scenario& sc = *(*scenarios_)[r.scenario_index].source;
+      const planner::Scenario& sc = *r.source;
       end.planned_path = Flat(sc.slave_path);
       if (!sc.masters.empty()) end.master_path = Flat(sc.masters.front().path);
       ended->push_back(std::move(end));
@@ -88,7 +87,6 @@ class UavVectorEnv final : public transport::VectorEnv {
     return out;
   }
 
-  std::shared_ptr<const worker::EnvScenarios> scenarios_;  // the scenarios flown, for their paths
   worker::EnvBatch batch_;
 };
 
@@ -177,10 +175,11 @@ void RunWorkerProgram(const std::vector<planner::Scenario>& scenarios) {
 }
 #endif
 
-// The worker's training scenarios: those handed over in args.scenarios_fd, or (build/wingman)
-// planned here, and then run in build/wingman-worker when it is there.
-std::shared_ptr<const worker::EnvScenarios> TrainingScenarios(const AppConfig& config,
-                                                              const WorkerArgs& args) {
+// The worker's training scenarios. scenarios.mode = library: those handed over in
+// args.scenarios_fd, or (build/wingman) planned here and then run in build/wingman-worker when it
+// is there. stream: this worker's stream of fresh cities, planned while it trains, in this
+// program (it needs the planner).
+std::shared_ptr<worker::ScenarioFeed> TrainingScenarios(const AppConfig& config, const WorkerArgs& args) {
   std::vector<planner::Scenario> scenarios;
   if (args.scenarios_fd >= 0) {
     scenarios = TakeScenarios(args.scenarios_fd);
@@ -190,13 +189,14 @@ std::shared_ptr<const worker::EnvScenarios> TrainingScenarios(const AppConfig& c
         "no --scenarios-fd: this program runs the scenarios that `wingman worker` planned; start "
         "the worker as `wingman worker`");
 #else
+    if (config.scenarios.mode == "stream") return MakeTrainingFeed(config, args.id);
     scenarios = PlanTrainingScenarios(config);
     RunWorkerProgram(scenarios);
 #endif
   }
-  auto set = worker::MakeEnvScenarios(std::move(scenarios), config.env);
+  auto set = worker::MakeEnvScenarios(std::move(scenarios), TrainingEnvOptions(config));
   ::malloc_trim(0);
-  return set;
+  return std::make_shared<worker::ScenarioFeed>(std::move(set));
 }
 
 int RunWorker(const WorkerArgs& args) {
@@ -261,7 +261,7 @@ int RunWorker(const WorkerArgs& args) {
   spdlog::info(
       "worker {} (pid {}): {} training scenarios, {} envs, epsilon {:.4f}..{:.4f}, "
       "ready in {:.1f} s",
-      args.id, ::getpid(), train_set->size(), E, o.epsilon.front(), o.epsilon.back(),
+      args.id, ::getpid(), train_set->Window(0)->size(), E, o.epsilon.front(), o.epsilon.back(),
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   const transport::WorkerLoopStats s =
       transport::RunWorkerLoop(o, env, &policy, *transport, g_stop);

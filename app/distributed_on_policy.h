@@ -65,9 +65,8 @@ inline int RolloutStepsOf(const AppConfig& config) {
 // for the episode summaries (WorkerVecEnv drops them).
 class RecordingVecEnv final : public learner::VecEnv {
  public:
-  RecordingVecEnv(std::shared_ptr<const worker::EnvScenarios> scenarios, int num_envs,
-                  uint64_t seed)
-      : batch_(std::move(scenarios), num_envs, seed, worker::ScenarioOrder::kRandom) {}
+  RecordingVecEnv(std::shared_ptr<worker::ScenarioFeed> feed, int num_envs, uint64_t seed)
+      : batch_(std::move(feed), num_envs, seed, worker::ScenarioOrder::kRandom) {}
   int num_envs() const override { return batch_.num_envs(); }
   int obs_dim() const override { return batch_.obs_dim(); }
   int num_actions() const override { return worker::kNumActions; }
@@ -429,7 +428,7 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
 // whole segments over DDS. `t0`: when the worker started (it logs its start-up time).
 inline int RunOnPolicyWorkerProcess(const AppConfig& config, uint32_t id,
                                     const std::string& run_id,
-                                    std::shared_ptr<const worker::EnvScenarios> train_set,
+                                    std::shared_ptr<worker::ScenarioFeed> train_set,
                                     std::chrono::steady_clock::time_point t0,
                                     const std::atomic<bool>& stop) {
   const int E = static_cast<int>(config.launch.envs_per_worker);
@@ -449,7 +448,7 @@ inline int RunOnPolicyWorkerProcess(const AppConfig& config, uint32_t id,
   auto transport = transport::MakeDdsWorkerTransport(config.transport, run_id);
   spdlog::info("worker {} (pid {}): {} {} training scenarios, {} envs, segments of {} steps, {} "
                "per version (0: no limit), ready in {:.1f} s",
-               id, ::getpid(), config.train.algo, train_set->size(), E, o.rollout_steps,
+               id, ::getpid(), config.train.algo, train_set->Window(0)->size(), E, o.rollout_steps,
                o.segments_per_version,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   const transport::WorkerLoopStats s = transport::RunSegmentWorkerLoop(o, actor, *transport, stop);

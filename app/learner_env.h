@@ -8,6 +8,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -15,10 +17,14 @@
 #include <vector>
 
 #include "app/app_config.h"
+#include "common/run_dir.h"
 #include "learner/trainer.h"
 #include "learner/vec_env.h"
 #include "planner/scenario_generator.h"
+#include "planner/scenario_stream.h"
+#include "report/tiers.h"
 #include "worker/env_batch.h"
+#include "worker/scenario_feed.h"
 
 namespace wingman::app {
 
@@ -34,6 +40,8 @@ class WorkerVecEnv final : public learner::VecEnv {
   WorkerVecEnv(std::shared_ptr<const worker::EnvScenarios> scenarios, int num_envs, uint64_t seed,
                worker::ScenarioOrder order)
       : batch_(std::move(scenarios), num_envs, seed, order) {}
+  WorkerVecEnv(std::shared_ptr<worker::ScenarioFeed> feed, int num_envs, uint64_t seed)
+      : batch_(std::move(feed), num_envs, seed, worker::ScenarioOrder::kRandom) {}
 
   int num_envs() const override { return batch_.num_envs(); }
   int obs_dim() const override { return batch_.obs_dim(); }
@@ -68,9 +76,10 @@ class WorkerVecEnv final : public learner::VecEnv {
 
 inline planner::ScenarioSet ParseScenarioSet(const std::string& name) {
   if (name == "train") return planner::ScenarioSet::kTrain;
+  if (name == "validation") return planner::ScenarioSet::kValidation;
   if (name == "held_out") return planner::ScenarioSet::kHeldOut;
   if (name == "held_out_maps") return planner::ScenarioSet::kHeldOutMaps;
-  throw ConfigError("scenario set '" + name + "': use train, held_out or held_out_maps");
+  throw ConfigError("scenario set '" + name + "': use train, validation, held_out or held_out_maps");
 }
 
 // One set of the library (train, held_out, held_out_maps); throws ConfigError when it is empty
@@ -95,10 +104,75 @@ inline std::shared_ptr<const worker::EnvScenarios> MakeScenarioSet(planner::Scen
 // the raw FM² paths (only plots draw them). app/cmd_worker.cpp prepares them for its environments
 // and gives the planner's freed memory back (malloc_trim), so a worker keeps only what it flies.
 inline std::vector<planner::Scenario> PlanTrainingScenarios(const AppConfig& config) {
+  if (config.scenarios.mode != "library") {
+    throw ConfigError("scenarios.mode = '" + config.scenarios.mode + "': only a library has a fixed training set");
+  }
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
   std::vector<planner::Scenario> scenarios = NonEmptySet(library, "train");
   for (auto& s : scenarios) s.slave_raw_path = {};  // only plots (wingman plan, reports) draw it
   return scenarios;
+}
+
+// The training environments' options: the env section with the training variation on top.
+inline worker::EnvOptions TrainingEnvOptions(const AppConfig& config) {
+  return config.randomize.Apply(config.env);
+}
+
+// Where a process's training environments get their scenarios (worker/scenario_feed.h):
+// scenarios.mode = stream: fresh cities of stream `stream` (one per worker process), planned by a
+// background thread; library: the fixed training set of the config's library.
+inline std::shared_ptr<worker::ScenarioFeed> MakeTrainingFeed(const AppConfig& config, uint64_t stream) {
+  const planner::ScenarioOptions options = ScenarioOptionsOf(config);
+  const worker::EnvOptions env = TrainingEnvOptions(config);
+  if (options.mode == "library") {
+    planner::ScenarioLibrary library(options, config.seed);
+    return std::make_shared<worker::ScenarioFeed>(worker::MakeEnvScenarios(NonEmptySet(library, "train"), env));
+  }
+  const uint64_t seed = config.seed;
+  return std::make_shared<worker::ScenarioFeed>(
+      [options, seed, stream](uint64_t k) { return planner::PlanStreamCity(options, seed, stream, k); }, env,
+      options.stream_window, options.stream_refresh_steps);
+}
+
+// The test tiers' request for this config: its scenario options, env section and seed.
+inline report::TierRequest TierRequestOf(const AppConfig& config, int64_t episodes = 1000) {
+  report::TierRequest r;
+  r.scenarios = ScenarioOptionsOf(config);
+  r.env = config.env;
+  r.seed = config.seed;
+  r.episodes = episodes;
+  return r;
+}
+
+// The configured test tiers (eval.tiers) of a run's final checkpoint: a JSON array, empty when
+// none are configured.
+inline nlohmann::json RunTestTiers(const AppConfig& config, const std::filesystem::path& checkpoint) {
+  const std::vector<std::string> tiers = report::ResolveTiers(config.eval.tiers, ScenarioOptionsOf(config));
+  if (tiers.empty() || checkpoint.empty()) return nlohmann::json::array();
+  return report::EvaluateCheckpointTiers(checkpoint, TierRequestOf(config), tiers, config.eval.envs);
+}
+
+// The scenario stream's figures for summary.json (zeros for a fixed set).
+inline nlohmann::json FeedJson(const worker::ScenarioFeed& feed) {
+  const worker::FeedStats s = feed.stats();
+  return {{"streaming", feed.streaming()}, {"cities", s.cities},   {"scenarios", s.scenarios},
+          {"plan_s", s.plan_s},            {"wait_s", s.wait_s},   {"windows", s.windows}};
+}
+
+// Flies the configured test tiers with `checkpoint` and adds them to the run's summary.json as
+// `test_tiers` (also written alone to test_tiers.json).
+inline void WriteTestTiers(const AppConfig& config, const RunDir& dir, const std::filesystem::path& checkpoint) {
+  const nlohmann::json tiers = RunTestTiers(config, checkpoint);
+  if (tiers.empty()) return;
+  WriteFileAtomic(dir.root() / "test_tiers.json", tiers.dump(2) + "\n");
+  nlohmann::json summary = nlohmann::json::object();
+  if (std::filesystem::exists(dir.summary_file())) {
+    std::ifstream in(dir.summary_file());
+    summary = nlohmann::json::parse(in, nullptr, false);
+    if (!summary.is_object()) summary = nlohmann::json::object();
+  }
+  summary["test_tiers"] = tiers;
+  WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
 }
 
 // The evaluation scenarios: config.eval.set, spread evenly (planner::EvenlySpread) to

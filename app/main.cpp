@@ -48,7 +48,9 @@ void AddConfigOptions(CLI::App& cmd, ConfigArgs& args) {
 AppConfig ResolveAppConfig(const ConfigArgs& args, const std::vector<std::string>& extra_sets) {
   std::vector<std::string> sets = args.sets;
   sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
-  return ResolveConfig<AppConfig>(args.file, sets);
+  AppConfig config = ResolveConfig<AppConfig>(args.file, sets);
+  if (config.train.budget == 0) config.train.budget = learner::DefaultBudget(config.train.algo);
+  return config;
 }
 
 bool MaybePrintConfig(const ConfigArgs& args, AppConfig& config) {

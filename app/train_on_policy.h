@@ -35,9 +35,9 @@ inline learner::OnPolicyConfig OnPolicyConfigOf(const AppConfig& config) {
 }
 
 // Environments of actor k: its own EnvBatch on the training scenarios, seeded apart.
-inline learner::VecEnvFactory TrainEnvFactory(std::shared_ptr<const worker::EnvScenarios> set) {
-  return [set](int, int num_envs, uint64_t seed) -> std::unique_ptr<learner::VecEnv> {
-    return std::make_unique<WorkerVecEnv>(set, num_envs, seed, worker::ScenarioOrder::kRandom);
+inline learner::VecEnvFactory TrainEnvFactory(std::shared_ptr<worker::ScenarioFeed> feed) {
+  return [feed](int, int num_envs, uint64_t seed) -> std::unique_ptr<learner::VecEnv> {
+    return std::make_unique<WorkerVecEnv>(feed, num_envs, seed);
   };
 }
 
@@ -54,7 +54,7 @@ inline std::string OnPolicyCheckpointMetadata(const AppConfig& config,
 
 // Trains, checkpoints, evaluates on eval_env and writes eval.json and summary.json into `dir`.
 inline int RunOnPolicyTrain(const AppConfig& config, const RunDir& dir, JsonlWriter& metrics,
-                            std::shared_ptr<const worker::EnvScenarios> train_set,
+                            std::shared_ptr<worker::ScenarioFeed> train_set,
                             learner::VecEnv& eval_env) {
   namespace fs = std::filesystem;
   const learner::OnPolicyConfig c = OnPolicyConfigOf(config);
@@ -111,10 +111,11 @@ inline int RunOnPolicyTrain(const AppConfig& config, const RunDir& dir, JsonlWri
                                   {"train_outcomes", train_outcomes},
                                   {"final_eval", eval_json}};
   WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
-  spdlog::info("done: {} steps, {} updates in {:.1f} s; held-out success {:.3f} ({} of {}), "
+  spdlog::info("done: {} steps, {} updates in {:.1f} s; {} success {:.3f} ({} of {}), "
                "checkpoint {}",
-               p.env_steps, p.updates, p.wall_s, eval.success_rate(),
+               p.env_steps, p.updates, p.wall_s, config.eval.set, eval.success_rate(),
                eval.outcomes[learner::kOutcomeGoal], eval.episodes, final_ckpt.string());
+  WriteTestTiers(config, dir, final_ckpt);
   return 0;
 }
 

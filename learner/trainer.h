@@ -26,7 +26,7 @@ namespace wingman::learner {
 
 struct TrainOptions {
   std::string algo = "ddqn";       // dqn | ddqn | dueling | a2c | a3c | ppo
-  int64_t budget = 300000;         // environment steps
+  int64_t budget = 0;              // environment steps (0: the algorithm's default)
   int envs = 16;                   // environments stepped at once (E)
   double replay_ratio = 0.25;      // gradient updates per environment step
   int64_t learning_starts = 2000;  // transitions in the replay before the first update
@@ -41,7 +41,10 @@ struct TrainOptions {
              "dqn (alg. 4.1), ddqn (eq. 4.2), dueling (ddqn + eq. 4.3 head); on-policy "
              "(on_policy_trainer.h): a2c, a3c (eq. 4.4), ppo (eq. 4.8)",
              {"dqn", "ddqn", "dueling", "a2c", "a3c", "ppo"});
-    v.Field("budget", budget, "environment steps to train for", 1, 1e12);
+    v.Field("budget", budget,
+            "environment steps to train for (0: the algorithm's default, long enough for the "
+            "unseen-city goal)",
+            0, 1e12);
     v.Field("envs", envs, "environments stepped at once in one process", 1, 65536);
     v.Field("replay_ratio", replay_ratio, "gradient updates per environment step", 1e-6, 64.0);
     v.Field("learning_starts", learning_starts, "replay size before the first update", 1, 1e9);
@@ -53,16 +56,30 @@ struct TrainOptions {
   }
 };
 
+// train.budget = 0 means this: the env steps each algorithm needs with the defaults to reach its
+// goal on the unseen-city tier (docs/performance.md has the measurements).
+inline int64_t DefaultBudget(const std::string& algo) {
+  if (algo == "ppo") return 10000000;
+  if (algo == "a2c" || algo == "a3c") return 12000000;
+  return 2000000;  // dqn, ddqn, dueling
+}
+
 struct EvalOptions {
   int episodes = 1000;               // the thesis' 1000 held-out starts
   int envs = 50;                     // environments stepped at once
-  std::string set = "held_out";      // held_out | held_out_maps | train
+  std::string set = "validation";    // validation | held_out | held_out_maps | train
+  std::vector<std::string> tiers = {"all"};  // test tiers flown at the end of a run
   template <class V>
   void Visit(V& v) {
     v.Field("episodes", episodes, "greedy episodes (the thesis: 1000 held-out starts)", 1, 1e9);
     v.Field("envs", envs, "environments stepped at once", 1, 65536);
-    v.Choice("set", set, "scenarios: held_out starts, held_out_maps, or train",
-             {"held_out", "held_out_maps", "train"});
+    v.Choice("set", set,
+             "periodic evaluations and launch.target_success: validation (the validation "
+             "maps), held_out starts, held_out_maps, or train",
+             {"validation", "held_out", "held_out_maps", "train"});
+    v.Field("tiers", tiers,
+            "test tiers flown once at the end of a run (report/tiers.h): T1 .. T8, all (T1 only "
+            "with scenarios.mode = library), or [] for none");
   }
 };
 

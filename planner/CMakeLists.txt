@@ -10,6 +10,7 @@ add_library(wingman_planner STATIC
   path.cpp
   smoother.cpp
   scenario_generator.cpp
+  scenario_stream.cpp
   svg.cpp
 )
 target_link_libraries(wingman_planner PUBLIC wingman_common Eigen3::Eigen Ceres::ceres octomap octomath)

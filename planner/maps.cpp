@@ -89,6 +89,8 @@ class KeySetter {
 VoxelMap CitySpec(const std::string& args, const MapOptions& options) {
   CityOptions city = options.city;
   uint64_t seed = 1;
+  std::string style;
+  std::vector<std::pair<std::string, std::string>> keys;
   std::stringstream ss(args);
   std::string item;
   while (std::getline(ss, item, ',')) {
@@ -102,11 +104,23 @@ VoxelMap CitySpec(const std::string& args, const MapOptions& options) {
       if (value.empty() || *end != '\0' || value[0] == '-') {
         throw MapError("city spec: seed '" + value + "' is not a non-negative integer");
       }
-      continue;
+    } else if (key == "style") {
+      style = value;
+    } else {
+      keys.emplace_back(key, value);
     }
-    KeySetter setter(key, value);
-    city.Visit(setter);
-    if (!setter.found()) throw MapError("city spec: unknown key '" + key + "'");
+  }
+  const auto apply_keys = [&] {
+    for (const auto& [key, value] : keys) {
+      KeySetter setter(key, value);
+      city.Visit(setter);
+      if (!setter.found()) throw MapError("city spec: unknown key '" + key + "'");
+    }
+  };
+  apply_keys();  // the size first: the style scales its heights to it
+  if (!style.empty()) {
+    ApplyCityStyle(style, seed, &city);
+    apply_keys();  // the spec's own keys override the style
   }
   return GenerateCity(city, seed);
 }
@@ -314,6 +328,67 @@ VoxelMap GenerateCity(const CityOptions& o, uint64_t seed) {
     map.FillBox({lot.x0, lot.y0, 0}, {lot.x1, lot.y1, h - 1});
   }
   return map;
+}
+
+const std::vector<std::string>& CityStyleNames() {
+  static const std::vector<std::string> names = {"blocks", "dense", "sparse", "tall",  "low",
+                                                 "wide",   "narrow", "open",  "towers"};
+  return names;
+}
+
+void ApplyCityStyle(const std::string& style, uint64_t seed, CityOptions* city) {
+  std::string name = style;
+  CityOptions& c = *city;
+  if (name == "mixed") {
+    Rng rng(DeriveSeed(seed, 0x5791E));
+    name = CityStyleNames()[rng.Next() % CityStyleNames().size()];
+    const double u = rng.Uniform();
+    const int size = u < 0.45 ? 70 : u < 0.75 ? 100 : 140;
+    c.nx = c.ny = size;
+    c.nz = size * 2 / 7;  // 20, 28, 40
+  }
+  const auto& names = CityStyleNames();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string all;
+    for (const auto& n : names) all += n + ", ";
+    throw MapError("city spec: unknown style '" + style + "' (use " + all + "or mixed)");
+  }
+  // Heights are given for a 20-cell-high map and scaled to this one's height.
+  const double k = c.nz / 20.0;
+  const auto height = [&](int lo, int hi) {
+    c.height_min = std::max(2, static_cast<int>(std::lround(lo * k)));
+    c.height_max = std::min(c.nz, std::max(c.height_min, static_cast<int>(std::lround(hi * k))));
+  };
+  const CityOptions d;  // the blocks style
+  c.block_min = d.block_min, c.block_max = d.block_max;
+  c.street_min = d.street_min, c.street_max = d.street_max;
+  c.split_probability = d.split_probability, c.park_probability = d.park_probability;
+  c.low_fraction = d.low_fraction, c.low_min = d.low_min, c.low_max = d.low_max;
+  height(d.height_min, d.height_max);
+  if (name == "dense") {
+    c.block_min = 6, c.block_max = 10, c.street_min = 2, c.street_max = 3;
+    c.split_probability = 0.8, c.park_probability = 0.03, c.low_fraction = 0.15;
+    height(8, 19);
+  } else if (name == "sparse") {
+    c.block_min = 7, c.block_max = 12, c.street_min = 5, c.street_max = 8;
+    c.park_probability = 0.35;
+  } else if (name == "tall") {
+    c.low_fraction = 0.1, c.park_probability = 0.1;
+    height(12, 19);
+  } else if (name == "low") {
+    c.low_fraction = 0.6, c.low_min = 2, c.low_max = 4;
+    height(4, 9);
+  } else if (name == "wide") {
+    c.street_min = 6, c.street_max = 10;
+  } else if (name == "narrow") {
+    c.block_min = 8, c.block_max = 14, c.street_min = 2, c.street_max = 3;
+  } else if (name == "open") {
+    c.street_min = 4, c.street_max = 6, c.park_probability = 0.55;
+  } else if (name == "towers") {
+    c.block_min = 3, c.block_max = 5, c.street_min = 6, c.street_max = 10;
+    c.split_probability = 0.0, c.park_probability = 0.2, c.low_fraction = 0.05;
+    height(10, 19);
+  }
 }
 
 VoxelMap LoadBoxesFile(const std::string& path) {

@@ -12,6 +12,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "planner/voxel_map.h"
 
@@ -71,6 +72,20 @@ struct MapOptions {
 
 // Builds the procedural city. Throws MapError on inconsistent options (e.g. block_min > block_max).
 VoxelMap GenerateCity(const CityOptions& options, uint64_t seed);
+
+// City styles (`city:seed=S,style=NAME`): presets of CityOptions, applied before the spec's other
+// keys, so that training sees many kinds of city:
+//   blocks   the default city          dense    small blocks, narrow streets, tall
+//   sparse   wide streets, many parks  tall     mostly high-rises
+//   low      mostly low buildings      wide     wide streets
+//   narrow   narrow streets            open     large open areas
+//   towers   isolated thin towers
+// and `mixed`, which draws one of them and a size (70x70x20, 100x100x30 or 140x140x40, with
+// probabilities 0.45, 0.3, 0.25) from the seed. Building heights scale with the map's height.
+const std::vector<std::string>& CityStyleNames();  // the nine styles (without mixed)
+// Applies `style` (a name of CityStyleNames() or "mixed") to `city`. Throws MapError naming the
+// style for an unknown one.
+void ApplyCityStyle(const std::string& style, uint64_t seed, CityOptions* city);
 
 // Loads the map a spec names. Throws MapError.
 VoxelMap LoadMap(const std::string& spec, const MapOptions& options = {});

@@ -2,6 +2,7 @@
 // scenarios on every platform and standard library (std:: distributions are not portable).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 namespace wingman::planner {
@@ -24,6 +25,12 @@ class Rng {
     return lo + static_cast<int>(Next() % static_cast<uint64_t>(hi - lo + 1));
   }
   bool Bernoulli(double p) { return Uniform() < p; }
+  // Standard normal (Box-Muller, one of the pair; two uniforms per call).
+  double Normal() {
+    const double u = 1.0 - Uniform();  // (0, 1]
+    const double v = Uniform();
+    return std::sqrt(-2.0 * std::log(u)) * std::cos(6.283185307179586 * v);
+  }
 
  private:
   uint64_t state_;

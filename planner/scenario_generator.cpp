@@ -156,6 +156,96 @@ bool MakeSetup(MapContext& ctx, const ScenarioOptions& o, ConflictPlace place, R
   return false;
 }
 
+// Number of masters drawn from weights of 1, 2, 3, ... masters.
+int DrawMasters(const std::vector<double>& weights, Rng& rng) {
+  double total = 0;
+  for (double w : weights) total += w;
+  if (weights.empty() || !(total > 0)) return 1;
+  double u = rng.Uniform() * total;
+  for (size_t i = 0; i < weights.size(); ++i) {
+    if ((u -= weights[i]) < 0) return static_cast<int>(i) + 1;
+  }
+  return static_cast<int>(weights.size());
+}
+
+// Adds masters to the scenarios of one setup (all of them share its goal and pass near its
+// conflict point). Each extra master's smoothed FM² path crosses the scenario's slave path at
+// another place than its conflicts (at least 0.12 of its arc length away), from any direction,
+// with its end points at random heights of the band (so it may climb or descend). The masters fly
+// towards a few end points around the setup, one FM² wave each, shared by all the setup's
+// scenarios: a master to end point b that should cross the slave's path at P starts beyond P
+// on the line from b and descends b's wave. The waves replace the planner's cached goal.
+constexpr int kMasterEnds = 5;
+
+void AddCrossingMasters(MapContext& ctx, const ScenarioOptions& o, const Setup& setup, Rng& rng,
+                        const std::vector<int>& want, Scenario* scenarios, size_t count) {
+  const VoxelMap& m = *ctx.map;
+  Fm2Planner& pl = *ctx.planner;
+  struct Pending {
+    std::vector<double> arc;  // slave arc lengths
+    std::vector<double> taken;  // fractions of its conflicts
+  };
+  std::vector<Pending> pending(count);
+  bool any = false;
+  for (size_t k = 0; k < count; ++k) {
+    if (want[k] <= 1) continue;
+    any = true;
+    pending[k].arc = ArcLengths(scenarios[k].slave_path);
+    for (const MasterTrack& t : scenarios[k].masters) {
+      pending[k].taken.push_back(ClosestApproach(scenarios[k].slave_path, t.path).arclength_a / pending[k].arc.back());
+    }
+  }
+  if (!any) return;
+  for (int end = 0; end < kMasterEnds; ++end) {
+    const double angle = rng.Uniform(0.0, 6.283185307179586);
+    const double dist = rng.Uniform(15.0, 35.0);
+    const Eigen::Vector3d guess(setup.conflict.x() + std::cos(angle) * dist, setup.conflict.y() + std::sin(angle) * dist,
+                                rng.Uniform(o.band_min, o.band_max));
+    Eigen::Vector3d b;
+    int64_t cell;
+    if (!SnapEndPoint(ctx, o, guess, 3, &b, &cell) || !pl.SetGoal(b).ok()) continue;
+    for (size_t k = 0; k < count; ++k) {
+      Scenario& sc = scenarios[k];
+      Pending& p = pending[k];
+      if (static_cast<int>(sc.masters.size()) >= want[k]) continue;
+      const double len = p.arc.back();
+      const auto far_from_taken = [&](double f) {
+        for (double t : p.taken)
+          if (std::abs(f - t) < 0.12) return false;
+        return true;
+      };
+      for (int attempt = 0; attempt < 3; ++attempt) {
+        const double f = rng.Uniform(0.15, 0.85);
+        if (!far_from_taken(f)) continue;
+        const Eigen::Vector3d c = PointAt(sc.slave_path, p.arc, f * len);
+        Eigen::Vector2d away = (c - b).head<2>();
+        if (away.norm() < 8.0 || away.norm() > 45.0) continue;
+        away.normalize();
+        const double beyond = rng.Uniform(10.0, 25.0);
+        const Eigen::Vector3d ga(c.x() + away.x() * beyond, c.y() + away.y() * beyond, rng.Uniform(o.band_min, o.band_max));
+        Eigen::Vector3d a;
+        int64_t ca;
+        if (!SnapEndPoint(ctx, o, ga, 3, &a, &ca)) continue;
+        const PlanResult r = pl.Descend(a);
+        if (!r.summary.ok()) continue;
+        const Approach raw = ClosestApproach(sc.slave_path, r.path);
+        if (raw.distance > o.conflict_distance + 1.5) continue;
+        Path master = Resample(Smoothed(r.path, *pl.clearance(), o), o.point_spacing);
+        if (!CollisionFree(m, master)) continue;
+        const Approach ap = ClosestApproach(sc.slave_path, master);
+        if (ap.distance > o.conflict_distance || !far_from_taken(ap.arclength_a / len)) continue;
+        MasterTrack mt;
+        mt.path = std::move(master);
+        mt.speed = o.master_speed;
+        mt.start_offset = ap.arclength_b - o.master_speed * (ap.arclength_a / o.slave_speed);
+        sc.masters.push_back(std::move(mt));
+        p.taken.push_back(ap.arclength_a / len);
+        break;
+      }
+    }
+  }
+}
+
 constexpr int kEmptyPasses = 5;  // passes over the given setups without a new start before giving up
 
 // `only_setups` (may be null or empty: then setups 0, 1, 2, ... are drawn until `count` starts
@@ -167,7 +257,8 @@ std::vector<Scenario> Generate(MapContext& ctx, ConflictPlace place, int count, 
                                uint64_t seed, ScenarioSet set,
                                const std::function<ScenarioSet(const std::string&, int64_t)>& start_set,
                                const std::vector<uint64_t>* only_setups = nullptr,
-                               std::vector<uint64_t>* setups_used = nullptr) {
+                               std::vector<uint64_t>* setups_used = nullptr,
+                               const std::vector<double>& masters_weights = {}) {
   std::vector<Scenario> out;
   if (count <= 0) return out;
   const VoxelMap& m = *ctx.map;
@@ -261,6 +352,12 @@ std::vector<Scenario> Generate(MapContext& ctx, ConflictPlace place, int count, 
       used.insert({cell, goal_cell});
       ++made;
     }
+    if (!masters_weights.empty() && made > 0) {  // after the setup's starts: the masters' waves replace its goal
+      Rng masters_rng(Mix(stream, 0x3A57E5));
+      std::vector<int> want(made);
+      for (int& w : want) w = DrawMasters(masters_weights, masters_rng);
+      AddCrossingMasters(ctx, o, setup, masters_rng, want, out.data() + (out.size() - made), made);
+    }
     if (made > 0 && setups_used) setups_used->push_back(setup_index);
     made_in_pass += made;
     if (cycle) continue;  // (the passes are counted above)
@@ -300,6 +397,16 @@ bool ScenarioOptions::IsValid(std::string* why) const {
   if (!(band_min <= band_max)) return fail("band_min must be <= band_max");
   if (!(slave_min_length <= slave_max_length)) return fail("slave_min_length must be <= slave_max_length");
   if (train_maps.empty()) return fail("train_maps must name at least one map");
+  for (const auto& spec : train_maps) {
+    uint64_t city_seed;
+    if (CitySeedOf(spec, &city_seed) && city_seed >= kReservedCitySeeds) {
+      return fail("train_maps: '" + spec + "': city seeds >= " + std::to_string(kReservedCitySeeds) +
+                  " are reserved for validation and test maps");
+    }
+  }
+  double weights = 0;
+  for (double w : masters_weights) weights += w;
+  if (masters_weights.empty() || !(weights > 0)) return fail("masters_weights must have a positive weight");
   std::string sub;
   if (!fm2.IsValid(&sub)) return fail("fm2: " + sub);
   if (!smooth.IsValid(&sub)) return fail("smooth: " + sub);
@@ -350,6 +457,25 @@ const std::vector<Scenario>& ScenarioLibrary::Get(ScenarioSet set) {
 const std::vector<Scenario>& ScenarioLibrary::Train() { return Get(ScenarioSet::kTrain); }
 const std::vector<Scenario>& ScenarioLibrary::HeldOut() { return Get(ScenarioSet::kHeldOut); }
 const std::vector<Scenario>& ScenarioLibrary::HeldOutMaps() { return Get(ScenarioSet::kHeldOutMaps); }
+const std::vector<Scenario>& ScenarioLibrary::Validation() { return Get(ScenarioSet::kValidation); }
+
+bool CitySeedOf(const std::string& spec, uint64_t* seed) {
+  if (spec.rfind("city:", 0) != 0) return false;
+  const auto at = spec.find("seed=");
+  if (at == std::string::npos) {
+    *seed = 1;  // the city spec's default
+    return true;
+  }
+  *seed = std::strtoull(spec.c_str() + at + 5, nullptr, 10);
+  return true;
+}
+
+std::string StreamCitySpec(uint64_t seed, uint64_t stream, uint64_t index) {
+  const uint64_t city = 1 + DeriveSeed(Mix(seed, 0x57EA + stream), index) % (kReservedCitySeeds - 1);
+  return "city:seed=" + std::to_string(city) + ",style=mixed";
+}
+
+std::string TestCitySpec(int i) { return "city:seed=" + std::to_string(3000001 + i) + ",style=mixed"; }
 
 std::vector<Scenario> ScenarioLibrary::Generate(ScenarioSet set) {
   const ScenarioOptions& o = options_;
@@ -360,7 +486,9 @@ std::vector<Scenario> ScenarioLibrary::Generate(ScenarioSet set) {
     places.push_back(cp);
   }
   std::vector<Scenario> out;
-  const auto& maps = set == ScenarioSet::kHeldOutMaps ? o.held_out_maps : o.train_maps;
+  const auto& maps = set == ScenarioSet::kHeldOutMaps  ? o.held_out_maps
+                     : set == ScenarioSet::kValidation ? o.validation_maps
+                                                       : o.train_maps;
   const auto start_set = [this](const std::string& id, int64_t cell) { return StartSet(id, cell); };
   const int slots = static_cast<int>(maps.size() * places.size());
   if (set == ScenarioSet::kTrain) train_setups_.assign(slots, {});
@@ -370,11 +498,14 @@ std::vector<Scenario> ScenarioLibrary::Generate(ScenarioSet set) {
     for (ConflictPlace place : places) {
       int count = o.train_per_place;
       if (set == ScenarioSet::kHeldOutMaps) count = o.held_out_map_per_place;
+      if (set == ScenarioSet::kValidation) count = o.validation_per_place;
       if (set == ScenarioSet::kHeldOut) count = o.held_out / slots + (slot < o.held_out % slots ? 1 : 0);
       // Held-out starts fly the training setups (same masters and goals, other start cells).
       const std::vector<uint64_t>* only = set == ScenarioSet::kHeldOut ? &train_setups_[slot] : nullptr;
       std::vector<uint64_t>* record = set == ScenarioSet::kTrain ? &train_setups_[slot] : nullptr;
-      auto part = planner::Generate(*ctx, place, count, o, seed_, set, start_set, only, record);
+      const std::vector<double> no_extra;
+      auto part = planner::Generate(*ctx, place, count, o, seed_, set, start_set, only, record,
+                                    set == ScenarioSet::kValidation ? o.masters_weights : no_extra);
       ++slot;
       for (auto& s : part) out.push_back(std::move(s));
     }
@@ -383,12 +514,13 @@ std::vector<Scenario> ScenarioLibrary::Generate(ScenarioSet set) {
 }
 
 std::vector<Scenario> GenerateScenarios(const std::string& map_spec, ConflictPlace place, int count,
-                                        const ScenarioOptions& options, uint64_t seed, ScenarioSet set) {
+                                        const ScenarioOptions& options, uint64_t seed, ScenarioSet set,
+                                        const std::vector<double>& masters_weights) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("invalid scenario options: " + why);
   auto ctx = MakeContext(map_spec, options);
   const auto start_set = [seed](const std::string& id, int64_t cell) { return StartSetOf(seed, id, cell); };
-  return Generate(*ctx, place, count, options, seed, set, start_set);
+  return Generate(*ctx, place, count, options, seed, set, start_set, nullptr, nullptr, masters_weights);
 }
 
 }  // namespace wingman::planner

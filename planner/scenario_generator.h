@@ -39,7 +39,13 @@
 
 namespace wingman::planner {
 
+// City seeds at or above this are reserved for validation and test maps: training never uses them.
+inline constexpr uint64_t kReservedCitySeeds = 2000000;
+
 struct ScenarioOptions {
+  // stream: every worker plans fresh training cities (ScenarioStream, scenario_stream.h);
+  // library: the fixed training set on train_maps (the thesis' protocol, small test fixtures).
+  std::string mode = "stream";
   std::vector<std::string> train_maps = {"city:seed=1"};
   std::vector<std::string> held_out_maps = {"city:seed=1001", "city:seed=1002"};
   std::vector<std::string> places = {"near-start", "middle", "near-goal"};
@@ -61,6 +67,29 @@ struct ScenarioOptions {
   double master_speed = 1.0;       // cells per step
   double point_spacing = 1.0;      // spacing of slave_path and master paths (cells)
   int max_attempts = 400;          // start samples per setup before it is replaced
+  // Masters per scenario in the stream and the validation set: weights of 1, 2, 3, ... masters.
+  std::vector<double> masters_weights = {0.5, 0.3, 0.2};
+  // Validation: periodic evaluations, the launcher's target and nothing else.
+  // One city of each style, three of each size, so that the validation success is not that of a
+  // few easy styles.
+  std::vector<std::string> validation_maps = {
+      "city:seed=2000001,style=blocks,nx=100,ny=100,nz=28",
+      "city:seed=2000002,style=dense",
+      "city:seed=2000003,style=sparse,nx=140,ny=140,nz=40",
+      "city:seed=2000004,style=tall,nx=100,ny=100,nz=28",
+      "city:seed=2000005,style=low",
+      "city:seed=2000006,style=wide,nx=140,ny=140,nz=40",
+      "city:seed=2000007,style=narrow,nx=100,ny=100,nz=28",
+      "city:seed=2000008,style=open",
+      "city:seed=2000009,style=towers,nx=140,ny=140,nz=40"};
+  int validation_per_place = 37;
+  // Test cities (tier T3 and the tiers built on it), flown only at the end and by `wingman eval`.
+  int test_cities = 10;         // city:seed=3000001.. with style=mixed
+  int test_per_place = 34;      // scenarios per place and test city
+  // The stream (mode = stream).
+  int stream_setups_per_place = 3;  // setups per place of each fresh city
+  int stream_window = 4;            // cities flown at once (the newest ones)
+  int64_t stream_refresh_steps = 100000;  // env steps of an EnvBatch between two fresh cities
 
   // Not configuration keys: the map, FM² and smoothing options used (see Use()).
   CityOptions city;
@@ -69,7 +98,11 @@ struct ScenarioOptions {
 
   template <class V>
   void Visit(V& v) {
-    v.Field("train_maps", train_maps, "map specs of the training scenarios");
+    v.Choice("mode", mode,
+             "stream: each worker plans fresh training cities while it trains; library: the "
+             "fixed set on train_maps (the thesis' protocol)",
+             {"stream", "library"});
+    v.Field("train_maps", train_maps, "map specs of the training scenarios (mode = library)");
     v.Field("held_out_maps", held_out_maps, "map specs of the held-out maps (other city seeds)");
     v.Field("places", places, "conflict places to generate: near-start, middle, near-goal");
     v.Field("train_per_place", train_per_place, "training scenarios per place and training map", 0, 1000000);
@@ -90,6 +123,18 @@ struct ScenarioOptions {
     v.Field("master_speed", master_speed, "master speed, cells per step", 1e-3, 100.0);
     v.Field("point_spacing", point_spacing, "spacing of the stored paths (cells)", 0.05, 10.0);
     v.Field("max_attempts", max_attempts, "start samples per setup before it is replaced", 1, 1000000);
+    v.Field("masters_weights", masters_weights,
+            "stream and validation: weights of 1, 2, 3, ... masters per scenario", 0.0, 1e6);
+    v.Field("validation_maps", validation_maps,
+            "validation maps (periodic evaluations, launch.target_success; city seeds >= 2000000)");
+    v.Field("validation_per_place", validation_per_place, "validation scenarios per place and map", 1, 100000);
+    v.Field("test_cities", test_cities, "test cities of tier T3 (city:seed=3000001.., style=mixed)", 1, 1000);
+    v.Field("test_per_place", test_per_place, "test scenarios per place and test city", 1, 100000);
+    v.Field("stream_setups_per_place", stream_setups_per_place,
+            "stream: setups (master path and goal) per place of each fresh city", 1, 1000);
+    v.Field("stream_window", stream_window, "stream: cities flown at once (the newest)", 1, 1000);
+    v.Field("stream_refresh_steps", stream_refresh_steps,
+            "stream: env steps of an environment batch between two fresh cities", 1, 1e12);
   }
   bool IsValid(std::string* why) const;
 
@@ -106,7 +151,14 @@ struct ScenarioOptions {
   std::pair<double, double> Range(ConflictPlace place) const;
 };
 
-enum class ScenarioSet { kTrain, kHeldOut, kHeldOutMaps };
+enum class ScenarioSet { kTrain, kHeldOut, kHeldOutMaps, kValidation };
+
+// The city seed of a `city:seed=S...` spec (false for other specs).
+bool CitySeedOf(const std::string& spec, uint64_t* seed);
+// A training city of the stream: seed in [1, kReservedCitySeeds), style mixed.
+std::string StreamCitySpec(uint64_t seed, uint64_t stream, uint64_t index);
+// Test city i (0-based) of tier T3: city:seed=3000001+i,style=mixed.
+std::string TestCitySpec(int i);
 
 class ScenarioLibrary {
  public:
@@ -121,6 +173,7 @@ class ScenarioLibrary {
   // held-out starts draw setups of their own.
   const std::vector<Scenario>& HeldOut();
   const std::vector<Scenario>& HeldOutMaps();  // other maps
+  const std::vector<Scenario>& Validation();   // validation_maps, masters_weights masters
   const std::vector<Scenario>& Get(ScenarioSet set);
 
   const ScenarioOptions& options() const { return options_; }
@@ -134,8 +187,8 @@ class ScenarioLibrary {
   ScenarioOptions options_;
   uint64_t seed_;
   std::mutex mutex_;
-  bool have_[3] = {false, false, false};
-  std::vector<Scenario> sets_[3];
+  bool have_[4] = {false, false, false, false};
+  std::vector<Scenario> sets_[4];
   std::vector<std::vector<uint64_t>> train_setups_;  // per (training map, place): setups used
 };
 
@@ -147,8 +200,11 @@ class ScenarioError : public std::runtime_error {
 // Generates `count` scenarios of one place on one map (the building block of ScenarioLibrary).
 // `set` selects which start cells may be used (kTrain or kHeldOut, see StartSet); the setups
 // (masters, goals) depend only on (seed, map, place), so both sets share them.
+// `masters_weights` (empty: one master each) draws each scenario's number of masters; the
+// masters after the first cross the slave's path elsewhere, from any direction and height.
 std::vector<Scenario> GenerateScenarios(const std::string& map_spec, ConflictPlace place, int count,
                                         const ScenarioOptions& options, uint64_t seed,
-                                        ScenarioSet set = ScenarioSet::kTrain);
+                                        ScenarioSet set = ScenarioSet::kTrain,
+                                        const std::vector<double>& masters_weights = {});
 
 }  // namespace wingman::planner

@@ -5,6 +5,7 @@ add_library(wingman_report STATIC
   stats.cpp
   run_data.cpp
   evaluation.cpp
+  tiers.cpp
   figures.cpp
   report.cpp
   report_render.cpp
@@ -12,6 +13,7 @@ add_library(wingman_report STATIC
 target_link_libraries(wingman_report PUBLIC wingman_common wingman_planner wingman_worker wingman_learner
   nlohmann_json::nlohmann_json yaml-cpp)
 # gnuplot (Debian gnuplot-nox) draws the figures as SVG; its path is baked in when found.
+target_compile_definitions(wingman_report PRIVATE WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 find_program(WINGMAN_GNUPLOT gnuplot)
 if(WINGMAN_GNUPLOT)
   target_compile_definitions(wingman_report PRIVATE WINGMAN_GNUPLOT="${WINGMAN_GNUPLOT}")

@@ -12,6 +12,7 @@
 #include "common/run_dir.h"
 #include "planner/path.h"
 #include "planner/svg.h"
+#include "worker/baselines.h"
 #include "worker/env_batch.h"
 #include "worker/prepared_scenario.h"
 
@@ -59,6 +60,25 @@ class ActorCriticPolicy : public EvalPolicy {
   learner::GreedyPolicy greedy_;
 };
 
+class BaselinePolicy : public EvalPolicy {
+ public:
+  BaselinePolicy(worker::Baseline baseline, std::string name, int obs_dim)
+      : baseline_(baseline), name_(std::move(name)), obs_dim_(obs_dim) {}
+  int obs_dim() const override { return obs_dim_; }
+  void Bind(worker::EnvBatch& batch) override { batch_ = &batch; }
+  void Act(const float*, int num_envs, int32_t* actions) override {
+    if (!batch_) throw std::logic_error("BaselinePolicy: Act before Bind");
+    worker::BaselineActions(baseline_, *batch_, std::span<int32_t>(actions, num_envs));
+  }
+  std::string architecture() const override { return "baseline " + name_; }
+
+ private:
+  worker::Baseline baseline_;
+  std::string name_;
+  int obs_dim_;
+  worker::EnvBatch* batch_ = nullptr;
+};
+
 int PlaceIndex(ConflictPlace p) {
   return p == ConflictPlace::kNearStart ? 0 : p == ConflictPlace::kMiddle ? 1 : 2;
 }
@@ -79,6 +99,14 @@ nlohmann::json PathJson(const planner::Path& path) {
 }
 
 }  // namespace
+
+std::unique_ptr<EvalPolicy> MakeBaselinePolicy(const std::string& name, int obs_dim) {
+  worker::Baseline b;
+  if (!worker::ParseBaseline(name, &b)) {
+    throw std::invalid_argument("unknown baseline '" + name + "' (use straight, avoider or random)");
+  }
+  return std::make_unique<BaselinePolicy>(b, name, obs_dim);
+}
 
 std::unique_ptr<EvalPolicy> LoadPolicy(const fs::path& checkpoint, int num_envs) {
   const nn::Checkpoint ckpt = nn::ReadCheckpoint(checkpoint);
@@ -113,6 +141,7 @@ fs::path FindCheckpoint(const fs::path& run_dir) {
 
 std::vector<planner::Scenario> ScenariosOfSet(planner::ScenarioLibrary& library,
                                               const std::string& set) {
+  if (set == "validation") return library.Validation();
   if (set == "held-out") return library.HeldOut();
   if (set == "unseen-maps") return library.HeldOutMaps();
   ConflictPlace place;
@@ -137,6 +166,7 @@ EvalReport EvaluateScenarios(EvalPolicy& policy, const std::vector<planner::Scen
   const int E = static_cast<int>(std::clamp<int64_t>(num_envs, 1, episodes));
   auto prepared = worker::MakeEnvScenarios(scenarios, env_options);
   worker::EnvBatch batch(prepared, E, seed, worker::ScenarioOrder::kCycle);
+  policy.Bind(batch);
   if (batch.obs_dim() != policy.obs_dim()) {
     throw std::invalid_argument("evaluation: the environment's observation has " +
                                 std::to_string(batch.obs_dim()) + " values (env.observation = " +

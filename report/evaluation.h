@@ -24,6 +24,7 @@
 
 #include "planner/scenario.h"
 #include "planner/scenario_generator.h"
+#include "worker/env_batch.h"
 #include "worker/env_options.h"
 #include "worker/episode.h"
 
@@ -38,7 +39,13 @@ class EvalPolicy {
   virtual void Act(const float* obs, int num_envs, int32_t* actions) = 0;
   virtual void EndEpisode(int /*env*/) {}  // recurrent policies zero that env's state
   virtual std::string architecture() const = 0;
+  // Called with the evaluation's batch before the first Act (scripted baselines read its state).
+  virtual void Bind(worker::EnvBatch& /*batch*/) {}
 };
+
+// A scripted baseline (worker/baselines.h) as an evaluation policy: "straight" | "avoider" |
+// "random". Throws std::invalid_argument for another name.
+std::unique_ptr<EvalPolicy> MakeBaselinePolicy(const std::string& name, int obs_dim);
 
 // The greedy policy of a checkpoint file: a Q network ("mlp-v1 ...": argmax_a Q) or an
 // actor-critic ("ac-v1 ...": argmax_a pi, LSTM state carried). Throws
@@ -50,8 +57,8 @@ std::unique_ptr<EvalPolicy> LoadPolicy(const std::filesystem::path& checkpoint, 
 std::filesystem::path FindCheckpoint(const std::filesystem::path& run_dir);
 
 inline const std::vector<std::string>& EvalSetNames() {
-  static const std::vector<std::string> names = {"held-out", "unseen-maps", "near-start", "middle",
-                                                 "near-goal"};
+  static const std::vector<std::string> names = {"validation", "held-out", "unseen-maps", "near-start",
+                                                 "middle", "near-goal"};
   return names;
 }
 

@@ -4,6 +4,7 @@ set(WINGMAN_WORKER_SOURCES
   prepared_scenario.cpp
   uav_env.cpp
   env_batch.cpp
+  scenario_feed.cpp
   baselines.cpp
   scenario_file.cpp
 )

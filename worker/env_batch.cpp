@@ -25,6 +25,19 @@ EnvBatch::EnvBatch(std::shared_ptr<const EnvScenarios> scenarios, int num_envs, 
   truncated_.assign(num_envs, 0);
 }
 
+EnvBatch::EnvBatch(std::shared_ptr<ScenarioFeed> feed, int num_envs, uint64_t seed,
+                   ScenarioOrder order)
+    : EnvBatch(feed ? feed->Window(0) : nullptr, num_envs, seed, order) {
+  feed_ = std::move(feed);
+  if (feed_->streaming()) next_refresh_ = static_cast<uint64_t>(feed_->refresh_steps());
+}
+
+void EnvBatch::Refresh() {
+  auto set = feed_->Window(++window_);
+  for (UavEnv& env : envs_) env.SetScenarios(set);
+  next_refresh_ += static_cast<uint64_t>(feed_->refresh_steps());
+}
+
 void EnvBatch::Reset() {
   for (int e = 0; e < num_envs(); ++e)
     envs_[e].Reset(obs_.data() + static_cast<size_t>(e) * obs_dim_);
@@ -53,6 +66,7 @@ void EnvBatch::Step(std::span<const int32_t> actions) {
     }
   }
   env_steps_ += n;
+  if (next_refresh_ > 0 && env_steps_ >= next_refresh_) Refresh();
 }
 
 std::vector<EpisodeRecord> EnvBatch::TakeFinished() {

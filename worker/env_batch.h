@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "worker/episode.h"
+#include "worker/scenario_feed.h"
 #include "worker/uav_env.h"
 
 namespace wingman::worker {
@@ -28,6 +29,10 @@ class EnvBatch {
  public:
   // Env e is seeded from seed + e. Throws std::invalid_argument for num_envs < 1 or a null set.
   EnvBatch(std::shared_ptr<const EnvScenarios> scenarios, int num_envs, uint64_t seed,
+           ScenarioOrder order = ScenarioOrder::kRandom);
+  // Flies the feed's windows (worker/scenario_feed.h): window 0 first, window k + 1 after every
+  // feed->refresh_steps() env steps (a fixed feed: always its one set).
+  EnvBatch(std::shared_ptr<ScenarioFeed> feed, int num_envs, uint64_t seed,
            ScenarioOrder order = ScenarioOrder::kRandom);
 
   int num_envs() const { return static_cast<int>(envs_.size()); }
@@ -59,8 +64,15 @@ class EnvBatch {
 
   const UavEnv& env(int e) const { return envs_[e]; }
   UavEnv& env(int e) { return envs_[e]; }
+  const ScenarioFeed* feed() const { return feed_.get(); }
+  uint64_t window() const { return window_; }  // the feed's window the envs move to
 
  private:
+  void Refresh();
+  std::shared_ptr<ScenarioFeed> feed_;
+  uint64_t window_ = 0;
+  uint64_t next_refresh_ = 0;  // env steps; 0: never
+
   std::vector<UavEnv> envs_;
   int obs_dim_;
   std::vector<float> obs_, final_obs_, reward_;

@@ -4,16 +4,18 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace wingman::worker {
 
-inline constexpr int kMaxMasters = 16;  // upper bound of EnvOptions::masters
+inline constexpr int kMaxMasters = 16;       // upper bound of EnvOptions::masters
+inline constexpr int kMaxSensingDelay = 16;  // upper bound of EnvOptions::sensing_delay
 
 struct EnvOptions {
   double speed = 1.0;                   // v of eq. 6.3-6.4, cells per step
   std::string collision = "dynamic";    // master collision rule: "path" (thesis tube) | "dynamic"
-  std::string observation = "sensing";  // "thesis" (eq. 6.1, 3 values) | "sensing" (14 values)
-  int masters = 1;                      // master UAVs used from each scenario (its first tracks)
+  std::string observation = "local";  // "thesis" (eq. 6.1, 3) | "sensing" (14) | "local" (26)
+  int masters = 0;                    // master UAVs used from each scenario (0: all its tracks)
   std::string master_timing = "meet";   // "meet": time each master to meet the slave flown straight
                                         // at their closest approach; "scenario": its start_offset
   double goal_radius = 1.0;             // cells: within this distance of the goal the episode ends
@@ -25,6 +27,13 @@ struct EnvOptions {
   int max_steps = 0;                 // step limit (timeout); 0 = auto: 2 * L / v + 20 per scenario
   double sensing_range = 10.0;       // cells: scale of the master's relative position (sensing)
   int path_record_every = 2;         // keep every n-th position of the flown path
+  // Per-episode variation of the masters (dynamic mode), drawn with the env's RNG at each reset:
+  std::vector<double> master_speed_scale = {1.0, 1.0};  // [lo, hi]: each master's speed factor
+  double timing_jitter = 0.0;  // steps: each master arrives up to this early or late (uniform)
+  // Imperfect sensing of the masters (the observation only; collisions use the true positions):
+  double sensing_noise = 0.0;  // standard deviation of the observed master positions, cells
+  int sensing_delay = 0;       // steps: the observation shows the masters as they were then
+  double sensing_miss = 0.0;   // probability per step and master that it is not observed
 
   template <class V>
   void Visit(V& v) {
@@ -35,9 +44,12 @@ struct EnvOptions {
              {"path", "dynamic"});
     v.Choice("observation", observation,
              "observation: thesis = slave position relative to the goal (eq. 6.1, 3 values), "
-             "sensing = goal, nearest master, vertical clearance, altitude, progress (14 values)",
-             {"thesis", "sensing"});
-    v.Field("masters", masters, "number of master UAVs (the scenario's first tracks)", 1,
+             "sensing = goal, nearest master, vertical clearance, altitude, progress, scaled by "
+             "the map's size (14 values), local = the same in fixed units, the two nearest "
+             "masters and the clearance ahead (26 values, worker/observation.h)",
+             {"thesis", "sensing", "local"});
+    v.Field("masters", masters,
+            "master UAVs flown from each scenario: its first tracks (0: all of them)", 0,
             kMaxMasters);
     v.Choice("master_timing", master_timing,
              "dynamic mode: meet = each master starts so that it meets the slave flown straight "
@@ -62,6 +74,50 @@ struct EnvOptions {
             1000.0);
     v.Field("path_record_every", path_record_every,
             "record every n-th position of the flown path for the episode summary", 1, 1000);
+    v.Field("master_speed_scale", master_speed_scale,
+            "dynamic mode: each master's speed is multiplied by a factor drawn uniformly from "
+            "[lo, hi] at every reset",
+            0.05, 20.0);
+    v.Field("timing_jitter", timing_jitter,
+            "dynamic mode: each master reaches the meeting point up to this many steps early or "
+            "late (uniform, drawn at every reset)",
+            0.0, 1000.0);
+    v.Field("sensing_noise", sensing_noise,
+            "standard deviation of the observed master positions, cells (observation only)", 0.0,
+            100.0);
+    v.Field("sensing_delay", sensing_delay,
+            "steps by which the observed master positions lag the true ones", 0, 16);
+    v.Field("sensing_miss", sensing_miss,
+            "probability per step and master that the master is not observed", 0.0, 1.0);
+  }
+};
+
+// What training varies on top of the env section (scenarios.mode either way): the masters' speed
+// and timing, and imperfect sensing, so that a policy does not rely on meeting exactly one
+// master at exactly the planned moment. Evaluations fly the env section as it is (and the test
+// tiers their own conditions).
+struct TrainingVariation {
+  std::vector<double> master_speed_scale = {0.5, 2.0};
+  double timing_jitter = 6.0;
+  double sensing_noise = 0.5;
+  double sensing_miss = 0.05;
+  template <class V>
+  void Visit(V& v) {
+    v.Field("master_speed_scale", master_speed_scale,
+            "training: each master's speed factor, drawn from [lo, hi] at every reset", 0.05, 20.0);
+    v.Field("timing_jitter", timing_jitter,
+            "training: masters arrive up to this many steps early or late", 0.0, 1000.0);
+    v.Field("sensing_noise", sensing_noise,
+            "training: standard deviation of the observed master positions, cells", 0.0, 100.0);
+    v.Field("sensing_miss", sensing_miss, "training: probability a master is not observed in a step",
+            0.0, 1.0);
+  }
+  EnvOptions Apply(EnvOptions env) const {
+    env.master_speed_scale = master_speed_scale;
+    env.timing_jitter = timing_jitter;
+    env.sensing_noise = sensing_noise;
+    env.sensing_miss = sensing_miss;
+    return env;
   }
 };
 

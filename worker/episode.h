@@ -33,6 +33,7 @@ struct EpisodeRecord {
   size_t scenario_index = 0;    // in the env's EnvScenarios
   std::string scenario;         // the scenario's name (map id / place / index)
   planner::ConflictPlace place = planner::ConflictPlace::kMiddle;
+  std::shared_ptr<const planner::Scenario> source;  // the scenario flown (its paths)
   std::vector<float> path;  // [n, 3] flown positions, every path_record_every-th step + last
 };
 

@@ -23,8 +23,32 @@
 //          projection of the global path
 //   13     offset h above the global path's height / nz, clipped           [-1, 1]
 //
+// `local` (default), 30 values in fixed units: nothing depends on the map's size, so a policy
+// carries over to maps of other sizes, and it sees two masters and the space ahead:
+//   index  value                                   normalisation           range
+//   0..2   g - p, goal relative to the slave       / 64, then scaled down  [-1, 1] (norm <= 1)
+//                                                  to norm 1 if longer
+//   3      g.z - p.z                               / 8, clipped            [-1, 1]
+//   4..10  nearest observed master: q - p          / sensing_range, norm   [-1, 1]
+//          (3), v_m - v_s (3), seen (1)             <= 1; / (2 v) clipped;
+//                                                  seen = 0: all zeros
+//   11..17 second-nearest observed master, alike
+//   18, 19 free height above / below p             / 10, clipped           [0, 1]
+//   20, 21 free height above / below the path       / 10, clipped           [0, 1]
+//          point kAheadCells ahead (same offset h)
+//   22     altitude z + 0.5                        / 40, clipped           [0, 1]
+//   23     progress s / L                          -                       [0, 1]
+//   24     horizontal path left, L - s             / 64, clipped           [0, 1]
+//   25     offset h above the global path's height / 8, clipped            [-1, 1]
+//   26     clearance at p (distance to the nearest / 5, clipped            [0, 1]
+//          building, the collision field)
+//   27..29 clearance at the point ahead (as 20),    / 5, clipped            [0, 1]
+//          and 2 cells above and below it
+// The masters are observed through env.sensing_noise / sensing_delay / sensing_miss; v_m is the
+// difference of the last two observations (0 when the previous one was missed).
+//
 // p: slave position, g: goal, nx, ny, nz: map size in cells, v: slave speed (cells per step).
-// docs/environment.md has the same table with the reasons.
+// docs/environment.md has the same tables with the reasons.
 #pragma once
 
 #include <Eigen/Core>
@@ -36,6 +60,14 @@ namespace wingman::worker {
 
 inline constexpr int kThesisObsDim = 3;
 inline constexpr int kSensingObsDim = 14;
+inline constexpr int kLocalObsDim = 30;
+inline constexpr int kLocalMasters = 2;       // masters in the local observation
+inline constexpr float kAheadCells = 4.0f;    // look-ahead of the clearance ahead, cells
+inline constexpr float kGoalScale = 64.0f;    // cells
+inline constexpr float kHeightScale = 8.0f;   // cells: goal height difference, offset h
+inline constexpr float kFreeScale = 10.0f;    // cells: free height above and below
+inline constexpr float kAltitudeScale = 40.0f;
+inline constexpr float kClearanceScale = 5.0f;  // cells: clearance from buildings
 
 // What the sensing observation needs beyond the scenario's tables, for one step.
 struct ObsInputs {
@@ -77,6 +109,64 @@ inline void WriteSensingObs(const PreparedScenario& sc, const ObsScales& k, cons
   out[11] = (in.pos.z() + 0.5f) * inv_nz;
   out[12] = in.s / sc.slave.length();
   out[13] = std::clamp(in.h * inv_nz, -1.0f, 1.0f);
+}
+
+// One observed master of the local observation (seen = false: nothing observed).
+struct SeenMaster {
+  Eigen::Vector3f point = Eigen::Vector3f::Zero();
+  Eigen::Vector3f vel = Eigen::Vector3f::Zero();  // displacement over the last step
+  bool seen = false;
+};
+
+// The local layout; `masters` are the observed masters, nearest first (at most kLocalMasters
+// are written; missing ones are zeros).
+inline void WriteLocalObs(const PreparedScenario& sc, const ObsScales& k, const ObsInputs& in,
+                          const SeenMaster* masters, int num_masters, float* out) {
+  Eigen::Vector3f goal = (sc.goal - in.pos) * (1.0f / kGoalScale);
+  const float g2 = goal.squaredNorm();
+  if (g2 > 1.0f) goal /= std::sqrt(g2);
+  out[0] = goal.x();
+  out[1] = goal.y();
+  out[2] = goal.z();
+  out[3] = std::clamp((sc.goal.z() - in.pos.z()) * (1.0f / kHeightScale), -1.0f, 1.0f);
+  for (int m = 0; m < kLocalMasters; ++m) {
+    float* o = out + 4 + 7 * m;
+    if (m >= num_masters || !masters[m].seen) {
+      std::fill(o, o + 7, 0.0f);
+      continue;
+    }
+    Eigen::Vector3f rel = (masters[m].point - in.pos) * k.inv_range;
+    const float n2 = rel.squaredNorm();
+    if (n2 > 1.0f) rel /= std::sqrt(n2);
+    const Eigen::Vector3f dv = (masters[m].vel - in.vel) * k.inv_2v;
+    o[0] = rel.x();
+    o[1] = rel.y();
+    o[2] = rel.z();
+    o[3] = std::clamp(dv.x(), -1.0f, 1.0f);
+    o[4] = std::clamp(dv.y(), -1.0f, 1.0f);
+    o[5] = std::clamp(dv.z(), -1.0f, 1.0f);
+    o[6] = 1.0f;
+  }
+  const float inv_free = 1.0f / kFreeScale;
+  out[18] = std::clamp(sc.vertical->Above(in.pos) * inv_free, 0.0f, 1.0f);
+  out[19] = std::clamp(sc.vertical->Below(in.pos) * inv_free, 0.0f, 1.0f);
+  Eigen::Vector3f ahead = sc.slave.At(in.s + kAheadCells);
+  ahead.z() += in.h;
+  out[20] = std::clamp(sc.vertical->Above(ahead) * inv_free, 0.0f, 1.0f);
+  out[21] = std::clamp(sc.vertical->Below(ahead) * inv_free, 0.0f, 1.0f);
+  out[22] = std::clamp((in.pos.z() + 0.5f) * (1.0f / kAltitudeScale), 0.0f, 1.0f);
+  const float length = sc.slave.length();
+  out[23] = in.s / length;
+  out[24] = std::clamp((length - in.s) * (1.0f / kGoalScale), 0.0f, 1.0f);
+  out[25] = std::clamp(in.h * (1.0f / kHeightScale), -1.0f, 1.0f);
+  const float inv_clear = 1.0f / kClearanceScale;
+  const auto clear = [&](const Eigen::Vector3f& q) {
+    return std::clamp(sc.clearance.Interpolate(q) * inv_clear, 0.0f, 1.0f);
+  };
+  out[26] = clear(in.pos);
+  out[27] = clear(ahead);
+  out[28] = clear(ahead + Eigen::Vector3f(0.0f, 0.0f, 2.0f));
+  out[29] = clear(ahead - Eigen::Vector3f(0.0f, 0.0f, 2.0f));
 }
 
 }  // namespace wingman::worker

@@ -37,9 +37,12 @@ uint64_t HashMasters(const std::vector<const planner::Path*>& paths, int nx, int
   return h;
 }
 
-// Arc length along the master's track where it should be at the slave's step 0 so that, with the
-// slave flown straight (theta = 0) at speed v, both reach their closest approach at the same time.
-float MeetingOffset(const ArcTable& slave, const ArcTable& master, double master_speed, double v) {
+// Where the master's track and the slave's path, flown straight (theta = 0) at speed v, come
+// closest: the master's arc length there and the slave's step there.
+struct Meeting {
+  double master_s, slave_step;
+};
+Meeting ClosestApproach(const ArcTable& slave, const ArcTable& master, double v) {
   const int ns = static_cast<int>(std::ceil(slave.length() / kMeetSpacing)) + 1;
   const int nm = static_cast<int>(std::ceil(master.length() / kMeetSpacing)) + 1;
   std::vector<Eigen::Vector3f> mp(nm);
@@ -59,7 +62,7 @@ float MeetingOffset(const ArcTable& slave, const ArcTable& master, double master
       }
     }
   }
-  return static_cast<float>(best_m - master_speed * (best_s / v));
+  return {best_m, best_s / v};
 }
 
 }  // namespace
@@ -257,14 +260,22 @@ void ValidateEnvOptions(const EnvOptions& o) {
   if (o.collision != "path" && o.collision != "dynamic") {
     fail("env.collision must be 'path' or 'dynamic', got '" + o.collision + "'");
   }
-  if (o.observation != "thesis" && o.observation != "sensing") {
-    fail("env.observation must be 'thesis' or 'sensing', got '" + o.observation + "'");
+  if (o.observation != "thesis" && o.observation != "sensing" && o.observation != "local") {
+    fail("env.observation must be 'thesis', 'sensing' or 'local', got '" + o.observation + "'");
   }
+  if (o.master_speed_scale.size() != 2 || !(o.master_speed_scale[0] > 0.0) ||
+      !(o.master_speed_scale[0] <= o.master_speed_scale[1])) {
+    fail("env.master_speed_scale must be [lo, hi] with 0 < lo <= hi");
+  }
+  range("timing_jitter", o.timing_jitter, 0.0, 1000.0);
+  range("sensing_noise", o.sensing_noise, 0.0, 100.0);
+  range("sensing_delay", o.sensing_delay, 0, kMaxSensingDelay);
+  range("sensing_miss", o.sensing_miss, 0.0, 1.0);
   if (o.master_timing != "meet" && o.master_timing != "scenario") {
     fail("env.master_timing must be 'meet' or 'scenario', got '" + o.master_timing + "'");
   }
   range("speed", o.speed, 0.05, 5.0);
-  range("masters", o.masters, 1, kMaxMasters);
+  range("masters", o.masters, 0, kMaxMasters);
   range("goal_radius", o.goal_radius, 0.05, 10.0);
   range("building_radius", o.building_radius, 0.0, 5.0);
   range("master_separation", o.master_separation, 0.1, 20.0);
@@ -274,12 +285,24 @@ void ValidateEnvOptions(const EnvOptions& o) {
   range("path_record_every", o.path_record_every, 1, 1000);
 }
 
-int EnvScenarios::obs_dim() const { return sensing_ ? kSensingObsDim : kThesisObsDim; }
+int EnvScenarios::obs_dim() const {
+  switch (observation_) {
+    case Observation::kThesis:
+      return kThesisObsDim;
+    case Observation::kSensing:
+      return kSensingObsDim;
+    case Observation::kLocal:
+      return kLocalObsDim;
+  }
+  return 0;
+}
 
 EnvScenarios::EnvScenarios(std::vector<planner::Scenario> scenarios, const EnvOptions& options)
     : options_(options),
       dynamic_(options.collision == "dynamic"),
-      sensing_(options.observation == "sensing") {
+      observation_(options.observation == "thesis"    ? Observation::kThesis
+                   : options.observation == "sensing" ? Observation::kSensing
+                                                      : Observation::kLocal) {
   ValidateEnvOptions(options);
   if (scenarios.empty()) throw std::invalid_argument("scenario set: no scenarios given");
   std::map<const planner::VoxelMap*, std::shared_ptr<const VerticalClearance>> vertical_cache;
@@ -312,10 +335,16 @@ EnvScenarios::EnvScenarios(std::vector<planner::Scenario> scenarios, const EnvOp
     if (sc.slave_path.size() < 2) {
       fail("slave_path has " + std::to_string(sc.slave_path.size()) + " points, needs >= 2");
     }
-    if (static_cast<int>(sc.masters.size()) < options.masters) {
+    if (static_cast<int>(sc.masters.size()) < std::max(1, options.masters)) {
       fail("has " + std::to_string(sc.masters.size()) +
            " master tracks, env.masters = " + std::to_string(options.masters));
     }
+    const int masters = options.masters > 0 ? options.masters : static_cast<int>(sc.masters.size());
+    if (masters > kMaxMasters) {
+      fail("has " + std::to_string(masters) + " master tracks, at most " +
+           std::to_string(kMaxMasters) + " are flown");
+    }
+    max_masters_ = std::max(max_masters_, masters);
     const double goal_gap = (sc.slave_path.back() - sc.goal).norm();
     if (goal_gap > options.goal_radius) {
       fail("goal " + Vec(sc.goal) + " is " + std::to_string(goal_gap) +
@@ -329,7 +358,7 @@ EnvScenarios::EnvScenarios(std::vector<planner::Scenario> scenarios, const EnvOp
     p.slave = ArcTable(sc.slave_path, /*horizontal=*/true, kTableSpacing);
     if (p.slave.length() < 1e-3) fail("slave_path has no horizontal length");
     std::vector<const planner::Path*> master_paths;
-    for (int m = 0; m < options.masters; ++m) {
+    for (int m = 0; m < masters; ++m) {
       const planner::MasterTrack& track = sc.masters[m];
       if (track.path.empty()) fail("master " + std::to_string(m) + " has an empty path");
       if (!(track.speed >= 0.0)) {
@@ -342,9 +371,12 @@ EnvScenarios::EnvScenarios(std::vector<planner::Scenario> scenarios, const EnvOp
       }
       pm.track = shared.table;
       pm.speed = static_cast<float>(track.speed);
-      pm.start_offset = options.master_timing == "meet"
-                            ? MeetingOffset(p.slave, *pm.track, track.speed, options.speed)
-                            : static_cast<float>(track.start_offset);
+      const Meeting meeting = ClosestApproach(p.slave, *pm.track, options.speed);
+      pm.meet = options.master_timing == "meet";
+      pm.meet_arclength = static_cast<float>(meeting.master_s);
+      pm.meet_step = static_cast<float>(meeting.slave_step);
+      pm.start_offset = static_cast<float>(
+          pm.meet ? meeting.master_s - track.speed * meeting.slave_step : track.start_offset);
       p.masters.push_back(std::move(pm));
       master_paths.push_back(&track.path);
     }

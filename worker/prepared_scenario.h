@@ -117,10 +117,22 @@ struct PreparedMaster {
   std::shared_ptr<const ArcTable> track;
   float speed = 1.0f;         // cells per step
   float start_offset = 0.0f;  // arc length flown at the slave's step 0 (after master_timing)
+  // Where the master's path comes closest to the slave's path flown straight: its arc length on
+  // the master's path and the slave's step there. A master at speed factor k that arrives
+  // `late` steps late starts at meet_arclength - k speed (meet_step + late) (master_timing meet).
+  float meet_arclength = 0.0f;
+  float meet_step = 0.0f;
+  bool meet = true;  // master_timing = meet (else start_offset is the scenario's)
   // Position at a slave step: before its start it waits at its first point, after its end it
   // hovers at its last.
   Eigen::Vector3f At(int step) const { return track->At(start_offset + speed * step); }
+  // The start offset for a speed factor and a lateness (steps).
+  float OffsetFor(float speed_factor, float late) const {
+    return meet ? meet_arclength - speed_factor * speed * (meet_step + late) : start_offset;
+  }
 };
+
+enum class Observation { kThesis, kSensing, kLocal };
 
 struct PreparedScenario {
   std::shared_ptr<const planner::Scenario> source;
@@ -147,13 +159,15 @@ class EnvScenarios {
   const PreparedScenario& operator[](size_t i) const { return scenarios_[i]; }
   const EnvOptions& options() const { return options_; }
   bool dynamic() const { return dynamic_; }
-  bool sensing() const { return sensing_; }
+  Observation observation() const { return observation_; }
   int obs_dim() const;
+  int max_masters() const { return max_masters_; }  // the most masters of any scenario
 
  private:
   EnvOptions options_;
   bool dynamic_ = true;
-  bool sensing_ = true;
+  Observation observation_ = Observation::kLocal;
+  int max_masters_ = 0;
   std::vector<PreparedScenario> scenarios_;
 };
 

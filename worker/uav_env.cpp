@@ -93,10 +93,21 @@ UavEnv::UavEnv(std::shared_ptr<const EnvScenarios> scenarios, uint64_t seed, int
   r_collision_ = static_cast<float>(o.reward_collision);
   record_every_ = o.path_record_every;
   dynamic_ = set_->dynamic();
-  sensing_ = set_->sensing();
+  observation_ = set_->observation();
   scales_.inv_range = static_cast<float>(1.0 / o.sensing_range);
   scales_.inv_2v = static_cast<float>(1.0 / (2.0 * o.speed));
-  master_pos_.resize(o.masters);
+  speed_lo_ = static_cast<float>(o.master_speed_scale[0]);
+  speed_hi_ = static_cast<float>(o.master_speed_scale[1]);
+  jitter_ = static_cast<float>(o.timing_jitter);
+  noise_ = static_cast<float>(o.sensing_noise);
+  miss_ = static_cast<float>(o.sensing_miss);
+  delay_ = o.sensing_delay;
+  const size_t masters = static_cast<size_t>(std::max(1, set_->max_masters()));
+  master_pos_.resize(masters);
+  speed_.resize(masters);
+  offset_.resize(masters);
+  seen_.resize(masters);
+  sorted_.resize(masters);
 }
 
 void UavEnv::SetScenarioCycle(size_t first, size_t stride) {
@@ -104,7 +115,28 @@ void UavEnv::SetScenarioCycle(size_t first, size_t stride) {
   cycle_stride_ = stride;
 }
 
+void UavEnv::SetScenarios(std::shared_ptr<const EnvScenarios> set) {
+  if (!set) throw std::invalid_argument("UavEnv::SetScenarios: no scenario set given");
+  if (set->obs_dim() != obs_dim_ || set->dynamic() != dynamic_) {
+    throw std::invalid_argument("UavEnv::SetScenarios: the new set has other environment options");
+  }
+  next_set_ = std::move(set);
+}
+
 void UavEnv::Reset(float* obs) {
+  if (next_set_) {
+    set_ = std::move(next_set_);
+    next_set_ = nullptr;
+    const size_t masters = static_cast<size_t>(std::max(1, set_->max_masters()));
+    if (masters > master_pos_.size()) {
+      master_pos_.resize(masters);
+      speed_.resize(masters);
+      offset_.resize(masters);
+      seen_.resize(masters);
+      sorted_.resize(masters);
+    }
+    if (cycle_stride_ > 0) cycle_next_ %= set_->size();
+  }
   size_t index;
   if (cycle_stride_ > 0) {
     index = cycle_next_;
@@ -135,30 +167,82 @@ void UavEnv::Begin(size_t index, float* obs) {
   return_ = 0.0f;
   done_ = false;
 
+  DrawMasterVariation();
   Eigen::Vector3f master_point = Eigen::Vector3f::Zero(), master_vel = Eigen::Vector3f::Zero();
-  for (size_t m = 0; m < sc.masters.size(); ++m) master_pos_[m] = sc.masters[m].At(0);
+  for (size_t m = 0; m < sc.masters.size(); ++m) master_pos_[m] = MasterAt(m, 0);
   min_sep_ = Separation(pos_, 0, &master_point);
   if (dynamic_) {
     for (size_t m = 0; m < sc.masters.size(); ++m) {
       if (master_pos_[m] == master_point) {
-        master_vel = master_pos_[m] - sc.masters[m].At(-1);
+        master_vel = master_pos_[m] - MasterAt(m, -1);
         break;
       }
     }
   }
+  for (SeenMaster& seen : seen_) seen.seen = false;
 
   record_.outcome = Outcome::kNone;
   record_.scenario_index = index;
   record_.scenario = sc.name;
   record_.place = sc.source->place;
+  record_.source = sc.source;
   record_.path.clear();
   record_.path.reserve(3 * (static_cast<size_t>(sc.max_steps) / record_every_ + 2));
   Record();
-  if (sensing_) {
-    WriteObs(master_point, master_vel, obs);
-  } else {
-    WriteThesisObs(sc, pos_, obs);
+  WriteObs(master_point, master_vel, obs);
+}
+
+void UavEnv::DrawMasterVariation() {
+  const PreparedScenario& sc = *sc_;
+  const bool vary = dynamic_ && (speed_lo_ != 1.0f || speed_hi_ != 1.0f || jitter_ > 0.0f);
+  for (size_t m = 0; m < sc.masters.size(); ++m) {
+    const PreparedMaster& pm = sc.masters[m];
+    if (!vary) {  // no draw: the RNG stream stays that of the nominal environment
+      speed_[m] = pm.speed;
+      offset_[m] = pm.start_offset;
+      continue;
+    }
+    const float k = speed_lo_ == speed_hi_ ? speed_lo_ : static_cast<float>(rng_.Uniform(speed_lo_, speed_hi_));
+    const float late = jitter_ > 0.0f ? static_cast<float>(rng_.Uniform(-jitter_, jitter_)) : 0.0f;
+    speed_[m] = k * pm.speed;
+    offset_[m] = pm.OffsetFor(k, late);
   }
+}
+
+void UavEnv::ObserveMasters() {
+  const PreparedScenario& sc = *sc_;
+  const size_t nm = sc.masters.size();
+  for (size_t m = 0; m < nm; ++m) {
+    SeenMaster& seen = seen_[m];
+    const bool was_seen = seen.seen;
+    const Eigen::Vector3f before = seen.point;
+    if (miss_ > 0.0f && rng_.Bernoulli(miss_)) {
+      seen.seen = false;
+      continue;
+    }
+    Eigen::Vector3f q = MasterAt(m, t_ - delay_);
+    if (noise_ > 0.0f) {
+      q += noise_ * Eigen::Vector3f(static_cast<float>(rng_.Normal()), static_cast<float>(rng_.Normal()),
+                                    static_cast<float>(rng_.Normal()));
+    }
+    seen.point = q;
+    seen.vel = was_seen ? Eigen::Vector3f(q - before)
+                        : Eigen::Vector3f(MasterAt(m, t_ - delay_) - MasterAt(m, t_ - delay_ - 1));
+    seen.seen = true;
+  }
+  // Nearest first (insertion sort: at most kMaxMasters).
+  size_t n = 0;
+  for (size_t m = 0; m < nm; ++m) {
+    if (!seen_[m].seen) continue;
+    const float d = (seen_[m].point - pos_).squaredNorm();
+    size_t i = n++;
+    while (i > 0 && (sorted_[i - 1].point - pos_).squaredNorm() > d) {
+      sorted_[i] = sorted_[i - 1];
+      --i;
+    }
+    sorted_[i] = seen_[m];
+  }
+  for (size_t m = n; m < nm; ++m) sorted_[m].seen = false;
 }
 
 float UavEnv::Separation(const Eigen::Vector3f& p, int step, Eigen::Vector3f* nearest) const {
@@ -169,8 +253,8 @@ float UavEnv::Separation(const Eigen::Vector3f& p, int step, Eigen::Vector3f* ne
     return n.distance;
   }
   float best = kInf;
-  for (const PreparedMaster& m : sc.masters) {
-    const Eigen::Vector3f q = m.At(step);
+  for (size_t m = 0; m < sc.masters.size(); ++m) {
+    const Eigen::Vector3f q = MasterAt(m, step);
     const float d2 = (p - q).squaredNorm();
     if (d2 < best) {
       best = d2;
@@ -206,7 +290,7 @@ StepResult UavEnv::Step(int action, float* obs) {
     const size_t nm = sc.masters.size();
     for (size_t m = 0; m < nm; ++m) {
       const Eigen::Vector3f before = master_pos_[m];
-      const Eigen::Vector3f now = sc.masters[m].At(t_);
+      const Eigen::Vector3f now = MasterAt(m, t_);
       master_pos_[m] = now;
       const Eigen::Vector3f a = prev - before;
       swept2 = std::min(swept2, SweptDistance2(a, (pos_ - now) - a));
@@ -251,11 +335,7 @@ StepResult UavEnv::Step(int action, float* obs) {
   }
   return_ += reward;
 
-  if (sensing_) {
-    WriteObs(master_point, master_vel, obs);
-  } else {
-    WriteThesisObs(sc, pos_, obs);
-  }
+  WriteObs(master_point, master_vel, obs);
   if (outcome != Outcome::kNone) {
     done_ = true;
     Record();
@@ -270,8 +350,25 @@ StepResult UavEnv::Step(int action, float* obs) {
 }
 
 void UavEnv::WriteObs(const Eigen::Vector3f& master_point, const Eigen::Vector3f& master_vel,
-                      float* obs) const {
-  WriteSensingObs(*sc_, scales_, ObsInputs{pos_, vel_, master_point, master_vel, s_, h_}, obs);
+                      float* obs) {
+  const ObsInputs in{pos_, vel_, master_point, master_vel, s_, h_};
+  switch (observation_) {
+    case Observation::kThesis:
+      WriteThesisObs(*sc_, pos_, obs);
+      return;
+    case Observation::kSensing:
+      WriteSensingObs(*sc_, scales_, in, obs);
+      return;
+    case Observation::kLocal:
+      if (dynamic_) {
+        ObserveMasters();
+        WriteLocalObs(*sc_, scales_, in, sorted_.data(), num_masters(), obs);
+      } else {  // the static tube: its nearest point, standing still
+        const SeenMaster tube{master_point, Eigen::Vector3f::Zero(), true};
+        WriteLocalObs(*sc_, scales_, in, &tube, 1, obs);
+      }
+      return;
+  }
 }
 
 void UavEnv::Record() {

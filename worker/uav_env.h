@@ -59,6 +59,9 @@ class UavEnv {
   void ResetTo(size_t index, float* obs);
   // Draw scenarios first, first + stride, ... (mod the set size) instead of at random.
   void SetScenarioCycle(size_t first, size_t stride);
+  // The next episodes draw from `set` (same options; the current episode goes on in its own set).
+  // Throws std::invalid_argument for a null set or other options.
+  void SetScenarios(std::shared_ptr<const EnvScenarios> set);
 
   // One step; writes the next observation. Throws std::out_of_range for an action outside
   // [0, 5) and std::logic_error when called before Reset or after the episode ended.
@@ -90,16 +93,26 @@ class UavEnv {
   // Distance from p to the nearest master at slave step `step` (dynamic) or to the nearest
   // master path (path mode), and the nearest master point.
   float Separation(const Eigen::Vector3f& p, int step, Eigen::Vector3f* nearest = nullptr) const;
+  // Master m's true position at slave step `step` in this episode (its speed factor and timing
+  // drawn at the reset: env.master_speed_scale, env.timing_jitter).
+  Eigen::Vector3f MasterAt(size_t m, int step) const {
+    return sc_->masters[m].track->At(offset_[m] + speed_[m] * static_cast<float>(step));
+  }
+  int num_masters() const { return static_cast<int>(sc_->masters.size()); }
   // True if p is outside the map or in a building (the first two endings).
   bool Blocked(const Eigen::Vector3f& p) const;
 
  private:
   void Begin(size_t index, float* obs);
+  void DrawMasterVariation();
   void WriteObs(const Eigen::Vector3f& master_point, const Eigen::Vector3f& master_vel,
-                float* obs) const;
+                float* obs);
+  // The masters as the sensor reports them at step t_ (local observation), nearest first.
+  void ObserveMasters();
   void Record();
 
   std::shared_ptr<const EnvScenarios> set_;
+  std::shared_ptr<const EnvScenarios> next_set_;  // taken at the next Reset
   const PreparedScenario* sc_ = nullptr;
   int env_id_;
   int obs_dim_;
@@ -110,8 +123,11 @@ class UavEnv {
   std::array<float, kNumActions> dx_{}, dz_{};  // v cos(theta), v sin(theta)
   float goal_r2_, building_r_, sep_, exponent_, r_goal_, r_collision_;
   int record_every_;
-  bool dynamic_, sensing_;
+  bool dynamic_;
+  Observation observation_;
   ObsScales scales_{};
+  float speed_lo_, speed_hi_, jitter_, noise_, miss_;
+  int delay_;
 
   // Episode state.
   size_t scenario_index_ = 0;
@@ -121,6 +137,8 @@ class UavEnv {
   Eigen::Vector3f pos_ = Eigen::Vector3f::Zero(), vel_ = Eigen::Vector3f::Zero();
   float return_ = 0.0f, min_sep_ = 0.0f;
   std::vector<Eigen::Vector3f> master_pos_;  // [masters] at step t_
+  std::vector<float> speed_, offset_;         // [masters] this episode's speed and start offset
+  std::vector<SeenMaster> seen_, sorted_;     // [masters] observed at t_; nearest first
   EpisodeRecord record_;
 };
 

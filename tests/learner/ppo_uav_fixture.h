@@ -60,7 +60,7 @@ inline Outcome TrainAndEvaluate(const AppConfig& config) {
       learner::OnPolicySpec(c, eval_env.obs_dim(), eval_env.num_actions()));
   untrained.Initialize(learner::nn::Init::kOrthogonal, 99);
   out.before = learner::EvaluatePolicy(untrained, eval_env, config.eval.episodes);
-  out.result = learner::TrainOnPolicy(c, TrainEnvFactory(train_set), nullptr, config.seed);
+  out.result = learner::TrainOnPolicy(c, TrainEnvFactory(std::make_shared<worker::ScenarioFeed>(train_set)), nullptr, config.seed);
   out.after = learner::EvaluatePolicy(*out.result.policy, eval_env, config.eval.episodes);
   std::printf("%s %s: untrained %s\n  trained (%ld steps, %ld updates, %.1f s): %s\n",
               config.train.algo.c_str(), out.result.policy->spec().ToString().c_str(),

@@ -280,19 +280,24 @@ TEST(UavEnvMaster, SweptCheckCatchesAFastMasterBetweenSteps) {
 }
 
 TEST(UavEnvMaster, SeveralMastersAreAllChecked) {
-  // Master 0 far away, master 1 crossing: with masters = 1 only master 0 counts.
+  // Master 0 far away, master 1 crossing: with masters = 1 only master 0 counts; with the
+  // default (0) every track of the scenario does.
   EnvOptions one = Thesis();
+  one.masters = 1;
   UavEnv env1(Set(WithMasters({FarAway(), Crossing()}), one), 1, 0);
   std::vector<float> obs(env1.obs_dim());
   env1.ResetTo(0, obs.data());
   EXPECT_EQ(FlyUntilEnd(env1, kActionLevel, obs).outcome, Outcome::kGoal);
   EnvOptions two = Thesis();
-  two.masters = 2;
-  for (const char* mode : {"dynamic", "path"}) {
-    two.collision = mode;
-    UavEnv env2(Set(WithMasters({FarAway(), Crossing()}), two), 1, 0);
-    env2.ResetTo(0, obs.data());
-    EXPECT_EQ(FlyUntilEnd(env2, kActionLevel, obs).outcome, Outcome::kCollisionMaster) << mode;
+  for (int masters : {2, 0}) {
+    two.masters = masters;
+    for (const char* mode : {"dynamic", "path"}) {
+      two.collision = mode;
+      UavEnv env2(Set(WithMasters({FarAway(), Crossing()}), two), 1, 0);
+      env2.ResetTo(0, obs.data());
+      EXPECT_EQ(FlyUntilEnd(env2, kActionLevel, obs).outcome, Outcome::kCollisionMaster)
+          << mode << ", masters = " << masters;
+    }
   }
   // Too few tracks in the scenario for env.masters: a clear error.
   two.masters = 3;
@@ -309,7 +314,8 @@ TEST(UavEnvObservation, SensingValuesAtReset) {
   FixtureOptions f;
   f.box_lo = {{0, 5, 0}};
   f.box_hi = {{4, 7, 1}};  // a low roof (top face z = 1.5) under the start (2, 6, 3)
-  EnvOptions o;            // sensing, dynamic
+  EnvOptions o;  // dynamic
+  o.observation = "sensing";
   UavEnv env(Set(WithMasters({Crossing()}, f), o), 1, 0);
   std::vector<float> obs(env.obs_dim());
   ASSERT_EQ(env.obs_dim(), kSensingObsDim);
@@ -351,6 +357,7 @@ TEST(UavEnvObservation, SensingValuesAtReset) {
 TEST(UavEnvObservation, PathModeSeesTheNearestMasterPathPoint) {
   EnvOptions o;
   o.collision = "path";
+  o.observation = "sensing";
   UavEnv env(Set(WithMasters({Crossing()}), o), 1, 0);
   std::vector<float> obs(env.obs_dim());
   env.ResetTo(0, obs.data());

@@ -1,0 +1,287 @@
+#include "report/tiers.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+
+#include "planner/random.h"
+#include "planner/scenario_stream.h"
+#include "report/stats.h"
+
+namespace wingman::report {
+namespace {
+
+namespace fs = std::filesystem;
+using planner::Scenario;
+
+// The test sets do not depend on a run's seed, so that every run and algorithm flies the same.
+constexpr uint64_t kTestSeed = 7357;
+
+const char* const kPlaces[3] = {"near-start", "middle", "near-goal"};
+
+int PerPlace(int64_t episodes, size_t maps, size_t places) {
+  const int64_t slots = static_cast<int64_t>(std::max<size_t>(1, maps * places));
+  return static_cast<int>(std::max<int64_t>(1, (episodes + slots - 1) / slots));
+}
+
+// Scenarios on each map (all places); a map that cannot hold them is skipped with a warning.
+std::vector<Scenario> OnMaps(const std::vector<std::string>& maps, const planner::ScenarioOptions& o,
+                             uint64_t seed, planner::ScenarioSet set, int per_place,
+                             const std::vector<double>& masters_weights = {}) {
+  std::vector<Scenario> out;
+  for (const std::string& spec : maps) {
+    try {
+      for (Scenario& s : planner::GenerateOnMap(spec, o, seed, set, per_place, masters_weights)) {
+        s.slave_raw_path = {};
+        out.push_back(std::move(s));
+      }
+    } catch (const planner::ScenarioError& e) {
+      spdlog::warn("evaluation map {} left out: {}", spec, e.what());
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> TestCities(const planner::ScenarioOptions& o) {
+  std::vector<std::string> maps;
+  for (int i = 0; i < o.test_cities; ++i) maps.push_back(planner::TestCitySpec(i));
+  return maps;
+}
+
+// Scenarios with exactly `masters` masters on the test cities.
+std::vector<Scenario> WithMasters(const TierRequest& r, int masters, int64_t episodes) {
+  std::vector<double> weights(masters, 0.0);
+  weights.back() = 1.0;
+  const auto maps = TestCities(r.scenarios);
+  // Some scenarios end with fewer masters (no crossing found): plan a third more.
+  const int per_place = PerPlace(episodes * 4 / 3, maps.size(), r.scenarios.places.size());
+  std::vector<Scenario> all =
+      OnMaps(maps, r.scenarios, kTestSeed + masters, planner::ScenarioSet::kHeldOut, per_place, weights);
+  std::vector<Scenario> out;
+  for (Scenario& s : all) {
+    if (static_cast<int>(s.masters.size()) == masters) out.push_back(std::move(s));
+  }
+  return planner::EvenlySpread(out, episodes);
+}
+
+nlohmann::json Rate(const worker::OutcomeCounts& c) {
+  const int64_t n = static_cast<int64_t>(c.episodes());
+  const int64_t k = static_cast<int64_t>(c[worker::Outcome::kGoal]);
+  nlohmann::json j = {{"episodes", n}};
+  if (n > 0) {
+    const Interval w = WilsonInterval(k, n);
+    j["success_rate"] = w.centre;
+    j["ci95"] = {w.lo, w.hi};
+  }
+  for (int o = 1; o < worker::kNumOutcomes; ++o) j[worker::ToString(static_cast<worker::Outcome>(o))] = c.n[o];
+  return j;
+}
+
+struct Flown {
+  worker::OutcomeCounts all;
+  std::array<worker::OutcomeCounts, 3> by_place;
+  std::map<std::string, worker::OutcomeCounts> by_map;
+};
+
+Flown Fly(EvalPolicy& policy, const TierPart& part, int envs, int64_t episodes, uint64_t seed) {
+  const EvalReport r = EvaluateScenarios(policy, part.scenarios, part.env, episodes, envs, seed, part.name);
+  Flown f{r.counts, r.by_place, {}};
+  for (const EpisodeTrace& t : r.episodes_flown) f.by_map[part.scenarios.at(t.scenario).map_id].Add(t.outcome);
+  return f;
+}
+
+void Add(worker::OutcomeCounts* into, const worker::OutcomeCounts& c) {
+  for (int o = 0; o < worker::kNumOutcomes; ++o) into->n[o] += c.n[o];
+}
+
+}  // namespace
+
+const std::vector<std::string>& TierNames() {
+  static const std::vector<std::string> names = {"T1", "T2", "T3", "T4", "T5", "T6", "T7", "T8"};
+  return names;
+}
+
+std::vector<std::string> DefaultT4Maps() {
+  std::vector<std::string> maps;
+#ifdef WINGMAN_SOURCE_DIR
+  const fs::path dir = fs::path(WINGMAN_SOURCE_DIR) / "tests" / "data" / "maps" / "unseen";
+  if (fs::is_directory(dir)) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      if (e.path().extension() == ".yaml" || e.path().extension() == ".json") maps.push_back("boxes:" + e.path().string());
+      if (e.path().extension() == ".bt") maps.push_back("octomap:" + e.path().string());
+    }
+  }
+#endif
+  std::sort(maps.begin(), maps.end());
+  return maps;
+}
+
+std::vector<Scenario> ValidationScenarios(planner::ScenarioLibrary& library, int64_t episodes) {
+  return planner::EvenlySpread(library.Validation(), episodes);
+}
+
+Tier BuildTier(const std::string& name, const TierRequest& r) {
+  const planner::ScenarioOptions& o = r.scenarios;
+  const size_t places = o.places.size();
+  Tier t;
+  t.name = name;
+  const auto one = [&](std::string description, std::vector<Scenario> scenarios) {
+    t.description = std::move(description);
+    t.parts.push_back({name, std::move(scenarios), r.env});
+  };
+  const auto test_cities = [&] {
+    const auto maps = TestCities(o);
+    return planner::EvenlySpread(
+        OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain, PerPlace(r.episodes, maps.size(), places)),
+        r.episodes);
+  };
+  if (name == "T1") {
+    if (o.mode != "library") {
+      throw std::invalid_argument("tier T1 (new starts on the training setups) needs scenarios.mode = library");
+    }
+    planner::ScenarioLibrary library(o, r.seed);
+    one("the thesis' test: new starts on the training setups", planner::EvenlySpread(library.HeldOut(), r.episodes));
+  } else if (name == "T2") {
+    std::vector<std::string> maps = o.train_maps;
+    if (o.mode == "stream") {
+      maps.clear();
+      for (uint64_t k = 0; k < 10; ++k) maps.push_back(planner::StreamCitySpec(r.seed, 0, k));
+    }
+    one("new setups on training cities",
+        planner::EvenlySpread(OnMaps(maps, o, planner::DeriveSeed(r.seed, 0x72), planner::ScenarioSet::kHeldOut,
+                                     PerPlace(r.episodes, maps.size(), places)),
+                              r.episodes));
+  } else if (name == "T3") {
+    one(std::to_string(o.test_cities) + " unseen cities of the training styles", test_cities());
+  } else if (name == "T4") {
+    const std::vector<std::string> maps = r.maps.empty() ? DefaultT4Maps() : r.maps;
+    if (maps.empty()) throw std::invalid_argument("tier T4: no map files (tests/data/maps/ or --map)");
+    one("maps of other origins: " + std::to_string(maps.size()) + " files",
+        planner::EvenlySpread(OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain,
+                                     PerPlace(r.episodes, maps.size(), places)),
+                              r.episodes));
+  } else if (name == "T5") {
+    t.description = "two and three masters on the unseen cities";
+    t.parts.push_back({"2-masters", WithMasters(r, 2, r.episodes), r.env});
+    t.parts.push_back({"3-masters", WithMasters(r, 3, r.episodes), r.env});
+  } else if (name == "T6") {
+    t.description = "masters at 0.5x and 2x speed, and arriving up to 8 steps early or late";
+    const auto base = test_cities();
+    worker::EnvOptions slow = r.env, fast = r.env, timing = r.env;
+    slow.master_speed_scale = {0.5, 0.5};
+    fast.master_speed_scale = {2.0, 2.0};
+    timing.timing_jitter = 8.0;
+    t.parts.push_back({"speed-0.5x", base, slow});
+    t.parts.push_back({"speed-2x", base, fast});
+    t.parts.push_back({"timing-8", base, timing});
+  } else if (name == "T7") {
+    t.description = "noisy sensing of the masters: noise 0.5 / 1 / 2 cells, one-step delay, 10% missed";
+    const auto base = test_cities();
+    for (double sigma : {0.5, 1.0, 2.0}) {
+      worker::EnvOptions e = r.env;
+      e.sensing_noise = sigma;
+      t.parts.push_back({sigma == 0.5 ? "noise-0.5" : sigma == 1.0 ? "noise-1" : "noise-2", base, e});
+    }
+    worker::EnvOptions delay = r.env, miss = r.env;
+    delay.sensing_delay = 1;
+    miss.sensing_miss = 0.1;
+    t.parts.push_back({"delay-1", base, delay});
+    t.parts.push_back({"miss-0.1", base, miss});
+  } else if (name == "T8") {
+    worker::EnvOptions tube = r.env;
+    tube.collision = "path";
+    t.description = "the thesis' static tube (env.collision = path) on the unseen cities";
+    t.parts.push_back({name, test_cities(), tube});
+  } else {
+    throw std::invalid_argument("unknown tier '" + name + "' (use T1 .. T8 or all)");
+  }
+  for (const TierPart& p : t.parts) {
+    if (p.scenarios.empty()) throw std::invalid_argument("tier " + name + " part " + p.name + ": no scenarios");
+  }
+  return t;
+}
+
+nlohmann::json EvaluateTier(const Tier& tier, const PolicyFactory& make_policy, int num_envs,
+                            int64_t episodes, uint64_t seed) {
+  nlohmann::json parts = nlohmann::json::array();
+  Flown total;
+  worker::OutcomeCounts base_total[2];
+  const char* baselines[2] = {"straight", "avoider"};
+  for (const TierPart& part : tier.parts) {
+    const int64_t n = std::min<int64_t>(episodes, static_cast<int64_t>(part.scenarios.size()));
+    const int envs = static_cast<int>(std::clamp<int64_t>(num_envs, 1, n));
+    auto policy = make_policy(envs);
+    const Flown f = Fly(*policy, part, envs, n, seed);
+    nlohmann::json j = Rate(f.all);
+    j["part"] = part.name;
+    for (int p = 0; p < 3; ++p) {
+      if (f.by_place[p].episodes()) j["by_place"][kPlaces[p]] = Rate(f.by_place[p]);
+      Add(&total.by_place[p], f.by_place[p]);
+    }
+    for (const auto& [map, counts] : f.by_map) {
+      j["by_map"][map] = Rate(counts);
+      const auto& s = part.scenarios;
+      const auto it = std::find_if(s.begin(), s.end(), [&](const Scenario& x) { return x.map_id == map; });
+      if (it != s.end()) {
+        j["by_map"][map]["size"] = std::to_string(it->map->nx()) + "x" + std::to_string(it->map->ny()) + "x" +
+                                   std::to_string(it->map->nz());
+      }
+    }
+    Add(&total.all, f.all);
+    for (int b = 0; b < 2; ++b) {
+      auto baseline = MakeBaselinePolicy(baselines[b], policy->obs_dim());
+      const Flown fb = Fly(*baseline, part, envs, n, seed);
+      j["baselines"][baselines[b]] = Rate(fb.all).value("success_rate", 0.0);
+      Add(&base_total[b], fb.all);
+    }
+    parts.push_back(std::move(j));
+  }
+  nlohmann::json out = Rate(total.all);
+  out["tier"] = tier.name;
+  out["description"] = tier.description;
+  for (int p = 0; p < 3; ++p) {
+    if (total.by_place[p].episodes()) out["by_place"][kPlaces[p]] = Rate(total.by_place[p]);
+  }
+  for (int b = 0; b < 2; ++b) out["baselines"][baselines[b]] = Rate(base_total[b]).value("success_rate", 0.0);
+  out["parts"] = parts;
+  return out;
+}
+
+std::vector<std::string> ResolveTiers(const std::vector<std::string>& names,
+                                      const planner::ScenarioOptions& options) {
+  std::vector<std::string> out;
+  for (const std::string& n : names) {
+    if (n == "all") {
+      for (const std::string& t : TierNames()) {
+        if (t == "T1" && options.mode != "library") continue;
+        if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
+      }
+      continue;
+    }
+    if (std::find(TierNames().begin(), TierNames().end(), n) == TierNames().end()) {
+      throw std::invalid_argument("unknown tier '" + n + "' (use T1 .. T8 or all)");
+    }
+    if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
+  }
+  return out;
+}
+
+nlohmann::json EvaluateCheckpointTiers(const std::filesystem::path& checkpoint, const TierRequest& request,
+                                       const std::vector<std::string>& tiers, int num_envs) {
+  nlohmann::json out = nlohmann::json::array();
+  const PolicyFactory make = [&](int envs) { return LoadPolicy(checkpoint, envs); };
+  for (const std::string& name : tiers) {
+    const Tier tier = BuildTier(name, request);
+    out.push_back(EvaluateTier(tier, make, num_envs, request.episodes, request.seed + 7777));
+    const nlohmann::json& j = out.back();
+    spdlog::info("tier {} ({}): success {:.3f} over {} episodes (straight {:.3f}, avoider {:.3f})", name,
+                 tier.description, j.value("success_rate", 0.0), j["episodes"].get<int64_t>(),
+                 j["baselines"].value("straight", 0.0), j["baselines"].value("avoider", 0.0));
+  }
+  return out;
+}
+
+}  // namespace wingman::report

@@ -1,0 +1,226 @@
+// The local observation against hand-computed values, and the per-episode variation of the
+// masters and the imperfect sensing against their distributions (worker/uav_env.h,
+// worker/observation.h), on the fixture scenarios (tests/worker/fixtures.h).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tests/worker/fixtures.h"
+#include "worker/env_batch.h"
+#include "worker/scenario_feed.h"
+#include "worker/uav_env.h"
+
+namespace wingman::worker {
+namespace {
+
+using testing::BaseScenario;
+using testing::Crossing;
+using testing::FarAway;
+using testing::FixtureOptions;
+
+constexpr float kTol = 1e-5f;
+
+std::shared_ptr<const EnvScenarios> Set(std::vector<planner::MasterTrack> masters, const EnvOptions& o,
+                                        FixtureOptions f = {}) {
+  planner::Scenario s = BaseScenario(f);
+  s.masters = std::move(masters);
+  std::vector<planner::Scenario> v;
+  v.push_back(std::move(s));
+  return MakeEnvScenarios(std::move(v), o);
+}
+
+TEST(LocalObservation, ValuesAtResetAndAfterThreeSteps) {
+  FixtureOptions f;
+  f.box_lo = {{0, 5, 0}};
+  f.box_hi = {{4, 7, 1}};  // a low roof (top face z = 1.5) under the start (2, 6, 3)
+  EnvOptions o;            // local, dynamic, meet timing
+  ASSERT_EQ(o.observation, "local");
+  UavEnv env(Set({Crossing()}, o, f), 1, 0);
+  ASSERT_EQ(env.obs_dim(), kLocalObsDim);
+  std::vector<float> obs(env.obs_dim());
+  env.ResetTo(0, obs.data());
+  // Goal (17, 6, 3) from (2, 6, 3): (15, 0, 0) / 64, shorter than 1: kept.
+  EXPECT_NEAR(obs[0], 15 / 64.0, kTol);
+  EXPECT_NEAR(obs[1], 0, kTol);
+  EXPECT_NEAR(obs[2], 0, kTol);
+  EXPECT_NEAR(obs[3], 0, kTol);
+  // Meet timing: the master reaches (10, 6, 3) at step 8, so at step 0 it is at arc length -2,
+  // waiting at (10, 0, 3): relative (8, -6, 0) / 10, norm 1; it stands still (v_m = 0).
+  EXPECT_NEAR(obs[4], 0.8, 1e-4);
+  EXPECT_NEAR(obs[5], -0.6, 1e-4);
+  EXPECT_NEAR(obs[6], 0, kTol);
+  EXPECT_NEAR(obs[7], -0.5, kTol);  // (v_m - v_s) / 2v = (0 - 1) / 2
+  EXPECT_NEAR(obs[8], 0, kTol);
+  EXPECT_NEAR(obs[9], 0, kTol);
+  EXPECT_EQ(obs[10], 1.0f);  // seen
+  for (int i = 11; i < 18; ++i) EXPECT_EQ(obs[i], 0.0f) << i;  // no second master
+  EXPECT_NEAR(obs[18], (9.5 - 3) / 10, kTol);   // up to the map's top face
+  EXPECT_NEAR(obs[19], (3 - 1.5) / 10, kTol);   // down to the roof
+  EXPECT_NEAR(obs[20], (9.5 - 3) / 10, kTol);   // 4 cells ahead, (6, 6, 3): the top
+  EXPECT_NEAR(obs[21], 0.35, kTol);             // past the roof: down to the ground face -0.5
+  EXPECT_NEAR(obs[22], 3.5 / 40, kTol);
+  EXPECT_NEAR(obs[23], 0, kTol);
+  EXPECT_NEAR(obs[24], 15 / 64.0, kTol);
+  EXPECT_NEAR(obs[25], 0, kTol);
+  // Three level steps: slave (5, 6, 3); master at arc length 1 -> (10, 1, 3), moving +y.
+  for (int i = 0; i < 3; ++i) env.Step(kActionLevel, obs.data());
+  EXPECT_NEAR(obs[4], 0.5, 1e-4);
+  EXPECT_NEAR(obs[5], -0.5, 1e-4);
+  EXPECT_NEAR(obs[7], -0.5, kTol);
+  EXPECT_NEAR(obs[8], 0.5, kTol);
+  EXPECT_NEAR(obs[23], 3 / 15.0, kTol);
+  EXPECT_NEAR(obs[24], 12 / 64.0, kTol);
+  env.Step(4, obs.data());  // climb 45 degrees: h = sin(45)
+  EXPECT_NEAR(obs[25], std::sin(M_PI / 4) / 8, kTol);
+  for (float v : obs) {
+    EXPECT_GE(v, -1.0f);
+    EXPECT_LE(v, 1.0f);
+  }
+}
+
+TEST(LocalObservation, TheNearestOfTwoMastersComesFirst) {
+  EnvOptions o;
+  o.master_timing = "scenario";  // the fixtures' offsets: far (0, 0, 9), crossing (10, 0, 3)
+  UavEnv env(Set({FarAway(), Crossing()}, o), 1, 0);
+  std::vector<float> obs(env.obs_dim());
+  env.ResetTo(0, obs.data());
+  EXPECT_EQ(obs[10], 1.0f);
+  EXPECT_EQ(obs[17], 1.0f);
+  // The far master (-2, -6, 6) (norm 8.7) is nearer than the crossing one (8, -6, 0) (norm 10).
+  const Eigen::Vector3f far = Eigen::Vector3f(-2, -6, 6) / 10.0f;
+  EXPECT_NEAR(obs[4], far.x(), 1e-4);
+  EXPECT_NEAR(obs[6], far.z(), 1e-4);
+  EXPECT_NEAR(obs[11], 0.8, 1e-4);
+  EXPECT_NEAR(obs[12], -0.6, 1e-4);
+}
+
+// The master's speed factor k keeps the meeting: at the meeting step the master is at the
+// meeting point for every k; a step earlier it is k cells before it.
+TEST(MasterVariation, EverySpeedFactorStillMeetsTheSlaveFlownStraight) {
+  for (double k : {0.5, 1.0, 2.0}) {
+    EnvOptions o;
+    o.master_speed_scale = {k, k};
+    UavEnv env(Set({Crossing()}, o), 1, 0);
+    std::vector<float> obs(env.obs_dim());
+    env.ResetTo(0, obs.data());
+    EXPECT_NEAR((env.MasterAt(0, 8) - Eigen::Vector3f(10, 6, 3)).norm(), 0.0f, 1e-3f) << k;
+    EXPECT_NEAR((env.MasterAt(0, 7) - Eigen::Vector3f(10, 6 - k, 3)).norm(), 0.0f, 1e-3f) << k;
+  }
+}
+
+// Timing jitter J: the arrival at the meeting point is late by a uniform draw in [-J, J] steps:
+// mean 0, variance J^2 / 3, never outside.
+TEST(MasterVariation, TimingJitterIsUniform) {
+  EnvOptions o;
+  o.timing_jitter = 6.0;
+  // A long crossing master (y from -10 to 21), so that no arrival is clamped at a path end.
+  UavEnv env(Set({testing::Master({10, -10, 3}, {10, 21, 3}, 1.0, 0.0)}, o), 7, 0);
+  std::vector<float> obs(env.obs_dim());
+  const int n = 4000;
+  double sum = 0, sum2 = 0, lo = 1e9, hi = -1e9;
+  for (int i = 0; i < n; ++i) {
+    env.ResetTo(0, obs.data());
+    // Master speed 1 along +y: its y at step 8 is 6 - late.
+    const double late = 6.0 - env.MasterAt(0, 8).y();
+    sum += late;
+    sum2 += late * late;
+    lo = std::min(lo, late);
+    hi = std::max(hi, late);
+  }
+  const double mean = sum / n, var = sum2 / n - mean * mean;
+  EXPECT_NEAR(mean, 0.0, 4 * std::sqrt(12.0 / n));  // 4 standard errors
+  EXPECT_NEAR(var, 12.0, 0.1 * 12.0);
+  EXPECT_GE(lo, -6.0 - 1e-4);
+  EXPECT_LE(hi, 6.0 + 1e-4);
+  EXPECT_LT(lo, -5.5);
+  EXPECT_GT(hi, 5.5);
+}
+
+// Sensing noise sigma: each observed coordinate is the truth plus N(0, sigma^2).
+TEST(ImperfectSensing, PositionNoiseHasItsStandardDeviation) {
+  EnvOptions o;
+  o.sensing_noise = 1.0;
+  o.sensing_range = 100.0;  // no rescaling of the relative position
+  UavEnv env(Set({Crossing()}, o), 3, 0);
+  std::vector<float> obs(env.obs_dim());
+  const int n = 5000;
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < n; ++i) {
+    env.ResetTo(0, obs.data());
+    const double dx = obs[4] * 100.0 - 8.0;  // true relative x: 8
+    sum += dx;
+    sum2 += dx * dx;
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 4.0 / std::sqrt(n));
+  EXPECT_NEAR(sd, 1.0, 0.05);
+}
+
+TEST(ImperfectSensing, MissedMastersAreZerosAtTheirRate) {
+  EnvOptions o;
+  o.sensing_miss = 0.1;
+  UavEnv env(Set({Crossing()}, o), 5, 0);
+  std::vector<float> obs(env.obs_dim());
+  const int n = 5000;
+  int missed = 0;
+  for (int i = 0; i < n; ++i) {
+    env.ResetTo(0, obs.data());
+    if (obs[10] == 0.0f) {
+      ++missed;
+      for (int k = 4; k < 11; ++k) ASSERT_EQ(obs[k], 0.0f);
+    }
+  }
+  const double sd = std::sqrt(0.1 * 0.9 / n);
+  EXPECT_NEAR(missed / double(n), 0.1, 4 * sd);
+}
+
+TEST(ImperfectSensing, ADelayShowsThePreviousStep) {
+  EnvOptions now, late;
+  late.sensing_delay = 1;
+  UavEnv a(Set({Crossing()}, now), 1, 0), b(Set({Crossing()}, late), 1, 0);
+  std::vector<float> oa(a.obs_dim()), ob(b.obs_dim()), prev(a.obs_dim());
+  a.ResetTo(0, oa.data());
+  b.ResetTo(0, ob.data());
+  for (int t = 1; t <= 5; ++t) {
+    prev = oa;
+    a.Step(kActionLevel, oa.data());
+    b.Step(kActionLevel, ob.data());
+    // b's master relative position is a's true one of the step before, seen from b's slave now:
+    // the slave moved +1 in x, so the relative x is one less.
+    EXPECT_NEAR(ob[4] * 10, prev[4] * 10 - 1.0f, 1e-3) << t;
+    EXPECT_NEAR(ob[5], prev[5], 1e-4) << t;
+  }
+}
+
+// A feed of two fake cities: window k holds cities max(0, k - 1) .. k; a batch moves to window
+// k + 1 every refresh_steps env steps, deterministically.
+TEST(ScenarioFeed, WindowsHoldTheNewestCitiesAndBatchesMoveOnAtTheirSteps) {
+  EnvOptions o;
+  auto plan = [](uint64_t k) {
+    std::vector<planner::Scenario> city;
+    for (int i = 0; i <= static_cast<int>(k % 3); ++i) {
+      planner::Scenario s = BaseScenario();
+      s.masters = {Crossing()};
+      s.map_id = "city-" + std::to_string(k);
+      city.push_back(std::move(s));
+    }
+    return city;
+  };
+  auto feed = std::make_shared<ScenarioFeed>(plan, o, 2, 64);
+  EXPECT_EQ(feed->Window(0)->size(), 1u);
+  EXPECT_EQ(feed->Window(1)->size(), 1u + 2u);
+  EXPECT_EQ(feed->Window(2)->size(), 2u + 3u);
+  EXPECT_EQ((*feed->Window(2))[0].source->map_id, "city-1");
+  auto replay = std::make_shared<ScenarioFeed>(plan, o, 2, 64);
+  EnvBatch batch(replay, 4, 1);
+  batch.Reset();
+  std::vector<int32_t> actions(4, kActionLevel);
+  for (int t = 0; t < 16; ++t) batch.Step(actions);  // 64 env steps
+  EXPECT_EQ(batch.window(), 1u);
+  for (int t = 0; t < 16; ++t) batch.Step(actions);
+  EXPECT_EQ(batch.window(), 2u);
+  EXPECT_GE(replay->stats().cities, 3u);
+}
+
+}  // namespace
+}  // namespace wingman::worker

@@ -1,0 +1,76 @@
+// Where an environment batch gets its training scenarios: a fixed, prepared set, or a stream of
+// fresh cities planned by a background thread while the environments fly the ones already
+// planned (planner/scenario_stream.h; the planning function is given, so this library does not
+// depend on the planner's code).
+//
+// Window k of a stream holds the scenarios of its cities max(0, k - window + 1) .. k, prepared
+// (EnvScenarios). An EnvBatch that follows the feed takes window k + 1 after every
+// refresh_steps env steps; its environments move to it at their next reset. The planner works
+// one window ahead, so a batch waits only when planning is slower than flying (the wait is
+// counted). Windows depend only on k: the same seed gives the same run.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "planner/scenario.h"
+#include "worker/prepared_scenario.h"
+
+namespace wingman::worker {
+
+struct FeedStats {
+  uint64_t cities = 0;       // cities planned
+  uint64_t scenarios = 0;    // scenarios planned
+  double plan_s = 0;         // seconds spent planning and preparing (the background thread)
+  double wait_s = 0;         // seconds the environment batches waited for a window
+  uint64_t windows = 0;      // windows handed out
+};
+
+class ScenarioFeed {
+ public:
+  using PlanCity = std::function<std::vector<planner::Scenario>(uint64_t index)>;
+
+  // A fixed set: every window is `set`; refresh_steps() is 0.
+  explicit ScenarioFeed(std::shared_ptr<const EnvScenarios> set);
+  // A stream: city k = plan(k); windows of `window` cities; a new one every refresh_steps.
+  // Plans window 0 before it returns (exceptions from plan pass through).
+  ScenarioFeed(PlanCity plan, EnvOptions env, int window, int64_t refresh_steps);
+  ~ScenarioFeed();
+  ScenarioFeed(const ScenarioFeed&) = delete;
+  ScenarioFeed& operator=(const ScenarioFeed&) = delete;
+
+  // Window k (blocks until it is planned); rethrows a planning error.
+  std::shared_ptr<const EnvScenarios> Window(uint64_t k);
+  int64_t refresh_steps() const { return refresh_steps_; }
+  bool streaming() const { return static_cast<bool>(plan_); }
+  FeedStats stats() const;
+
+ private:
+  void Run();
+  std::shared_ptr<const EnvScenarios> Build(uint64_t k);
+
+  PlanCity plan_;
+  EnvOptions env_;
+  int window_ = 1;
+  int64_t refresh_steps_ = 0;
+  std::shared_ptr<const EnvScenarios> fixed_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  std::map<uint64_t, std::shared_ptr<const EnvScenarios>> windows_;  // the newest few
+  std::deque<std::pair<uint64_t, std::vector<planner::Scenario>>> cities_;  // the last `window`
+  uint64_t wanted_ = 0;  // the highest window asked for
+  std::exception_ptr error_;
+  bool stop_ = false;
+  FeedStats stats_;
+  std::thread thread_;
+};
+
+}  // namespace wingman::worker
