@@ -117,6 +117,14 @@ WorkerRecord& LearnerInbox::Touch(uint32_t worker_id, uint64_t incarnation) {
     w.next_sequence = 0;
     ++w.restarts;
   }
+  // The states are updated only when asked for (Workers()): a worker silent for longer than
+  // lost_after_s whose next sample arrives before anyone asked was still lost for that time, and
+  // is counted so. times_lost and times_back then count every silence, however short the gap
+  // between two looks at the states (a restarted worker can be back within a second).
+  if (!inserted && w.state == WorkerState::kAlive && now - w.last_seen_s > lost_after_s_) {
+    w.state = WorkerState::kLost;
+    ++w.times_lost;
+  }
   if (w.state == WorkerState::kLost) {
     w.state = WorkerState::kAlive;
     ++w.times_back;

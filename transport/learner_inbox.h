@@ -48,8 +48,8 @@ struct WorkerRecord {
   uint64_t transitions = 0;
   uint64_t lost_batches = 0;  // sequence gaps
   uint64_t rejected = 0;
-  uint64_t restarts = 0;  // incarnation changes
-  uint64_t times_lost = 0;
+  uint64_t restarts = 0;        // incarnation changes
+  uint64_t times_lost = 0;      // alive -> lost: every silence longer than lost_after_s
   uint64_t times_back = 0;      // lost -> alive again
   uint64_t acting_version = 0;  // policy version of its last batch
   uint64_t policy_lag = 0;      // learner version - acting version, at its last batch

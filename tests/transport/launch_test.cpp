@@ -399,12 +399,14 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
   ExpectRunsInTheWorkerProgram(victim, 5);
   ExpectLearnerTrainsAloneOnTheLastCpu(launch);
   ASSERT_EQ(::kill(victim, SIGKILL), 0);
-  // alive -> lost: silent for lost_after_s (the launcher restarts it only after 3 s).
+  // alive -> lost: silent for lost_after_s. The learner counts every such silence (times_lost),
+  // also one that ends before a metrics record sampled the state "lost": on a busy machine the
+  // launcher's restart can come back between two records.
   ASSERT_TRUE(WaitFor(
       [&] {
         rec = LastLearnerRecord(metrics);
         const json w = worker(0);
-        return !w.is_null() && w["state"] == "lost" && w["times_lost"].get<int>() >= 1;
+        return !w.is_null() && w["times_lost"].get<int>() >= 1;
       },
       120s))
       << rec.dump();

@@ -145,6 +145,28 @@ TEST(LearnerInbox, WorkerIsLostWhenSilentAndBackWhenHeardAgain) {
   EXPECT_EQ(w.times_back, 1u);
 }
 
+// A silence nobody looked at (no Workers() call while it lasted) still counts as lost and back:
+// a restarted worker may be heard again before the next look at the states.
+TEST(LearnerInbox, ASilenceNobodyLookedAtIsStillCountedLostAndBack) {
+  LearnerInbox inbox("run", kSpec, 64, /*lost_after_s=*/0.05);
+  WorkerStatusMessage st;
+  st.run_id = "run";
+  st.worker_id = 5;
+  st.incarnation = 1;
+  inbox.OnStatus(st);
+  std::this_thread::sleep_for(120ms);
+  st.incarnation = 2;  // a new process of the same worker
+  inbox.OnStatus(st);
+  const auto w = inbox.Workers().at(0);
+  EXPECT_EQ(w.state, WorkerState::kAlive);
+  EXPECT_EQ(w.times_lost, 1u);
+  EXPECT_EQ(w.times_back, 1u);
+  EXPECT_EQ(w.restarts, 1u);
+  // Heard again within lost_after_s: no new transition.
+  inbox.OnStatus(st);
+  EXPECT_EQ(inbox.Workers().at(0).times_lost, 1u);
+}
+
 TEST(LearnerInbox, FullQueueBlocksTheProducerInsteadOfDropping) {
   LearnerInbox inbox("run", kSpec, /*capacity=*/2, 10.0);
   std::atomic<int> pushed{0};
