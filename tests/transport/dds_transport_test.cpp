@@ -35,6 +35,53 @@ TransportOptions Options(uint32_t domain) {
 
 using testing::WaitFor;
 
+// Passes everything through to a worker transport, except that once `hold_after` transitions went
+// out and no weights came back yet, PollWeights waits (bounded by WaitFor, heartbeating with the
+// worker's last status) until weights arrive. A worker loop with a step budget then cannot finish
+// before it loaded weights from the learner, however slowly the learner gets to broadcasting them.
+class HoldUntilWeights final : public WorkerTransport {
+ public:
+  HoldUntilWeights(WorkerTransport& inner, uint64_t hold_after)
+      : inner_(inner), hold_after_(hold_after) {}
+  bool PublishTransitions(const TransitionBatch& batch) override {
+    if (!inner_.PublishTransitions(batch)) return false;
+    sent_ += batch.count;
+    return true;
+  }
+  bool PublishSegment(const RolloutSegment& segment) override {
+    return inner_.PublishSegment(segment);
+  }
+  bool PublishEpisode(const EpisodeSummaryMessage& episode) override {
+    return inner_.PublishEpisode(episode);
+  }
+  bool PublishStatus(const WorkerStatusMessage& status) override {
+    last_status_ = status;
+    return inner_.PublishStatus(status);
+  }
+  bool PollWeights(uint64_t have_version, WeightsMessage* out) override {
+    if (inner_.PollWeights(have_version, out)) return got_weights_ = true;
+    if (got_weights_ || sent_ < hold_after_) return false;
+    auto last_beat = std::chrono::steady_clock::now();
+    got_weights_ = WaitFor([&] {
+      if (std::chrono::steady_clock::now() - last_beat > 100ms) {  // not lost while held
+        inner_.PublishStatus(last_status_);
+        last_beat = std::chrono::steady_clock::now();
+      }
+      return inner_.PollWeights(have_version, out);
+    });
+    return got_weights_;
+  }
+  uint64_t foreign_weights() const override { return inner_.foreign_weights(); }
+  bool LearnerConnected() override { return inner_.LearnerConnected(); }
+
+ private:
+  WorkerTransport& inner_;
+  const uint64_t hold_after_;
+  uint64_t sent_ = 0;
+  bool got_weights_ = false;
+  WorkerStatusMessage last_status_;
+};
+
 TEST(DdsTransport, WorkersAndLearnerExchangeEverythingExactly) {
   const TransportOptions t = Options(161);
   auto learner = MakeDdsLearnerTransport(t, "run-dds", TransitionSpec{14, 5, 64});
@@ -61,7 +108,11 @@ TEST(DdsTransport, WorkersAndLearnerExchangeEverythingExactly) {
       // Wait until the learner matched, so that nothing is published into the void.
       WeightsMessage first;
       ASSERT_TRUE(WaitFor([&] { return transport->PollWeights(0, &first); }));
-      stats[w] = RunWorkerLoop(o, env, policies[w].get(), *transport, stop);
+      // Halfway through its budget the worker waits for weights newer than the first: the learner
+      // broadcasts them only after it trained on enough transitions, which a busy machine can
+      // delay until after a worker sent its last ones.
+      HoldUntilWeights held(*transport, kSteps / 2);
+      stats[w] = RunWorkerLoop(o, env, policies[w].get(), held, stop);
       // Stay on the domain until the learner got everything (RELIABLE delivery needs the writer).
       WaitFor([&] { return learner->inbox().Stats().transitions >= kWorkers * kSteps; });
     });
