@@ -25,11 +25,14 @@ struct RunOptions {
   std::string dir = "runs";  // parent folder of run folders
   std::string name;          // run folder name; empty = <command>-<date>-<time>
   std::string log_level = "info";
+  bool tensorboard = true;  // metrics records also as TensorBoard scalars (common/tensorboard.h)
   template <class V>
   void Visit(V& v) {
     v.Field("dir", dir, "parent folder of the run folders");
     v.Field("name", name, "run folder name (empty: <command>-<date>-<time>)");
     v.Choice("log_level", log_level, "log level", {"trace", "debug", "info", "warn", "error"});
+    v.Field("tensorboard", tensorboard,
+            "also write the metrics as a TensorBoard event file under <run>/tensorboard/");
   }
 };
 

@@ -198,7 +198,7 @@ int RunLearner(const LearnerArgs& args) {
   RunDir dir(root);
   SetupLogging("", config.run.log_level);  // the launcher writes our output to logs/learner.log
   if (!fs::exists(dir.config_file())) WriteFileAtomic(dir.config_file(), PrintConfig(config));
-  JsonlWriter metrics(dir.metrics_file());
+  JsonlWriter metrics = dir.OpenMetrics(config.run.tensorboard);
   ::signal(SIGINT, OnSignal);
   ::signal(SIGTERM, OnSignal);
   if (IsOnPolicyAlgo(config.train.algo)) {  // A3C / A2C / PPO: app/distributed_on_policy.h

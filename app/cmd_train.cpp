@@ -58,7 +58,7 @@ int RunTrain(const TrainArgs& args) {
   RunDir dir(fs::path(config.run.dir) / name);
   SetupLogging(dir.logs_dir() / "learner.log", config.run.log_level);
   WriteFileAtomic(dir.config_file(), PrintConfig(config));
-  JsonlWriter metrics(dir.metrics_file());
+  JsonlWriter metrics = dir.OpenMetrics(config.run.tensorboard);
   spdlog::info("run folder {}", dir.root().string());
 
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);

@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "common/tensorboard.h"
+
 namespace wingman {
 
 namespace fs = std::filesystem;
@@ -21,6 +23,12 @@ RunDir::RunDir(fs::path root) : root_(std::move(root)) {
     fs::create_directories(dir, ec);
     if (ec) throw std::runtime_error("run folder '" + dir.string() + "': " + ec.message());
   }
+}
+
+JsonlWriter RunDir::OpenMetrics(bool tensorboard) const {
+  std::unique_ptr<RecordSink> sink;
+  if (tensorboard) sink = std::make_unique<TensorBoardWriter>(tensorboard_dir());
+  return JsonlWriter(metrics_file(), std::move(sink));
 }
 
 std::string RunDir::NewRunName(const std::string& prefix) {
@@ -67,7 +75,8 @@ void WriteFileAtomic(const fs::path& path, std::string_view data) {
   }
 }
 
-JsonlWriter::JsonlWriter(const fs::path& path) {
+JsonlWriter::JsonlWriter(const fs::path& path, std::unique_ptr<RecordSink> sink)
+    : sink_(std::move(sink)) {
   file_ = std::fopen(path.c_str(), "a");
   if (!file_) throw std::runtime_error("cannot open '" + path.string() + "' for appending");
 }
@@ -78,15 +87,22 @@ JsonlWriter::~JsonlWriter() {
 
 void JsonlWriter::Write(const nlohmann::json& object) {
   if (!file_) return;
-  WriteLine(object.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  Append(object.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), &object);
 }
 
 void JsonlWriter::WriteLine(std::string_view line) {
   if (!file_) return;
+  if (!sink_) return Append(line, nullptr);
+  const nlohmann::json object = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+  Append(line, object.is_discarded() ? nullptr : &object);
+}
+
+void JsonlWriter::Append(std::string_view line, const nlohmann::json* object) {
   std::lock_guard<std::mutex> lock(mutex_);
   std::fwrite(line.data(), 1, line.size(), file_);
   std::fputc('\n', file_);
   std::fflush(file_);
+  if (sink_ && object) sink_->Write(*object);
 }
 
 void SetupLogging(const fs::path& file, const std::string& level) {

@@ -15,9 +15,10 @@ WINGMAN_BUILD_PACKAGES=(
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libyaml-cpp-dev libcpp-httplib-dev
   libjs-chart.js libjs-three
 )
-# Extra packages for the full test suite (benchmark peers, browser test, report figures).
+# Extra packages for the full test suite (benchmark peers, browser test, report figures, the
+# TensorBoard event file reader).
 WINGMAN_TEST_PACKAGES=(
-  python3 python3-scikit-fmm python3-numpy python3-torch
+  python3 python3-scikit-fmm python3-numpy python3-torch python3-protobuf protobuf-compiler
   chromium nodejs gnuplot-nox prometheus openssl iproute2 clang libclang-rt-14-dev
 )
 
