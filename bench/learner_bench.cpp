@@ -97,7 +97,7 @@ void BM_GreedyActions(benchmark::State& state) {
 }
 BENCHMARK(BM_GreedyActions)->Arg(1)->Arg(64)->Arg(1024);
 
-// PPO update throughput (issue 6): one epoch over a batch of T = 128 steps of E = 16 envs (2048
+// PPO update throughput: one epoch over a batch of T = 128 steps of E = 16 envs (2048
 // samples) in 4 shuffled mini-batches of 512 -- per mini-batch: gather, forward, clipped loss
 // (eq. 4.8) + value loss + entropy, backward, gradient clip 0.5, Adam -- plus the batch
 // preparation (bootstrap values, GAE). Network: shared trunk obs -> 64 -> tanh -> 64 -> tanh ->

@@ -32,7 +32,7 @@ using wingman::idl::TransitionBatch;
 using wingman::idl::TransitionBatchPubSubType;
 
 constexpr uint32_t kObsDim = 32;   // floats per observation
-constexpr uint32_t kCount = 64;    // transitions per sample (issue 7: ~64 per batch)
+constexpr uint32_t kCount = 64;    // transitions per sample (about 17 KB)
 constexpr int kBatches = 2000;     // samples per benchmark iteration
 constexpr int kHistory = 256;      // writer history bound (KEEP_ALL, blocking)
 

@@ -1,4 +1,4 @@
-// The transport benchmark (issue 7). Two parts:
+// The transport benchmark. Two parts:
 //   transport-only: N worker processes (fork, each its own DDS participant) step the DummyEnv with
 //     random actions and publish 64-transition batches; the learner process receives, validates and
 //     counts them without training. Measures transitions/s received, lost batches, RSS and threads

@@ -27,7 +27,7 @@ struct DqnOptions {
   double reward_scale = 0.01;
   int batch_size = 32;            // table 4.1: mini-batch size
   // Adam / RMSProp step size. 3e-4: with 1e-3 the held-out success swings between evaluations
-  // (0.61-0.98 on one seed) and ends lower on 2 of 3 seeds (README, Learner).
+  // (0.61-0.98 on one seed) and ends lower on 2 of 3 seeds (docs/performance.md).
   double learning_rate = 3e-4;
   std::string optimizer = "adam"; // adam | rmsprop
   std::string loss = "huber";     // huber | mse (eq. 4.1 is the squared error)

@@ -1,4 +1,4 @@
-// The algorithm-comparison report (issue 9; thesis chapter 6, figures 6.4-6.10): from run folders
+// The algorithm-comparison report (thesis chapter 6, figures 6.4-6.10): from run folders
 // alone it draws the figures, builds the table and a short generated reading, and writes
 //
 //   <out>/index.html    self-contained and offline: the SVG figures inlined, CSS inline, no JS

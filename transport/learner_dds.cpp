@@ -150,9 +150,9 @@ class LearnerDds final : public LearnerTransport {
       // Bounded per pass so heartbeats are not starved by a flood of transitions. A sample is
       // taken only when the inbox has room for it: while the inbox is full the samples wait in
       // the reader's history (which, full in turn, holds the writers back), and this thread
-      // goes on taking heartbeats and episodes. (It used to wait inside OnTransitions, for up
-      // to 1024 samples in a row: at the replay ratio's pace the heartbeats then waited 3.3 s on
-      // median and up to 8 s at N = 2, 2026-12-20.)
+      // goes on taking heartbeats and episodes. (Waiting inside OnTransitions instead, for up
+      // to 1024 samples in a row, would hold the heartbeats back for seconds at the replay
+      // ratio's pace: 3.3 s on median and up to 8 s at N = 2.)
       more = false;
       bool transitions_full = false, segments_full = false;
       for (int i = 0; i < 1024 && !stopping_; ++i) {

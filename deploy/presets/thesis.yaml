@@ -1,4 +1,4 @@
-# The thesis' own set-up, as Wingman config keys (issue 9). Run it beside Wingman's defaults:
+# The thesis' own set-up, as Wingman config keys. Run it beside Wingman's defaults:
 #   wingman compare ... --preset deploy/presets/thesis.yaml      (its row is labelled "thesis")
 #   wingman train --config deploy/presets/thesis.yaml            (a single run)
 # Every key below exists in `wingman train --print-config`; keys not listed keep the defaults.

@@ -27,7 +27,7 @@ TEST(UavOnPolicyLearning, PpoReachesNinetyPercentGoalOnHeldOutStarts) {
 
 // A2C (A3C with zero lag) with its defaults (Adam 5e-4 annealed, 32-step segments, entropy
 // 0.003) over 5M steps. Seeds 1, 2, 3 reached 0.920, 0.900 and 0.855 held-out goal: seed 1 is
-// tested; A2C is less stable than PPO across seeds (README, Learner).
+// tested; A2C is less stable than PPO across seeds (docs/performance.md).
 TEST(UavOnPolicyLearning, A2cReachesNinetyPercentGoalOnHeldOutStarts) {
   AppConfig config = testing::LearningSetConfig("a2c");
   config.train.budget = 5000000;
