@@ -14,7 +14,7 @@ read -r -a SEEDS <<< "${SEEDS[*]}"
 BUILD_DIR="${WINGMAN_BUILD_DIR:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/build}"
 BIN="$BUILD_DIR/wingman"
 OUT="$(mktemp -d /tmp/wingman-inproc-vs-dds-XXXX)"
-SMALL=(--set scenarios.train_per_place=10 --set scenarios.held_out=30
+SMALL=(--set scenarios.mode=library --set eval.tiers=[] --set scenarios.train_per_place=10 --set scenarios.held_out=30
        --set scenarios.held_out_map_per_place=1 "--set=scenarios.held_out_maps=[city:seed=1001]"
        --set scenarios.starts_per_setup=5 --set eval.set=held_out --set eval.episodes=30
        --set run.dir="$OUT" --set replay.n_step=1 --set replay.capacity=200000)

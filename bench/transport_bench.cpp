@@ -250,11 +250,11 @@ std::string ScalingConfig(const fs::path& dir, int workers, int envs, double sec
   std::ofstream out(file);
   out << "seed: 1\n"
       << "run: {dir: '" << dir.string() << "', name: n" << workers << "}\n"
-      << "scenarios: {train_per_place: 10, held_out: 30, held_out_map_per_place: 1, "
+      << "scenarios: {mode: library, train_per_place: 10, held_out: 30, held_out_map_per_place: 1, "
          "held_out_maps: ['city:seed=1001'], starts_per_setup: 5}\n"
       << "train: {algo: ddqn, budget: 1000000000000, replay_ratio: 0.25, learning_starts: 2000}\n"
       << "replay: {capacity: 200000, n_step: 1}\n"
-      << "eval: {set: held_out, episodes: 30}\n"
+      << "eval: {tiers: [], set: held_out, episodes: 30}\n"
       << "launch: {workers: " << workers << ", envs_per_worker: " << envs
       << ", max_seconds: " << seconds << ", eval_period_s: 1000000, target_success: 0"
       // A machine given to training: the workers below the learner and off its CPU

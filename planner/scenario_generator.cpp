@@ -415,6 +415,7 @@ bool ScenarioOptions::IsValid(std::string* why) const {
 
 ScenarioOptions ScenarioOptions::Small() {
   ScenarioOptions o;
+  o.mode = "library";
   o.train_per_place = 3;
   o.held_out = 6;
   o.held_out_map_per_place = 1;

@@ -67,7 +67,7 @@ async function main() {
     '--set', 'run.name=browser-run', '--set', 'dashboard.port=0',
     '--set', 'launch.restart_workers=false', '--set', 'launch.max_seconds=100',
     '--set', 'train.budget=100000000', '--set', 'launch.target_success=0',
-    '--set', 'launch.eval_period_s=1000', '--set', 'eval.episodes=20',
+    '--set', 'launch.eval_period_s=1000', '--set', 'eval.episodes=20', '--set', 'eval.tiers=[]',
     // Workers send one-step transitions over DDS: the learner refuses n-step returns there.
     '--set', 'replay.n_step=1']);
   const launchLog = path.join(runDir, 'logs', 'launch.log');

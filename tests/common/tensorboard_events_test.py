@@ -28,6 +28,7 @@ from pathlib import Path
 TRAIN = ["train", "--algo", "ddqn", "--set", "train.budget=20000",
          "--set", "scenarios.train_per_place=5", "--set", "scenarios.held_out=20",
          "--set", "scenarios.held_out_maps=[]", "--set", "eval.episodes=20",
+         "--set", "scenarios.mode=library", "--set", "eval.set=held_out", "--set", "eval.tiers=[]",
          "--set", "train.eval_every=10000"]
 
 

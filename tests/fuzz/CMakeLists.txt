@@ -67,6 +67,7 @@ wingman_add_fuzzer(checkpoint
           ${WINGMAN_FUZZ_LEARNER}/nn/optimizer.cpp ${WINGMAN_FUZZ_LEARNER}/nn/init.cpp
           ${WINGMAN_FUZZ_LEARNER}/nn/network.cpp ${WINGMAN_FUZZ_LEARNER}/nn/checkpoint.cpp
           ${WINGMAN_FUZZ_LEARNER}/nn/actor_critic.cpp ${WINGMAN_FUZZ_LEARNER}/nn/lstm.cpp
-          ${PROJECT_SOURCE_DIR}/common/run_dir.cpp
+          ${PROJECT_SOURCE_DIR}/common/run_dir.cpp ${PROJECT_SOURCE_DIR}/common/tensorboard.cpp
+          ${PROJECT_SOURCE_DIR}/common/metrics_record.cpp
   LIBS -lspdlog -lfmt
   TARGETS wingman_common Eigen3::Eigen)

@@ -22,6 +22,7 @@ inline AppConfig SmallSetConfig(const std::string& algo, const std::string& obse
   config.train.algo = algo;
   config.train.envs = 16;
   config.eval.set = "held_out";
+  config.eval.tiers = {};
   config.eval.episodes = 30;
   return config;
 }
@@ -33,12 +34,14 @@ inline AppConfig SmallSetConfig(const std::string& algo, const std::string& obse
 inline AppConfig LearningSetConfig(const std::string& algo) {
   AppConfig config;
   config.seed = 1;
+  config.scenarios.mode = "library";
   config.scenarios.train_per_place = 100;  // fixed here (the default is 250)
   config.scenarios.held_out = 200;
   config.scenarios.held_out_maps = {};
   config.train.algo = algo;
   config.train.envs = 16;
   config.eval.set = "held_out";
+  config.eval.tiers = {};
   config.eval.episodes = 200;
   return config;
 }

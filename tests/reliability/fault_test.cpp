@@ -54,9 +54,9 @@ std::string WriteConfig(const fs::path& dir, uint32_t domain, const std::string&
   const fs::path file = dir / "test.yaml";
   std::ofstream out(file);
   out << "seed: 1\n"
-         "scenarios: {train_per_place: 10, held_out: 30, held_out_map_per_place: 1, "
+         "scenarios: {mode: library, train_per_place: 10, held_out: 30, held_out_map_per_place: 1, "
          "held_out_maps: ['city:seed=1001'], starts_per_setup: 5}\n"
-         "eval: {set: held_out, episodes: 30}\n"
+         "eval: {tiers: [], set: held_out, episodes: 30}\n"
          "replay: {capacity: 50000, n_step: 1}\n"
          "dashboard: {launch: false}\n"
       << "run: {dir: '" << dir.string() << "', name: run}\n"

@@ -50,7 +50,7 @@ int Wingman(const std::string& args, const fs::path& log) {
 const std::string kSmall =
     " --set scenarios.train_per_place=10 --set scenarios.held_out=30 --set scenarios.starts_per_setup=5"
     " --set scenarios.held_out_maps=[city:seed=1001] --set scenarios.held_out_map_per_place=4"
-    " --set eval.episodes=30";
+    " --set eval.episodes=30 --set scenarios.mode=library --set eval.set=held_out --set eval.tiers=[]";
 
 fs::path TempDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("wingman-" + name + "-" + std::to_string(std::random_device{}()));

@@ -45,15 +45,15 @@ fs::path TempRunDir(const std::string& name) {
 // on the same setups, disjoint from the training starts; no held-out maps.
 constexpr const char* kLearningSet =
     "seed: 1\n"
-    "scenarios: {train_per_place: 100, held_out: 200, held_out_maps: []}\n"
-    "eval: {set: held_out, episodes: 200}\n";
+    "scenarios: {mode: library, train_per_place: 100, held_out: 200, held_out_maps: []}\n"
+    "eval: {tiers: [], set: held_out, episodes: 200}\n";
 
 // The small fixture set as YAML (ScenarioOptions::Small() with the learning tests' sizes).
 constexpr const char* kSmallSet =
     "seed: 1\n"
-    "scenarios: {train_per_place: 10, held_out: 30, held_out_map_per_place: 1, "
+    "scenarios: {mode: library, train_per_place: 10, held_out: 30, held_out_map_per_place: 1, "
     "held_out_maps: ['city:seed=1001'], starts_per_setup: 5}\n"
-    "eval: {set: held_out, episodes: 30}\n";
+    "eval: {tiers: [], set: held_out, episodes: 30}\n";
 
 std::string WriteConfig(const fs::path& dir, uint32_t domain, const std::string& extra,
                         const std::string& transport_extra = "", const char* set = kSmallSet) {
@@ -69,6 +69,7 @@ std::string WriteConfig(const fs::path& dir, uint32_t domain, const std::string&
 AppConfig LearningSetConfig() {
   AppConfig config;
   config.seed = 1;
+  config.scenarios.mode = "library";
   config.scenarios.held_out = 200;
   config.scenarios.held_out_maps = {};
   config.eval.set = "held_out";

@@ -19,7 +19,7 @@ struct Result {
 Result RunPlay(const std::string& args) {
   // A small held-out set keeps planning short; held-out maps are not needed here.
   const std::string cmd = std::string(WINGMAN_BINARY) +
-                          " play --set scenarios.train_per_place=6 --set scenarios.starts_per_setup=3 --set scenarios.held_out=60 "
+                          " play --set scenarios.mode=library --set scenarios.train_per_place=6 --set scenarios.starts_per_setup=3 --set scenarios.held_out=60 "
                           "--set scenarios.held_out_maps=[] " + args + " 2>&1";
   Result r;
   FILE* p = popen(cmd.c_str(), "r");
