@@ -149,7 +149,8 @@ inline report::TierRequest TierRequestOf(const AppConfig& config, int64_t episod
 inline nlohmann::json RunTestTiers(const AppConfig& config, const std::filesystem::path& checkpoint) {
   const std::vector<std::string> tiers = report::ResolveTiers(config.eval.tiers, ScenarioOptionsOf(config));
   if (tiers.empty() || checkpoint.empty()) return nlohmann::json::array();
-  return report::EvaluateCheckpointTiers(checkpoint, TierRequestOf(config), tiers, config.eval.envs);
+  return report::EvaluateCheckpointTiers(checkpoint, TierRequestOf(config, config.eval.episodes), tiers,
+                                         config.eval.envs);
 }
 
 // The scenario stream's figures for summary.json (zeros for a fixed set).

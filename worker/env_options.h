@@ -112,6 +112,8 @@ struct TrainingVariation {
     v.Field("sensing_miss", sensing_miss, "training: probability a master is not observed in a step",
             0.0, 1.0);
   }
+  // Training as evaluation: the nominal masters, perfect sensing.
+  static TrainingVariation None() { return {{1.0, 1.0}, 0.0, 0.0, 0.0}; }
   EnvOptions Apply(EnvOptions env) const {
     env.master_speed_scale = master_speed_scale;
     env.timing_jitter = timing_jitter;

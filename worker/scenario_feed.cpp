@@ -10,7 +10,8 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-constexpr size_t kKeptWindows = 3;  // batches of one process ask for nearby windows
+constexpr uint64_t kAhead = 2;      // windows planned ahead of the newest asked for
+constexpr size_t kKeptWindows = 4;  // batches of one process ask for nearby windows
 
 }  // namespace
 
@@ -61,8 +62,8 @@ void ScenarioFeed::Run() {
   for (uint64_t k = 1;; ++k) {
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      // One window ahead of the newest asked for.
-      changed_.wait(lock, [&] { return stop_ || k <= wanted_ + 1; });
+      // Up to kAhead windows ahead of the newest asked for.
+      changed_.wait(lock, [&] { return stop_ || k <= wanted_ + kAhead; });
       if (stop_) return;
     }
     const auto t0 = std::chrono::steady_clock::now();

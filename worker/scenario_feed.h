@@ -6,8 +6,8 @@
 // Window k of a stream holds the scenarios of its cities max(0, k - window + 1) .. k, prepared
 // (EnvScenarios). An EnvBatch that follows the feed takes window k + 1 after every
 // refresh_steps env steps; its environments move to it at their next reset. The planner works
-// one window ahead, so a batch waits only when planning is slower than flying (the wait is
-// counted). Windows depend only on k: the same seed gives the same run.
+// up to two windows ahead, so a batch waits only when planning is slower than flying (the wait
+// is counted). Windows depend only on k: the same seed gives the same run.
 #pragma once
 
 #include <condition_variable>

@@ -37,3 +37,15 @@ if(TARGET wingman_worker)
     LABELS integration slow
     TIMEOUT 1800)
 endif()
+
+# Generalisation end to end (build/wingman train on the stream, then tier T3 on unseen cities),
+# three seeds, k of n; several minutes.
+if(TARGET wingman)
+  wingman_add_test(learner_generalisation_test
+    SOURCES generalisation_test.cpp
+    LIBS wingman_common
+    LABELS integration slow
+    TIMEOUT 1800)
+  target_compile_definitions(learner_generalisation_test PRIVATE WINGMAN_BINARY="$<TARGET_FILE:wingman>")
+  add_dependencies(learner_generalisation_test wingman)
+endif()

@@ -19,6 +19,7 @@ inline AppConfig SmallSetConfig(const std::string& algo, const std::string& obse
   config.scenarios.held_out = 30;
   config.scenarios.starts_per_setup = 5;
   config.env.observation = observation;
+  config.randomize = worker::TrainingVariation::None();
   config.train.algo = algo;
   config.train.envs = 16;
   config.eval.set = "held_out";
@@ -30,11 +31,15 @@ inline AppConfig SmallSetConfig(const std::string& algo, const std::string& obse
 // The fixed scenario set of the learning tests of issues 5 and 6: the default scenario library on
 // its one training city (300 training scenarios: 100 per conflict place, 25 starts per master
 // path and goal) and 200 held-out starts on the same setups, disjoint from the training starts;
-// no held-out maps. Everything else is the default config.
+// no held-out maps; the 14-value sensing observation and no training variation (the conditions
+// these tests were tuned in: they check the algorithms, tests/learner/generalisation_test.cpp
+// checks generalisation). Everything else is the default config.
 inline AppConfig LearningSetConfig(const std::string& algo) {
   AppConfig config;
   config.seed = 1;
   config.scenarios.mode = "library";
+  config.env.observation = "sensing";
+  config.randomize = worker::TrainingVariation::None();
   config.scenarios.train_per_place = 100;  // fixed here (the default is 250)
   config.scenarios.held_out = 200;
   config.scenarios.held_out_maps = {};

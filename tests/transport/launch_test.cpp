@@ -46,6 +46,8 @@ fs::path TempRunDir(const std::string& name) {
 constexpr const char* kLearningSet =
     "seed: 1\n"
     "scenarios: {mode: library, train_per_place: 100, held_out: 200, held_out_maps: []}\n"
+    "env: {observation: sensing}\n"
+    "randomize: {master_speed_scale: [1, 1], timing_jitter: 0, sensing_noise: 0, sensing_miss: 0}\n"
     "eval: {tiers: [], set: held_out, episodes: 200}\n";
 
 // The small fixture set as YAML (ScenarioOptions::Small() with the learning tests' sizes).
@@ -70,6 +72,8 @@ AppConfig LearningSetConfig() {
   AppConfig config;
   config.seed = 1;
   config.scenarios.mode = "library";
+  config.env.observation = "sensing";
+  config.randomize = worker::TrainingVariation::None();
   config.scenarios.held_out = 200;
   config.scenarios.held_out_maps = {};
   config.eval.set = "held_out";
