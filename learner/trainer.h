@@ -7,7 +7,7 @@
 //            mini-batch; the acting copy gets the learner's weights every sync_every updates
 //
 // Act, observe and update are separate objects (EpsilonGreedyAgent, ReplayBuffer, QLearner), so
-// the distributed mode (issue 7) wires the same objects through DDS instead of this loop.
+// the distributed mode wires the same objects through DDS instead of this loop.
 #pragma once
 
 #include <nlohmann/json.hpp>

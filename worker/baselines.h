@@ -1,4 +1,4 @@
-// Scripted baselines that bound the task from both sides (issue 4): `straight` flies the global
+// Scripted baselines that bound the task from both sides: `straight` flies the global
 // path without avoiding (theta = 0 always) and must collide in most conflict scenarios;
 // `avoider` climbs or dives to the nearest safe offset when a master comes near, then returns to
 // the path's height, and must reach the goal in most. `random` picks uniformly with each env's own

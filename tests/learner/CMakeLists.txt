@@ -4,7 +4,7 @@ wingman_add_test(learner_tests
   LABELS unit)
 
 
-# The learning test on the UAV environment (issue 5): DDQN in one process, >= 90% held-out goal.
+# The learning test on the UAV environment: DDQN in one process, >= 90% held-out goal.
 if(TARGET wingman_worker)
   wingman_add_test(learner_uav_learning_test
     SOURCES uav_learning_test.cpp

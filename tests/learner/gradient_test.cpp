@@ -236,7 +236,7 @@ TEST(Network, ThesisPresetShapes) {
   const NetworkSpec spec = NetworkSpec::From(o, 3, 5);
   EXPECT_EQ(spec.hidden, (std::vector<int>{84, 32}));
   EXPECT_EQ(spec.ParameterCount(), 3 * 84 + 84 + 84 * 32 + 32 + 32 * 5 + 5);
-  EXPECT_EQ(spec.MultiplyAddsPerSample(), 3 * 84 + 84 * 32 + 32 * 5);  // 3,100 (issue 4)
+  EXPECT_EQ(spec.MultiplyAddsPerSample(), 3 * 84 + 84 * 32 + 32 * 5);  // 3,100
   EXPECT_EQ(NetworkSpec::Parse(spec.ToString()), spec);
   o.preset = "custom";
   o.hidden = {0};

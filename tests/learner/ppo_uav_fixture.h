@@ -28,7 +28,7 @@ inline AppConfig SmallSetConfig(const std::string& algo, const std::string& obse
   return config;
 }
 
-// The fixed scenario set of the learning tests of issues 5 and 6: the default scenario library on
+// The fixed scenario set of the learning tests: the default scenario library on
 // its one training city (300 training scenarios: 100 per conflict place, 25 starts per master
 // path and goal) and 200 held-out starts on the same setups, disjoint from the training starts;
 // no held-out maps; the 14-value sensing observation and no training variation (the conditions

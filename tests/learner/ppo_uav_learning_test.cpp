@@ -1,4 +1,4 @@
-// The on-policy learning tests of issue 6 (label integration) on the learning-test scenario set
+// The on-policy learning tests (label integration) on the learning-test scenario set
 // of the DDQN learning test (ppo_uav_fixture.h: LearningSetConfig): PPO and A2C reach at least 90%
 // goal on the held-out starts (sensing observation).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The learning test of issue 5 (label integration): Double DQN trained in one process on the fixed
+// The learning test (label integration): Double DQN trained in one process on the fixed
 // learning-test scenario set of the UAV avoidance environment (the planner's scenarios, the
 // worker's EnvBatch, the learner's trainer: the same pieces as `wingman train`) reaches at least
 // 90% goal on the set's held-out starts, which it never trained on.

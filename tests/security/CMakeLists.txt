@@ -27,7 +27,7 @@ add_test(NAME multihost_netns_secure_peers
   COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery peers --secure --domain 62
           --probe $<TARGET_FILE:wingman_dds_probe>)
 # The same with the real `wingman learner` and `wingman worker` processes, and training across
-# the namespaces (issue 10: "the run trains across them").
+# the namespaces.
 add_test(NAME multihost_netns_wingman_training
   COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery peers --domain 63 --processes wingman
           --wingman $<TARGET_FILE:wingman>)

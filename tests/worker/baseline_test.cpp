@@ -1,4 +1,4 @@
-// The task is neither trivial nor impossible (issue 4): on the planner's held-out set, flying the
+// The task is neither trivial nor impossible: on the planner's held-out set, flying the
 // global path without avoiding (`straight`) collides with the master in most conflict scenarios,
 // and the scripted avoider reaches the goal in most. Label: integration.
 #include <gtest/gtest.h>
