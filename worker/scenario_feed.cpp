@@ -20,92 +20,97 @@ ScenarioFeed::ScenarioFeed(std::shared_ptr<const EnvScenarios> set) : fixed_(std
 }
 
 ScenarioFeed::ScenarioFeed(PlanCity plan, EnvOptions env, int window, int64_t refresh_steps)
-    : plan_(std::move(plan)), env_(std::move(env)), window_(window), refresh_steps_(refresh_steps) {
-  if (!plan_) throw std::invalid_argument("ScenarioFeed: no planning function given");
+    : refresh_steps_(refresh_steps), state_(std::make_shared<State>()) {
+  if (!plan) throw std::invalid_argument("ScenarioFeed: no planning function given");
   if (window < 1) throw std::invalid_argument("ScenarioFeed: window must be >= 1, got " + std::to_string(window));
   if (refresh_steps < 1) {
     throw std::invalid_argument("ScenarioFeed: refresh_steps must be >= 1, got " + std::to_string(refresh_steps));
   }
+  state_->plan = std::move(plan);
+  state_->env = std::move(env);
+  state_->window = window;
   const auto t0 = std::chrono::steady_clock::now();
-  auto first = Build(0);
-  stats_.plan_s += Seconds(t0);
-  windows_[0] = std::move(first);
-  thread_ = std::thread([this] { Run(); });
+  auto first = state_->Build(0);
+  state_->stats.plan_s += Seconds(t0);
+  state_->windows[0] = std::move(first);
+  std::thread(Run, state_).detach();
 }
 
 ScenarioFeed::~ScenarioFeed() {
+  if (!state_) return;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stop_ = true;
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    state_->stop = true;
   }
-  changed_.notify_all();
-  if (thread_.joinable()) thread_.join();
+  state_->changed.notify_all();
 }
 
 // Plans city k, appends it to the last cities and prepares the window that ends with it.
 // Called for k = 0, 1, 2, ... in order, by one thread at a time.
-std::shared_ptr<const EnvScenarios> ScenarioFeed::Build(uint64_t k) {
-  std::vector<planner::Scenario> city = plan_(k);
+std::shared_ptr<const EnvScenarios> ScenarioFeed::State::Build(uint64_t k) {
+  std::vector<planner::Scenario> city = plan(k);
   std::vector<planner::Scenario> all;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ++stats_.cities;
-    stats_.scenarios += city.size();
-    cities_.emplace_back(k, std::move(city));
-    while (static_cast<int>(cities_.size()) > window_) cities_.pop_front();
-    for (const auto& [index, scenarios] : cities_) all.insert(all.end(), scenarios.begin(), scenarios.end());
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.cities;
+    stats.scenarios += city.size();
+    cities.emplace_back(k, std::move(city));
+    while (static_cast<int>(cities.size()) > window) cities.pop_front();
+    for (const auto& [index, scenarios] : cities) all.insert(all.end(), scenarios.begin(), scenarios.end());
   }
-  return MakeEnvScenarios(std::move(all), env_);
+  return MakeEnvScenarios(std::move(all), env);
 }
 
-void ScenarioFeed::Run() {
+void ScenarioFeed::Run(std::shared_ptr<State> s) {
   for (uint64_t k = 1;; ++k) {
     {
-      std::unique_lock<std::mutex> lock(mutex_);
+      std::unique_lock<std::mutex> lock(s->mutex);
       // Up to kAhead windows ahead of the newest asked for.
-      changed_.wait(lock, [&] { return stop_ || k <= wanted_ + kAhead; });
-      if (stop_) return;
+      s->changed.wait(lock, [&] { return s->stop || k <= s->wanted + kAhead; });
+      if (s->stop) return;
     }
     const auto t0 = std::chrono::steady_clock::now();
     std::shared_ptr<const EnvScenarios> w;
     try {
-      w = Build(k);
+      w = s->Build(k);
     } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      error_ = std::current_exception();
-      changed_.notify_all();
+      std::lock_guard<std::mutex> lock(s->mutex);
+      s->error = std::current_exception();
+      s->changed.notify_all();
       return;
     }
-    std::lock_guard<std::mutex> lock(mutex_);
-    stats_.plan_s += Seconds(t0);
-    windows_[k] = std::move(w);
-    while (windows_.size() > kKeptWindows) windows_.erase(windows_.begin());
-    changed_.notify_all();
+    std::lock_guard<std::mutex> lock(s->mutex);
+    s->stats.plan_s += Seconds(t0);
+    s->windows[k] = std::move(w);
+    while (s->windows.size() > kKeptWindows) s->windows.erase(s->windows.begin());
+    s->changed.notify_all();
   }
 }
 
 std::shared_ptr<const EnvScenarios> ScenarioFeed::Window(uint64_t k) {
   if (fixed_) return fixed_;
+  State& s = *state_;
   const auto t0 = std::chrono::steady_clock::now();
-  std::unique_lock<std::mutex> lock(mutex_);
-  if (k > wanted_) {
-    wanted_ = k;
-    changed_.notify_all();
+  std::unique_lock<std::mutex> lock(s.mutex);
+  if (k > s.wanted) {
+    s.wanted = k;
+    s.changed.notify_all();
   }
-  if (!windows_.empty() && k < windows_.begin()->first) {
+  if (!s.windows.empty() && k < s.windows.begin()->first) {
     throw std::logic_error("ScenarioFeed: window " + std::to_string(k) + " was asked for after window " +
-                           std::to_string(windows_.rbegin()->first));
+                           std::to_string(s.windows.rbegin()->first));
   }
-  changed_.wait(lock, [&] { return windows_.count(k) > 0 || error_ != nullptr; });
-  if (!windows_.count(k)) std::rethrow_exception(error_);
-  stats_.wait_s += Seconds(t0);
-  ++stats_.windows;
-  return windows_.at(k);
+  s.changed.wait(lock, [&] { return s.windows.count(k) > 0 || s.error != nullptr; });
+  if (!s.windows.count(k)) std::rethrow_exception(s.error);
+  s.stats.wait_s += Seconds(t0);
+  ++s.stats.windows;
+  return s.windows.at(k);
 }
 
 FeedStats ScenarioFeed::stats() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return stats_;
+  if (!state_) return {};
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  return state_->stats;
 }
 
 }  // namespace wingman::worker

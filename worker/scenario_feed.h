@@ -49,28 +49,31 @@ class ScenarioFeed {
   // Window k (blocks until it is planned); rethrows a planning error.
   std::shared_ptr<const EnvScenarios> Window(uint64_t k);
   int64_t refresh_steps() const { return refresh_steps_; }
-  bool streaming() const { return static_cast<bool>(plan_); }
+  bool streaming() const { return static_cast<bool>(state_); }
   FeedStats stats() const;
 
  private:
-  void Run();
-  std::shared_ptr<const EnvScenarios> Build(uint64_t k);
+  // What the planning thread uses, shared with it: the destructor does not wait for a city being
+  // planned (seconds on a large map), it asks the thread to stop and lets it finish alone.
+  struct State {
+    PlanCity plan;
+    EnvOptions env;
+    int window = 1;
+    std::mutex mutex;
+    std::condition_variable changed;
+    std::map<uint64_t, std::shared_ptr<const EnvScenarios>> windows;  // the newest few
+    std::deque<std::pair<uint64_t, std::vector<planner::Scenario>>> cities;  // the last `window`
+    uint64_t wanted = 0;  // the highest window asked for
+    std::exception_ptr error;
+    bool stop = false;
+    FeedStats stats;
+    std::shared_ptr<const EnvScenarios> Build(uint64_t k);
+  };
+  static void Run(std::shared_ptr<State> state);
 
-  PlanCity plan_;
-  EnvOptions env_;
-  int window_ = 1;
   int64_t refresh_steps_ = 0;
   std::shared_ptr<const EnvScenarios> fixed_;
-
-  mutable std::mutex mutex_;
-  std::condition_variable changed_;
-  std::map<uint64_t, std::shared_ptr<const EnvScenarios>> windows_;  // the newest few
-  std::deque<std::pair<uint64_t, std::vector<planner::Scenario>>> cities_;  // the last `window`
-  uint64_t wanted_ = 0;  // the highest window asked for
-  std::exception_ptr error_;
-  bool stop_ = false;
-  FeedStats stats_;
-  std::thread thread_;
+  std::shared_ptr<State> state_;
 };
 
 }  // namespace wingman::worker
