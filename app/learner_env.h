@@ -131,7 +131,7 @@ inline std::shared_ptr<worker::ScenarioFeed> MakeTrainingFeed(const AppConfig& c
   const uint64_t seed = config.seed;
   return std::make_shared<worker::ScenarioFeed>(
       [options, seed, stream](uint64_t k) { return planner::PlanStreamCity(options, seed, stream, k); }, env,
-      options.stream_window, options.stream_refresh_steps);
+      options.stream_window, options.stream_refresh_steps, options.stream_wait);
 }
 
 // The test tiers' request for this config: its scenario options, env section and seed.
@@ -157,7 +157,8 @@ inline nlohmann::json RunTestTiers(const AppConfig& config, const std::filesyste
 inline nlohmann::json FeedJson(const worker::ScenarioFeed& feed) {
   const worker::FeedStats s = feed.stats();
   return {{"streaming", feed.streaming()}, {"cities", s.cities},   {"scenarios", s.scenarios},
-          {"plan_s", s.plan_s},            {"wait_s", s.wait_s},   {"windows", s.windows}};
+          {"plan_s", s.plan_s},            {"wait_s", s.wait_s},   {"windows", s.windows},
+          {"skipped_refreshes", s.skipped}};
 }
 
 // Flies the configured test tiers with `checkpoint` and adds them to the run's summary.json as

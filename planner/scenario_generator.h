@@ -90,6 +90,7 @@ struct ScenarioOptions {
   int stream_setups_per_place = 3;  // setups per place of each fresh city
   int stream_window = 4;            // cities flown at once (the newest ones)
   int64_t stream_refresh_steps = 100000;  // env steps of an EnvBatch between two fresh cities
+  bool stream_wait = false;  // at a refresh, wait for the next window (reproducible) or go on
 
   // Not configuration keys: the map, FM² and smoothing options used (see Use()).
   CityOptions city;
@@ -135,6 +136,10 @@ struct ScenarioOptions {
     v.Field("stream_window", stream_window, "stream: cities flown at once (the newest)", 1, 1000);
     v.Field("stream_refresh_steps", stream_refresh_steps,
             "stream: env steps of an environment batch between two fresh cities", 1, 1e12);
+    v.Field("stream_wait", stream_wait,
+            "stream: at a refresh, wait for the next city (true: the run depends on the seed "
+            "only) or, when it is not planned yet, keep flying the current ones (false: never "
+            "waits for the planner)");
   }
   bool IsValid(std::string* why) const;
 

@@ -33,9 +33,15 @@ EnvBatch::EnvBatch(std::shared_ptr<ScenarioFeed> feed, int num_envs, uint64_t se
 }
 
 void EnvBatch::Refresh() {
-  auto set = feed_->Window(++window_);
-  for (UavEnv& env : envs_) env.SetScenarios(set);
   next_refresh_ += static_cast<uint64_t>(feed_->refresh_steps());
+  std::shared_ptr<const EnvScenarios> set;
+  if (feed_->wait()) {
+    set = feed_->Window(++window_);
+  } else {
+    set = feed_->Newest(window_ + 1, &window_);
+    if (!set) return;  // keep flying the current window
+  }
+  for (UavEnv& env : envs_) env.SetScenarios(set);
 }
 
 void EnvBatch::Reset() {

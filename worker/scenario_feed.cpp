@@ -19,8 +19,8 @@ ScenarioFeed::ScenarioFeed(std::shared_ptr<const EnvScenarios> set) : fixed_(std
   if (!fixed_) throw std::invalid_argument("ScenarioFeed: no scenario set given");
 }
 
-ScenarioFeed::ScenarioFeed(PlanCity plan, EnvOptions env, int window, int64_t refresh_steps)
-    : refresh_steps_(refresh_steps), state_(std::make_shared<State>()) {
+ScenarioFeed::ScenarioFeed(PlanCity plan, EnvOptions env, int window, int64_t refresh_steps, bool wait)
+    : refresh_steps_(refresh_steps), wait_(wait), state_(std::make_shared<State>()) {
   if (!plan) throw std::invalid_argument("ScenarioFeed: no planning function given");
   if (window < 1) throw std::invalid_argument("ScenarioFeed: window must be >= 1, got " + std::to_string(window));
   if (refresh_steps < 1) {
@@ -105,6 +105,27 @@ std::shared_ptr<const EnvScenarios> ScenarioFeed::Window(uint64_t k) {
   s.stats.wait_s += Seconds(t0);
   ++s.stats.windows;
   return s.windows.at(k);
+}
+
+std::shared_ptr<const EnvScenarios> ScenarioFeed::Newest(uint64_t k, uint64_t* index) {
+  if (fixed_) {
+    *index = k;
+    return fixed_;
+  }
+  State& s = *state_;
+  std::lock_guard<std::mutex> lock(s.mutex);
+  if (k > s.wanted) {
+    s.wanted = k;
+    s.changed.notify_all();
+  }
+  if (s.error) std::rethrow_exception(s.error);
+  if (s.windows.empty() || s.windows.rbegin()->first < k) {
+    ++s.stats.skipped;
+    return nullptr;
+  }
+  ++s.stats.windows;
+  *index = s.windows.rbegin()->first;
+  return s.windows.rbegin()->second;
 }
 
 FeedStats ScenarioFeed::stats() const {

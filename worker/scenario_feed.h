@@ -6,8 +6,10 @@
 // Window k of a stream holds the scenarios of its cities max(0, k - window + 1) .. k, prepared
 // (EnvScenarios). An EnvBatch that follows the feed takes window k + 1 after every
 // refresh_steps env steps; its environments move to it at their next reset. The planner works
-// up to two windows ahead, so a batch waits only when planning is slower than flying (the wait
-// is counted). Windows depend only on k: the same seed gives the same run.
+// up to two windows ahead. When planning is slower than flying, a batch either waits for window
+// k + 1 (wait = true: the wait is counted, and the run depends only on the seed) or keeps flying
+// the newest window that is ready (wait = false, scenarios.stream_wait: training never waits for
+// the planner, and which window a batch flies depends on the planner's speed).
 #pragma once
 
 #include <condition_variable>
@@ -31,6 +33,7 @@ struct FeedStats {
   double plan_s = 0;         // seconds spent planning and preparing (the background thread)
   double wait_s = 0;         // seconds the environment batches waited for a window
   uint64_t windows = 0;      // windows handed out
+  uint64_t skipped = 0;      // refresh points where no new window was ready (wait = false)
 };
 
 class ScenarioFeed {
@@ -41,14 +44,18 @@ class ScenarioFeed {
   explicit ScenarioFeed(std::shared_ptr<const EnvScenarios> set);
   // A stream: city k = plan(k); windows of `window` cities; a new one every refresh_steps.
   // Plans window 0 before it returns (exceptions from plan pass through).
-  ScenarioFeed(PlanCity plan, EnvOptions env, int window, int64_t refresh_steps);
+  ScenarioFeed(PlanCity plan, EnvOptions env, int window, int64_t refresh_steps, bool wait = true);
   ~ScenarioFeed();
   ScenarioFeed(const ScenarioFeed&) = delete;
   ScenarioFeed& operator=(const ScenarioFeed&) = delete;
 
   // Window k (blocks until it is planned); rethrows a planning error.
   std::shared_ptr<const EnvScenarios> Window(uint64_t k);
+  // The newest planned window at or after k, without waiting (null when none is ready yet; the
+  // planner is asked for k either way), and its index in *index.
+  std::shared_ptr<const EnvScenarios> Newest(uint64_t k, uint64_t* index);
   int64_t refresh_steps() const { return refresh_steps_; }
+  bool wait() const { return wait_; }
   bool streaming() const { return static_cast<bool>(state_); }
   FeedStats stats() const;
 
@@ -72,6 +79,7 @@ class ScenarioFeed {
   static void Run(std::shared_ptr<State> state);
 
   int64_t refresh_steps_ = 0;
+  bool wait_ = true;
   std::shared_ptr<const EnvScenarios> fixed_;
   std::shared_ptr<State> state_;
 };

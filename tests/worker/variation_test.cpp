@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 
 #include "tests/worker/fixtures.h"
 #include "worker/env_batch.h"
@@ -220,6 +223,46 @@ TEST(ScenarioFeed, WindowsHoldTheNewestCitiesAndBatchesMoveOnAtTheirSteps) {
   for (int t = 0; t < 16; ++t) batch.Step(actions);
   EXPECT_EQ(batch.window(), 2u);
   EXPECT_GE(replay->stats().cities, 3u);
+}
+
+// stream_wait = false: a batch whose next window is not planned yet keeps flying its own and
+// counts the refresh as skipped; once the planner is let go, the next refresh moves on.
+TEST(ScenarioFeed, WithoutWaitingABatchKeepsItsWindowUntilTheNextIsPlanned) {
+  EnvOptions o;
+  // The planner may go on after the test ends (it is not joined): what it uses is its own.
+  struct Gate {
+    std::mutex m;
+    std::condition_variable cv;
+    bool go = false;
+  };
+  auto gate = std::make_shared<Gate>();
+  auto plan = [gate](uint64_t k) {
+    if (k >= 1) {
+      std::unique_lock<std::mutex> lock(gate->m);
+      gate->cv.wait(lock, [&] { return gate->go; });
+    }
+    planner::Scenario s = BaseScenario();
+    s.masters = {Crossing()};
+    s.map_id = "city-" + std::to_string(k);
+    return std::vector<planner::Scenario>{s};
+  };
+  auto feed = std::make_shared<ScenarioFeed>(plan, o, 1, 8, /*wait=*/false);
+  EnvBatch batch(feed, 4, 1);
+  batch.Reset();
+  std::vector<int32_t> actions(4, kActionLevel);
+  batch.Step(actions);
+  batch.Step(actions);  // 8 env steps: a refresh point, nothing planned beyond window 0
+  EXPECT_EQ(batch.window(), 0u);
+  EXPECT_EQ(feed->stats().skipped, 1u);
+  {
+    std::lock_guard<std::mutex> lock(gate->m);
+    gate->go = true;
+  }
+  gate->cv.notify_all();
+  while (feed->stats().cities < 2) std::this_thread::yield();  // the planner made window 1
+  batch.Step(actions);
+  batch.Step(actions);  // the next refresh point
+  EXPECT_GE(batch.window(), 1u);
 }
 
 }  // namespace
