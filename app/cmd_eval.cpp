@@ -6,9 +6,10 @@
 // path_length_ratio (flown against the smoothed FM² path, over goal episodes), by_place, set,
 // checkpoint, architecture, examples (one flight per conflict place, without the path points).
 //
-// SET: held-out (default: the held-out starts on the training maps, never used in training),
-// unseen-maps (scenarios on the held-out maps), near-start | middle | near-goal (the held-out
-// starts of one conflict place). `--set` stays what it is for every command (a config override
+// SET: validation (default: the validation maps, eval.set), held-out (the held-out starts on the
+// training maps), unseen-maps (scenarios on the held-out maps), near-start | middle | near-goal
+// (the held-out starts of one conflict place). `--tier T1..T8|all [--map SPEC]` flies test tiers
+// instead (report/tiers.h), one JSON object per tier with --json. `--set` stays what it is for every command (a config override
 // key=value); a `--set` value without '=' that names a set is taken as --scenarios, so the
 // issue's `wingman eval --set held-out` works too. With --out DIR it also writes DIR/<SET>.json
 // (with the example paths) and DIR/<SET>-<place>.svg, as `wingman compare` does in RUN/eval/.
@@ -16,6 +17,8 @@
 // A checkpoint inside a run folder (RUN/checkpoints/x.wnet) is evaluated with that run's
 // config.yaml unless --config is given, so the environment matches the one it was trained on.
 #include <fmt/format.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -136,6 +139,8 @@ void PrintTier(const nlohmann::json& t) {
 
 // `--tier`: builds the tiers for the checkpoint's run config and flies them (report/tiers.h).
 int RunTiers(const EvalArgs& args, const AppConfig& config) {
+  // Progress lines go to stderr: stdout carries the table or the JSON objects only.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("eval"));
   std::vector<std::string> names;
   try {
     names = report::ResolveTiers({args.tier}, ScenarioOptionsOf(config));
@@ -232,7 +237,7 @@ CommandRun Setup(CLI::App& cmd) {
   cmd.add_option("--episodes", args->episodes,
                  "greedy episodes, at most one per scenario of the set (sets eval.episodes; default 1000)");
   cmd.add_option("--scenarios", args->scenarios,
-                 "evaluation set: held-out | unseen-maps | near-start | middle | near-goal "
+                 "evaluation set: validation | held-out | unseen-maps | near-start | middle | near-goal "
                  "(also accepted as a bare --set NAME)");
   cmd.add_option("--envs", args->envs, "environments stepped at once (sets eval.envs)");
   cmd.add_option("--tier", args->tier,

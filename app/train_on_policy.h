@@ -79,7 +79,7 @@ inline int RunOnPolicyTrain(const AppConfig& config, const RunDir& dir, JsonlWri
     spdlog::info("evaluation at {} steps: success {:.3f}", p.env_steps, r.success_rate());
   };
   learner::OnPolicyResult result =
-      learner::TrainOnPolicy(c, TrainEnvFactory(std::move(train_set)), &eval_env, config.seed, hooks);
+      learner::TrainOnPolicy(c, TrainEnvFactory(train_set), &eval_env, config.seed, hooks);
   const learner::TrainProgress& p = result.progress;
   const fs::path final_ckpt = dir.checkpoints_dir() / "final.wnet";
   learner::nn::SaveCheckpoint(final_ckpt, *result.policy, OnPolicyCheckpointMetadata(config, p));
@@ -109,7 +109,8 @@ inline int RunOnPolicyTrain(const AppConfig& config, const RunDir& dir, JsonlWri
                                   {"mean_lag", result.mean_lag},
                                   {"max_lag", result.max_lag},
                                   {"train_outcomes", train_outcomes},
-                                  {"final_eval", eval_json}};
+                                  {"final_eval", eval_json},
+                                  {"scenario_stream", FeedJson(*train_set)}};
   WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
   spdlog::info("done: {} steps, {} updates in {:.1f} s; {} success {:.3f} ({} of {}), "
                "checkpoint {}",
