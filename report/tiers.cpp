@@ -123,7 +123,7 @@ std::vector<Scenario> ValidationScenarios(planner::ScenarioLibrary& library, int
   return planner::EvenlySpread(library.Validation(), episodes);
 }
 
-Tier BuildTier(const std::string& name, const TierRequest& r) {
+Tier BuildTier(const std::string& name, const TierRequest& r, std::vector<Scenario>* cache) {
   const planner::ScenarioOptions& o = r.scenarios;
   const size_t places = o.places.size();
   Tier t;
@@ -133,10 +133,13 @@ Tier BuildTier(const std::string& name, const TierRequest& r) {
     t.parts.push_back({name, std::move(scenarios), r.env});
   };
   const auto test_cities = [&] {
+    if (cache && !cache->empty()) return *cache;
     const auto maps = TestCities(o);
-    return planner::EvenlySpread(
+    std::vector<Scenario> planned = planner::EvenlySpread(
         OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain, PerPlace(r.episodes, maps.size(), places)),
         r.episodes);
+    if (cache) *cache = planned;
+    return planned;
   };
   if (name == "T1") {
     if (o.mode != "library") {
@@ -273,8 +276,9 @@ nlohmann::json EvaluateCheckpointTiers(const std::filesystem::path& checkpoint, 
                                        const std::vector<std::string>& tiers, int num_envs) {
   nlohmann::json out = nlohmann::json::array();
   const PolicyFactory make = [&](int envs) { return LoadPolicy(checkpoint, envs); };
+  std::vector<Scenario> test_cities;  // planned once for T3, T6, T7, T8
   for (const std::string& name : tiers) {
-    const Tier tier = BuildTier(name, request);
+    const Tier tier = BuildTier(name, request, &test_cities);
     out.push_back(EvaluateTier(tier, make, num_envs, request.episodes, request.seed + 7777));
     const nlohmann::json& j = out.back();
     spdlog::info("tier {} ({}): success {:.3f} over {} episodes (straight {:.3f}, avoider {:.3f})", name,

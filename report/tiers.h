@@ -61,9 +61,11 @@ const std::vector<std::string>& TierNames();  // T1 .. T8
 // The map specs of T4 shipped with the project (boxes files in tests/data/maps/).
 std::vector<std::string> DefaultT4Maps();
 
-// Builds tier `name` (planning its scenarios). Throws std::invalid_argument for an unknown name,
-// or T1 outside library mode.
-Tier BuildTier(const std::string& name, const TierRequest& request);
+// Builds tier `name` (planning its scenarios). T3, T6, T7 and T8 fly the same test-city
+// scenarios: with `test_cities` given, they are planned once into it and taken from it after.
+// Throws std::invalid_argument for an unknown name, or T1 outside library mode.
+Tier BuildTier(const std::string& name, const TierRequest& request,
+               std::vector<planner::Scenario>* test_cities = nullptr);
 
 // The validation set (scenarios.validation_maps), spread to `episodes`.
 std::vector<planner::Scenario> ValidationScenarios(planner::ScenarioLibrary& library, int64_t episodes);
