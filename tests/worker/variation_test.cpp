@@ -259,7 +259,7 @@ TEST(ScenarioFeed, WithoutWaitingABatchKeepsItsWindowUntilTheNextIsPlanned) {
     gate->go = true;
   }
   gate->cv.notify_all();
-  while (feed->stats().cities < 2) std::this_thread::yield();  // the planner made window 1
+  ASSERT_TRUE(feed->Window(1));  // waits until the planner has made window 1
   batch.Step(actions);
   batch.Step(actions);  // the next refresh point
   EXPECT_GE(batch.window(), 1u);
