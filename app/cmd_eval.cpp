@@ -47,6 +47,7 @@ struct EvalArgs {
   int64_t episodes = 0;
   int envs = 0;
   bool json = false;
+  bool oracle = false;             // also fly the oracle baseline
 };
 
 bool IsSetName(const std::string& s) {
@@ -119,11 +120,15 @@ void PrintTier(const nlohmann::json& t) {
                               : std::string("-");
   };
   std::printf("%s  %s\n", t["tier"].get<std::string>().c_str(), t["description"].get<std::string>().c_str());
-  std::printf("  %-12s %8s %8s %18s %9s %8s\n", "part", "episodes", "success", "95% interval", "straight", "avoider");
+  const bool oracle = t["baselines"].contains("oracle");
+  std::printf("  %-12s %8s %8s %18s %9s %8s%s\n", "part", "episodes", "success", "95% interval", "straight", "avoider",
+              oracle ? "   oracle" : "");
   const auto row = [&](const std::string& name, const nlohmann::json& j) {
-    std::printf("  %-12s %8ld %8.3f %18s %9.3f %8.3f\n", name.c_str(), static_cast<long>(j["episodes"].get<int64_t>()),
+    std::printf("  %-12s %8ld %8.3f %18s %9.3f %8.3f", name.c_str(), static_cast<long>(j["episodes"].get<int64_t>()),
                 j.value("success_rate", 0.0), ci(j).c_str(), j["baselines"].value("straight", 0.0),
                 j["baselines"].value("avoider", 0.0));
+    if (oracle) std::printf(" %8.3f", j["baselines"].value("oracle", 0.0));
+    std::printf("\n");
   };
   if (t["parts"].size() > 1) {
     for (const auto& p : t["parts"]) row(p["part"].get<std::string>(), p);
@@ -148,6 +153,7 @@ int RunTiers(const EvalArgs& args, const AppConfig& config) {
     throw ConfigError(std::string("--tier: ") + e.what());
   }
   report::TierRequest request = TierRequestOf(config, config.eval.episodes);
+  if (args.oracle) request.baselines.push_back("oracle");
   if (!args.maps.empty()) {
     request.maps = report::DefaultT4Maps();
     request.maps.insert(request.maps.end(), args.maps.begin(), args.maps.end());
@@ -246,6 +252,9 @@ CommandRun Setup(CLI::App& cmd) {
   cmd.add_option("--map", args->maps, "with --tier T4 or all: a map spec added to tier T4 (repeatable)");
   cmd.add_option("--out", args->out, "also write OUT/<set>.json (with example paths) and the example SVGs");
   cmd.add_flag("--json", args->json, "print one JSON object");
+  cmd.add_flag("--oracle", args->oracle,
+               "with --tier: also fly the oracle (worker/oracle.h), a search that knows the masters' "
+               "motion: the fraction of episodes that can be flown to the goal at all");
   return [args] { return RunEval(*args); };
 }
 

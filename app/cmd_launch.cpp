@@ -461,7 +461,7 @@ int RunLaunch(const LaunchArgs& args) {
       {"shm_cleaned", cleaned},
       {"run_id", run_id}};
   WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
-  if (!g_stop) WriteTestTiers(config, dir, report::FindCheckpoint(dir.root()));
+  if (!g_stop) WriteTestTiers(config, dir, report::TierCheckpoint(dir.root()));
   spdlog::info(
       "done ({}) in {:.0f} s: {} env steps, {} updates, validation success {}; {}",
       summary["stop_reason"].get<std::string>(), Since(t0), summary["env_steps"].dump(),

@@ -19,6 +19,7 @@
 #include "app/command.h"
 #include "app/distributed_on_policy.h"
 #include "app/learner_env.h"
+#include "learner/best_checkpoint.h"
 #include "app/learner_resume.h"
 #include "common/run_dir.h"
 #include "learner/learner_state.h"
@@ -222,10 +223,14 @@ int RunLearner(const LearnerArgs& args) {
     metrics.Write(resumed.record);
   }
   learner::nn::QNetwork eval_net(trainer.spec());  // not `spec`: dueling has its own head
+  learner::BestCheckpoint best(dir.checkpoints_dir());
   transport::Evaluator evaluate = [&](const std::vector<float>& params) {
     eval_net.SetParameters(params);
     nlohmann::json j = learner::Evaluate(eval_net, eval_env, config.eval.episodes).ToJson();
     j["set"] = config.eval.set;
+    best.Offer(j.value("success_rate", 0.0), [&](const fs::path& f) {
+      learner::nn::SaveCheckpoint(f, eval_net, nlohmann::json{{"chosen_by", config.eval.set}}.dump());
+    });
     return j;
   };
 

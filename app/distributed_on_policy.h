@@ -22,6 +22,7 @@
 
 #include "app/app_config.h"
 #include "app/learner_env.h"
+#include "learner/best_checkpoint.h"
 #include "app/learner_cpus.h"
 #include "app/learner_resume.h"
 #include "app/train_on_policy.h"
@@ -374,10 +375,14 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
     metrics.Write(resumed.record);
   }
   learner::nn::ActorCritic eval_net(spec);
+  learner::BestCheckpoint best(dir.checkpoints_dir());
   transport::Evaluator evaluate = [&](const std::vector<float>& params) {
     eval_net.SetParameters(params);
     nlohmann::json j = learner::EvaluatePolicy(eval_net, eval_env, config.eval.episodes).ToJson();
     j["set"] = config.eval.set;
+    best.Offer(j.value("success_rate", 0.0), [&](const std::filesystem::path& f) {
+      learner::nn::SaveCheckpoint(f, eval_net, nlohmann::json{{"chosen_by", config.eval.set}}.dump());
+    });
     return j;
   };
   transport::TransitionSpec tspec{static_cast<uint32_t>(spec.obs_dim),

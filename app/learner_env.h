@@ -16,6 +16,8 @@
 #include <thread>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "app/app_config.h"
 #include "common/run_dir.h"
 #include "learner/trainer.h"
@@ -24,6 +26,7 @@
 #include "planner/scenario_stream.h"
 #include "report/tiers.h"
 #include "worker/env_batch.h"
+#include "worker/oracle.h"
 #include "worker/scenario_feed.h"
 
 namespace wingman::app {
@@ -174,16 +177,24 @@ inline void WriteTestTiers(const AppConfig& config, const RunDir& dir, const std
     if (!summary.is_object()) summary = nlohmann::json::object();
   }
   summary["test_tiers"] = tiers;
+  summary["test_tiers_checkpoint"] = std::filesystem::relative(checkpoint, dir.root()).string();
   WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
 }
 
 // The evaluation scenarios: config.eval.set, spread evenly (planner::EvenlySpread) to
 // config.eval.episodes when that is fewer than the set holds, so that a short periodic evaluation
 // covers every conflict place instead of the set's first place only.
+// The validation set keeps its avoidable scenarios only (worker::KeepAvoidable), as the test tiers do.
 inline std::shared_ptr<const worker::EnvScenarios> MakeEvalScenarioSet(planner::ScenarioLibrary& library,
                                                                        const AppConfig& config) {
-  return worker::MakeEnvScenarios(
-      planner::EvenlySpread(NonEmptySet(library, config.eval.set), config.eval.episodes), config.env);
+  std::vector<planner::Scenario> set = NonEmptySet(library, config.eval.set);
+  if (config.eval.set == "validation") {
+    worker::AvoidableSummary check;
+    set = worker::KeepAvoidable(std::move(set), config.env, &check);
+    spdlog::info("validation set: {} of {} scenarios avoidable ({:.1f} s to check)", check.checked - check.rejected,
+                 check.checked, check.seconds);
+  }
+  return worker::MakeEnvScenarios(planner::EvenlySpread(set, config.eval.episodes), config.env);
 }
 
 // A learner process that has written its result keeps its DDS participant until `stop` (SIGTERM:

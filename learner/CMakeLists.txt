@@ -23,6 +23,7 @@ set(WINGMAN_LEARNER_SOURCES
   a3c.cpp
   ppo.cpp
   on_policy_trainer.cpp
+  best_checkpoint.cpp
 )
 add_library(wingman_learner STATIC ${WINGMAN_LEARNER_SOURCES})
 target_link_libraries(wingman_learner PUBLIC wingman_common Eigen3::Eigen)

@@ -13,6 +13,7 @@
 #include "planner/path.h"
 #include "planner/svg.h"
 #include "worker/baselines.h"
+#include "worker/oracle.h"
 #include "worker/env_batch.h"
 #include "worker/prepared_scenario.h"
 
@@ -100,10 +101,29 @@ nlohmann::json PathJson(const planner::Path& path) {
 
 }  // namespace
 
+// The oracle (worker/oracle.h): a search per episode with the masters' motion known.
+class OraclePolicy : public EvalPolicy {
+ public:
+  explicit OraclePolicy(int obs_dim) : obs_dim_(obs_dim), actor_(worker::kAvoidableCheck) {}
+  int obs_dim() const override { return obs_dim_; }
+  void Bind(worker::EnvBatch& batch) override { batch_ = &batch; }
+  void Act(const float*, int num_envs, int32_t* actions) override {
+    if (!batch_) throw std::logic_error("OraclePolicy: Act before Bind");
+    actor_.Act(*batch_, std::span<int32_t>(actions, num_envs));
+  }
+  std::string architecture() const override { return "baseline oracle"; }
+
+ private:
+  int obs_dim_;
+  worker::EnvBatch* batch_ = nullptr;
+  worker::OracleActor actor_;
+};
+
 std::unique_ptr<EvalPolicy> MakeBaselinePolicy(const std::string& name, int obs_dim) {
+  if (name == "oracle") return std::make_unique<OraclePolicy>(obs_dim);
   worker::Baseline b;
   if (!worker::ParseBaseline(name, &b)) {
-    throw std::invalid_argument("unknown baseline '" + name + "' (use straight, avoider or random)");
+    throw std::invalid_argument("unknown baseline '" + name + "' (use straight, avoider, oracle or random)");
   }
   return std::make_unique<BaselinePolicy>(b, name, obs_dim);
 }
@@ -137,6 +157,11 @@ fs::path FindCheckpoint(const fs::path& run_dir) {
     if (best.empty() || e.last_write_time() > newest) best = e.path(), newest = e.last_write_time();
   }
   return best;
+}
+
+fs::path TierCheckpoint(const fs::path& run_dir) {
+  const fs::path best = run_dir / "checkpoints" / "best.wnet";
+  return fs::exists(best) ? best : FindCheckpoint(run_dir);
 }
 
 std::vector<planner::Scenario> ScenariosOfSet(planner::ScenarioLibrary& library,

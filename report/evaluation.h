@@ -55,6 +55,9 @@ std::unique_ptr<EvalPolicy> LoadPolicy(const std::filesystem::path& checkpoint, 
 // The checkpoint a run folder's evaluation uses: checkpoints/final.wnet (or final.ckpt) if
 // present, else the newest *.wnet / *.ckpt in checkpoints/. Empty path when there is none.
 std::filesystem::path FindCheckpoint(const std::filesystem::path& run_dir);
+// The checkpoint the test tiers of a run fly: checkpoints/best.wnet (the best periodic validation
+// evaluation, learner/best_checkpoint.h) when the run has one, else FindCheckpoint.
+std::filesystem::path TierCheckpoint(const std::filesystem::path& run_dir);
 
 inline const std::vector<std::string>& EvalSetNames() {
   static const std::vector<std::string> names = {"validation", "held-out", "unseen-maps", "near-start",

@@ -67,9 +67,38 @@ std::vector<Group> GroupRuns(const std::vector<RunData>& runs) {
   return groups;
 }
 
+// The group's test tiers (summary.json test_tiers of each run).
+std::map<std::string, TierCell> TierCells(const Group& g) {
+  std::map<std::string, std::vector<double>> rates, avoider;
+  std::map<std::string, std::pair<int64_t, int64_t>> counts;  // goal, episodes (one run)
+  for (const RunData* r : g.runs) {
+    if (!r->summary.is_object() || !r->summary.contains("test_tiers") || !r->summary["test_tiers"].is_array()) continue;
+    for (const json& t : r->summary["test_tiers"]) {
+      if (!t.is_object() || !t.contains("tier") || !t.contains("success_rate")) continue;
+      const std::string name = t["tier"].get<std::string>();
+      rates[name].push_back(t["success_rate"].get<double>());
+      avoider[name].push_back(t.contains("baselines") ? t["baselines"].value("avoider", 0.0) : 0.0);
+      counts[name] = {t.value("goal", int64_t{0}), t.value("episodes", int64_t{0})};
+    }
+  }
+  std::map<std::string, TierCell> cells;
+  for (const auto& [name, v] : rates) {
+    TierCell c;
+    c.runs = static_cast<int>(v.size());
+    const auto [goal, n] = counts[name];
+    c.success = v.size() == 1 && n > 0 ? WilsonInterval(goal, n) : MeanInterval(v);
+    double sum = 0;
+    for (double a : avoider[name]) sum += a;
+    c.avoider = sum / static_cast<double>(avoider[name].size());
+    cells[name] = c;
+  }
+  return cells;
+}
+
 GroupRow MakeRow(const Group& g) {
   GroupRow row;
   row.key = g.key;
+  row.tiers = TierCells(g);
   const RunData& first = *g.runs.front();
   row.label = first.label;
   row.algo = first.algo;
@@ -252,6 +281,11 @@ json GroupRow::ToJson() const {
   j["sweep"] = sweep;
   j["update_stats"] = update_stats;
   j["outcome_mean"] = outcome_mean;
+  j["tiers"] = json::object();
+  for (const auto& [name, c] : tiers) {
+    j["tiers"][name] = {{"success", c.success.centre}, {"lo", c.success.lo}, {"hi", c.success.hi},
+                        {"avoider", c.avoider}, {"runs", c.runs}};
+  }
   return j;
 }
 

@@ -32,6 +32,15 @@ inline constexpr int kThesisGoal = 749;
 inline constexpr int kThesisCollision = 251;
 inline constexpr double kThesisSuccess = 0.749;
 
+// One test tier of a group (summary.json's test_tiers): the policy's success with its interval
+// (Wilson over the episodes for one run, t over the seeds for several) and the avoider's mean
+// success on the same episodes.
+struct TierCell {
+  Interval success;
+  double avoider = 0;
+  int runs = 0;
+};
+
 struct GroupRow {
   std::string key;  // label [+ sweep values]
   std::string label, algo, transport, preset;
@@ -53,6 +62,7 @@ struct GroupRow {
   std::map<std::string, double> update_stats;  // kUpdateStats: mean over runs of the run means
   int timed_out = 0;                        // runs of the group stopped at a wall-clock limit
   std::optional<double> env_steps, budget;  // mean env steps trained; asked for (compare.json)
+  std::map<std::string, TierCell> tiers;    // by tier name (T1 .. T8)
   nlohmann::json ToJson() const;
 };
 

@@ -236,6 +236,24 @@ void DrawAll(const std::vector<RunData>& runs, const std::vector<GroupRow>& rows
               "Sweep over " + key + " (thesis fig. 6.7 for epsilon_decay): epsilon over training per value.");
   }
 
+  // Generalisation: the validation curves (what training may look at) with each group's final
+  // success on the unseen cities (T3, flown once at the end).
+  LinePlot gen = Curves(rows, by_row, [](const RunData& r) { return SuccessSeries(r, false, nullptr); }, all, unit);
+  gen.title = "Validation success against environment steps, and the final success on unseen cities (T3)";
+  gen.xlabel = "environment steps";
+  gen.ylabel = "success rate";
+  gen.yrange = {{0.0, 1.0}};
+  for (const GroupRow& r : rows) {
+    const auto t3 = r.tiers.find("T3");
+    if (t3 != r.tiers.end()) gen.hlines.push_back({t3->second.success.centre, "T3 " + r.key});
+  }
+  if (!gen.hlines.empty()) {
+    figs.Line("generalisation_t3.svg", gen,
+              "Success on the validation cities during training (series: " + source +
+                  ") and, as horizontal lines, each group's success on the ten unseen test cities (tier T3) "
+                  "at the end of training.");
+  }
+
   BarPlot bars;
   bars.title = "Outcomes over the held-out episodes (thesis fig. 6.8)";
   bars.ylabel = "episodes (mean over seeds, 95 % t bars)";
@@ -300,6 +318,37 @@ const std::vector<std::string> kHeader = {"group", "runs", "transport", "success
                                           "env steps/s", "updates/s", "policy lag", "mean return",
                                           "min separation", "path / FM² length"};
 
+// The tiers any row has, in tier order.
+std::vector<std::string> TierColumns(const std::vector<GroupRow>& rows) {
+  std::set<std::string> names;
+  for (const GroupRow& r : rows) {
+    for (const auto& [name, c] : r.tiers) names.insert(name);
+  }
+  return {names.begin(), names.end()};
+}
+
+// Generalisation table: one row per group with test tiers, one cell per tier:
+// "success [lo, hi] / avoider".
+std::vector<std::vector<std::string>> TierTable(const std::vector<GroupRow>& rows, const std::vector<std::string>& cols) {
+  std::vector<std::vector<std::string>> t;
+  for (const GroupRow& r : rows) {
+    if (r.tiers.empty()) continue;
+    std::vector<std::string> line = {r.key, std::to_string(r.tiers.begin()->second.runs)};
+    for (const std::string& c : cols) {
+      const auto it = r.tiers.find(c);
+      line.push_back(it == r.tiers.end() ? "-"
+                                         : FormatInterval(it->second.success) + " / " + Fixed(it->second.avoider, 3));
+    }
+    t.push_back(std::move(line));
+  }
+  return t;
+}
+
+constexpr const char* kTierNote =
+    "Each cell: the policy's success on the tier [95 % interval: Wilson for one run, t over the seeds for several] / "
+    "the avoider's success on the same episodes. Tiers are defined in docs/generalisation.md; T3-T8 fly cities and "
+    "maps that training never saw.";
+
 std::string Markdown(const std::vector<GroupRow>& rows, const ReportResult& result,
                      const std::vector<Figure>& figures, const ReportOptions& o) {
   std::ostringstream md;
@@ -317,7 +366,22 @@ std::string Markdown(const std::vector<GroupRow>& rows, const ReportResult& resu
     md << "\n";
   }
   md << "\nSuccess and outcome counts are from each run's held-out evaluation file; "
-        "policy lag is in updates.\n\n## Reading\n\n"
+        "policy lag is in updates.\n\n";
+  const std::vector<std::string> tier_cols = TierColumns(rows);
+  if (!tier_cols.empty()) {
+    md << "## Generalisation (test tiers)\n\n| group | runs |";
+    for (const auto& c : tier_cols) md << " " << c << " |";
+    md << "\n|---|---|";
+    for (size_t i = 0; i < tier_cols.size(); ++i) md << "---|";
+    md << "\n";
+    for (const auto& line : TierTable(rows, tier_cols)) {
+      md << "|";
+      for (const auto& c : line) md << " " << c << " |";
+      md << "\n";
+    }
+    md << "\n" << kTierNote << "\n\n";
+  }
+  md << "## Reading\n\n"
      << result.reading << "\n## Figures\n\n";
   for (const Figure& f : figures) md << "- [" << f.file << "](figures/" << f.file << "): " << f.caption << "\n";
   for (const std::string& s : result.skipped) md << "- not drawn: " << s << "\n";
@@ -363,7 +427,20 @@ std::string HtmlPage(const std::vector<GroupRow>& rows, const ReportResult& resu
     h << "</tr>\n";
   }
   h << "</table>\n<p>Success and outcome counts are from each run's held-out evaluation file; policy lag "
-       "is in updates.</p>\n<h2>Reading</h2>\n"
+       "is in updates.</p>\n";
+  const std::vector<std::string> tier_cols = TierColumns(rows);
+  if (!tier_cols.empty()) {
+    h << "<h2>Generalisation (test tiers)</h2>\n<table id=\"generalisation\"><tr><th>group</th><th>runs</th>";
+    for (const auto& c : tier_cols) h << "<th>" << Html(c) << "</th>";
+    h << "</tr>\n";
+    for (const auto& line : TierTable(rows, tier_cols)) {
+      h << "<tr>";
+      for (const auto& c : line) h << "<td>" << Html(c) << "</td>";
+      h << "</tr>\n";
+    }
+    h << "</table>\n<p>" << Html(kTierNote) << "</p>\n";
+  }
+  h << "<h2>Reading</h2>\n"
     << MarkdownInline(result.reading) << "\n<h2>Figures</h2>\n";
   for (const Figure& f : figures) {
     h << "<figure id=\"" << Html(f.file) << "\"><img alt=\"" << Html(f.file) << "\" src=\"data:image/svg+xml;base64,"

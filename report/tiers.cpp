@@ -10,6 +10,7 @@
 #include "planner/random.h"
 #include "planner/scenario_stream.h"
 #include "report/stats.h"
+#include "worker/oracle.h"
 
 namespace wingman::report {
 namespace {
@@ -45,26 +46,39 @@ std::vector<Scenario> OnMaps(const std::vector<std::string>& maps, const planner
   return out;
 }
 
-std::vector<std::string> TestCities(const planner::ScenarioOptions& o) {
+std::vector<std::string> TestCityMaps(const planner::ScenarioOptions& o) {
   std::vector<std::string> maps;
   for (int i = 0; i < o.test_cities; ++i) maps.push_back(planner::TestCitySpec(i));
   return maps;
 }
 
-// Scenarios with exactly `masters` masters on the test cities.
+// The avoidable ones of `scenarios` under `env` (worker::KeepAvoidable), spread to `episodes`;
+// the check's counts are added to *check.
+std::vector<Scenario> Avoidable(std::vector<Scenario> scenarios, const worker::EnvOptions& env, int64_t episodes,
+                                worker::AvoidableSummary* check) {
+  return planner::EvenlySpread(worker::KeepAvoidable(std::move(scenarios), env, check), episodes);
+}
+
+// Planned a little beyond `episodes` so that the avoidable ones still fill the set.
+int64_t WithSpare(int64_t episodes) { return episodes + episodes / 4; }
+
+// Scenarios with exactly `masters` masters on the test cities. Some plannings end with fewer
+// masters (no further crossing found): the planning repeats on new setups until the set is full.
 std::vector<Scenario> WithMasters(const TierRequest& r, int masters, int64_t episodes) {
   std::vector<double> weights(masters, 0.0);
   weights.back() = 1.0;
-  const auto maps = TestCities(r.scenarios);
-  // Some scenarios end with fewer masters (no crossing found): plan a third more.
-  const int per_place = PerPlace(episodes * 4 / 3, maps.size(), r.scenarios.places.size());
-  std::vector<Scenario> all =
-      OnMaps(maps, r.scenarios, kTestSeed + masters, planner::ScenarioSet::kHeldOut, per_place, weights);
+  const auto maps = TestCityMaps(r.scenarios);
+  const int64_t wanted = WithSpare(episodes);
   std::vector<Scenario> out;
-  for (Scenario& s : all) {
-    if (static_cast<int>(s.masters.size()) == masters) out.push_back(std::move(s));
+  for (uint64_t round = 0; round < 8 && static_cast<int64_t>(out.size()) < wanted; ++round) {
+    const int64_t missing = wanted - static_cast<int64_t>(out.size());
+    const int per_place = PerPlace(missing * 3 / 2, maps.size(), r.scenarios.places.size());
+    for (Scenario& s : OnMaps(maps, r.scenarios, planner::DeriveSeed(kTestSeed + masters, round),
+                              planner::ScenarioSet::kHeldOut, per_place, weights)) {
+      if (static_cast<int>(s.masters.size()) == masters) out.push_back(std::move(s));
+    }
   }
-  return planner::EvenlySpread(out, episodes);
+  return out;
 }
 
 nlohmann::json Rate(const worker::OutcomeCounts& c) {
@@ -123,23 +137,50 @@ std::vector<Scenario> ValidationScenarios(planner::ScenarioLibrary& library, int
   return planner::EvenlySpread(library.Validation(), episodes);
 }
 
-Tier BuildTier(const std::string& name, const TierRequest& r, std::vector<Scenario>* cache) {
+Tier BuildTier(const std::string& name, const TierRequest& r, TestCities* cache) {
   const planner::ScenarioOptions& o = r.scenarios;
   const size_t places = o.places.size();
   Tier t;
   t.name = name;
+  worker::AvoidableSummary check;
+  // One part; its scenarios are the avoidable ones under the part's environment.
+  const auto part = [&](std::string part_name, std::vector<Scenario> scenarios, const worker::EnvOptions& env) {
+    check = {};
+    TierPart p{std::move(part_name), Avoidable(std::move(scenarios), env, r.episodes, &check), env};
+    p.checked = check.checked;
+    p.unavoidable = check.rejected;
+    spdlog::info("tier {} part {}: {} of {} planned scenarios avoidable ({:.1f} s to check)", name, p.name,
+                 check.checked - check.rejected, check.checked, check.seconds);
+    t.parts.push_back(std::move(p));
+  };
   const auto one = [&](std::string description, std::vector<Scenario> scenarios) {
     t.description = std::move(description);
-    t.parts.push_back({name, std::move(scenarios), r.env});
+    part(name, std::move(scenarios), r.env);
   };
+  // The avoidable scenarios of the test cities under the nominal environment, with spares.
   const auto test_cities = [&] {
-    if (cache && !cache->empty()) return *cache;
-    const auto maps = TestCities(o);
-    std::vector<Scenario> planned = planner::EvenlySpread(
-        OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain, PerPlace(r.episodes, maps.size(), places)),
-        r.episodes);
-    if (cache) *cache = planned;
-    return planned;
+    TestCities local;
+    TestCities& c = cache ? *cache : local;
+    if (c.checked == 0) {
+      const auto maps = TestCityMaps(o);
+      worker::AvoidableSummary s;
+      c.scenarios = worker::KeepAvoidable(OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain,
+                                                 PerPlace(WithSpare(r.episodes), maps.size(), places)),
+                                          r.env, &s);
+      c.checked = s.checked;
+      c.unavoidable = s.rejected;
+      spdlog::info("test cities: {} of {} planned scenarios avoidable ({:.1f} s to check)", s.checked - s.rejected,
+                   s.checked, s.seconds);
+    }
+    return c;
+  };
+  // A part flown on the test cities (already checked under the nominal environment).
+  const auto on_test_cities = [&](std::string part_name, const worker::EnvOptions& env) {
+    const TestCities c = test_cities();
+    TierPart p{std::move(part_name), planner::EvenlySpread(c.scenarios, r.episodes), env};
+    p.checked = c.checked;
+    p.unavoidable = c.unavoidable;
+    t.parts.push_back(std::move(p));
   };
   if (name == "T1") {
     if (o.mode != "library") {
@@ -154,50 +195,46 @@ Tier BuildTier(const std::string& name, const TierRequest& r, std::vector<Scenar
       for (uint64_t k = 0; k < 10; ++k) maps.push_back(planner::StreamCitySpec(r.seed, 0, k));
     }
     one("new setups on training cities",
-        planner::EvenlySpread(OnMaps(maps, o, planner::DeriveSeed(r.seed, 0x72), planner::ScenarioSet::kHeldOut,
-                                     PerPlace(r.episodes, maps.size(), places)),
-                              r.episodes));
+        OnMaps(maps, o, planner::DeriveSeed(r.seed, 0x72), planner::ScenarioSet::kHeldOut,
+               PerPlace(WithSpare(r.episodes), maps.size(), places)));
   } else if (name == "T3") {
-    one(std::to_string(o.test_cities) + " unseen cities of the training styles", test_cities());
+    t.description = std::to_string(o.test_cities) + " unseen cities of the training styles";
+    on_test_cities(name, r.env);
   } else if (name == "T4") {
     const std::vector<std::string> maps = r.maps.empty() ? DefaultT4Maps() : r.maps;
     if (maps.empty()) throw std::invalid_argument("tier T4: no map files (tests/data/maps/ or --map)");
     one("maps of other origins: " + std::to_string(maps.size()) + " files",
-        planner::EvenlySpread(OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain,
-                                     PerPlace(r.episodes, maps.size(), places)),
-                              r.episodes));
+        OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain, PerPlace(WithSpare(r.episodes), maps.size(), places)));
   } else if (name == "T5") {
     t.description = "two and three masters on the unseen cities";
-    t.parts.push_back({"2-masters", WithMasters(r, 2, r.episodes), r.env});
-    t.parts.push_back({"3-masters", WithMasters(r, 3, r.episodes), r.env});
+    part("2-masters", WithMasters(r, 2, r.episodes), r.env);
+    part("3-masters", WithMasters(r, 3, r.episodes), r.env);
   } else if (name == "T6") {
     t.description = "masters at 0.5x and 2x speed, and arriving up to 8 steps early or late";
-    const auto base = test_cities();
     worker::EnvOptions slow = r.env, fast = r.env, timing = r.env;
     slow.master_speed_scale = {0.5, 0.5};
     fast.master_speed_scale = {2.0, 2.0};
     timing.timing_jitter = 8.0;
-    t.parts.push_back({"speed-0.5x", base, slow});
-    t.parts.push_back({"speed-2x", base, fast});
-    t.parts.push_back({"timing-8", base, timing});
+    on_test_cities("speed-0.5x", slow);
+    on_test_cities("speed-2x", fast);
+    on_test_cities("timing-8", timing);
   } else if (name == "T7") {
     t.description = "noisy sensing of the masters: noise 0.5 / 1 / 2 cells, one-step delay, 10% missed";
-    const auto base = test_cities();
     for (double sigma : {0.5, 1.0, 2.0}) {
       worker::EnvOptions e = r.env;
       e.sensing_noise = sigma;
-      t.parts.push_back({sigma == 0.5 ? "noise-0.5" : sigma == 1.0 ? "noise-1" : "noise-2", base, e});
+      on_test_cities(sigma == 0.5 ? "noise-0.5" : sigma == 1.0 ? "noise-1" : "noise-2", e);
     }
     worker::EnvOptions delay = r.env, miss = r.env;
     delay.sensing_delay = 1;
     miss.sensing_miss = 0.1;
-    t.parts.push_back({"delay-1", base, delay});
-    t.parts.push_back({"miss-0.1", base, miss});
+    on_test_cities("delay-1", delay);
+    on_test_cities("miss-0.1", miss);
   } else if (name == "T8") {
     worker::EnvOptions tube = r.env;
     tube.collision = "path";
     t.description = "the thesis' static tube (env.collision = path) on the unseen cities";
-    t.parts.push_back({name, test_cities(), tube});
+    part(name, test_cities().scenarios, tube);
   } else {
     throw std::invalid_argument("unknown tier '" + name + "' (use T1 .. T8 or all)");
   }
@@ -208,11 +245,10 @@ Tier BuildTier(const std::string& name, const TierRequest& r, std::vector<Scenar
 }
 
 nlohmann::json EvaluateTier(const Tier& tier, const PolicyFactory& make_policy, int num_envs,
-                            int64_t episodes, uint64_t seed) {
+                            int64_t episodes, uint64_t seed, const std::vector<std::string>& baselines) {
   nlohmann::json parts = nlohmann::json::array();
   Flown total;
-  worker::OutcomeCounts base_total[2];
-  const char* baselines[2] = {"straight", "avoider"};
+  std::vector<worker::OutcomeCounts> base_total(baselines.size());
   for (const TierPart& part : tier.parts) {
     const int64_t n = std::min<int64_t>(episodes, static_cast<int64_t>(part.scenarios.size()));
     const int envs = static_cast<int>(std::clamp<int64_t>(num_envs, 1, n));
@@ -220,6 +256,7 @@ nlohmann::json EvaluateTier(const Tier& tier, const PolicyFactory& make_policy, 
     const Flown f = Fly(*policy, part, envs, n, seed);
     nlohmann::json j = Rate(f.all);
     j["part"] = part.name;
+    j["avoidable_check"] = {{"checked", part.checked}, {"unavoidable", part.unavoidable}};
     for (int p = 0; p < 3; ++p) {
       if (f.by_place[p].episodes()) j["by_place"][kPlaces[p]] = Rate(f.by_place[p]);
       Add(&total.by_place[p], f.by_place[p]);
@@ -234,7 +271,7 @@ nlohmann::json EvaluateTier(const Tier& tier, const PolicyFactory& make_policy, 
       }
     }
     Add(&total.all, f.all);
-    for (int b = 0; b < 2; ++b) {
+    for (size_t b = 0; b < baselines.size(); ++b) {
       auto baseline = MakeBaselinePolicy(baselines[b], policy->obs_dim());
       const Flown fb = Fly(*baseline, part, envs, n, seed);
       j["baselines"][baselines[b]] = Rate(fb.all).value("success_rate", 0.0);
@@ -244,11 +281,16 @@ nlohmann::json EvaluateTier(const Tier& tier, const PolicyFactory& make_policy, 
   }
   nlohmann::json out = Rate(total.all);
   out["tier"] = tier.name;
+  int64_t checked = 0, unavoidable = 0;
+  for (const TierPart& p : tier.parts) checked += p.checked, unavoidable += p.unavoidable;
+  out["avoidable_check"] = {{"checked", checked}, {"unavoidable", unavoidable}};
   out["description"] = tier.description;
   for (int p = 0; p < 3; ++p) {
     if (total.by_place[p].episodes()) out["by_place"][kPlaces[p]] = Rate(total.by_place[p]);
   }
-  for (int b = 0; b < 2; ++b) out["baselines"][baselines[b]] = Rate(base_total[b]).value("success_rate", 0.0);
+  for (size_t b = 0; b < baselines.size(); ++b) {
+    out["baselines"][baselines[b]] = Rate(base_total[b]).value("success_rate", 0.0);
+  }
   out["parts"] = parts;
   return out;
 }
@@ -276,10 +318,10 @@ nlohmann::json EvaluateCheckpointTiers(const std::filesystem::path& checkpoint, 
                                        const std::vector<std::string>& tiers, int num_envs) {
   nlohmann::json out = nlohmann::json::array();
   const PolicyFactory make = [&](int envs) { return LoadPolicy(checkpoint, envs); };
-  std::vector<Scenario> test_cities;  // planned once for T3, T6, T7, T8
+  TestCities test_cities;  // planned and checked once for T3, T6, T7, T8
   for (const std::string& name : tiers) {
     const Tier tier = BuildTier(name, request, &test_cities);
-    out.push_back(EvaluateTier(tier, make, num_envs, request.episodes, request.seed + 7777));
+    out.push_back(EvaluateTier(tier, make, num_envs, request.episodes, request.seed + 7777, request.baselines));
     const nlohmann::json& j = out.back();
     spdlog::info("tier {} ({}): success {:.3f} over {} episodes (straight {:.3f}, avoider {:.3f})", name,
                  tier.description, j.value("success_rate", 0.0), j["episodes"].get<int64_t>(),

@@ -41,6 +41,9 @@ struct TierPart {
   std::string name;  // e.g. "noise-1"; the tier's name for a one-part tier
   std::vector<planner::Scenario> scenarios;
   worker::EnvOptions env;
+  // The avoidability check (worker::KeepAvoidable) of the scenarios planned for the part: how
+  // many were searched and how many had no flight to the goal (left out).
+  int64_t checked = 0, unavoidable = 0;
 };
 
 struct Tier {
@@ -55,17 +58,28 @@ struct TierRequest {
   uint64_t seed = 1;                   // the run's master seed
   int64_t episodes = 1000;             // per part
   std::vector<std::string> maps;       // T4: the map files (default: DefaultT4Maps()) and --map specs
+  // Flown on the same episodes as the policy: straight, avoider, and optionally oracle (the
+  // avoidable fraction: worker/oracle.h; its search costs about as much as the rest of a tier).
+  std::vector<std::string> baselines = {"straight", "avoider"};
 };
 
 const std::vector<std::string>& TierNames();  // T1 .. T8
 // The map specs of T4 shipped with the project (boxes files in tests/data/maps/).
 std::vector<std::string> DefaultT4Maps();
 
-// Builds tier `name` (planning its scenarios). T3, T6, T7 and T8 fly the same test-city
-// scenarios: with `test_cities` given, they are planned once into it and taken from it after.
+// The test cities' scenarios that are avoidable under the nominal environment, shared by T3, T6,
+// T7 and T8 (planned once; empty until the first of them is built).
+struct TestCities {
+  std::vector<planner::Scenario> scenarios;
+  int64_t checked = 0, unavoidable = 0;
+};
+
+// Builds tier `name` (planning its scenarios). Every part keeps the scenarios for which the oracle
+// finds a flight to the goal under the part's environment without its variation
+// (worker::KeepAvoidable; planned with a quarter more to fill the set). T3, T6, T7 and T8 fly the
+// same test-city scenarios: with `test_cities` given, they are planned once into it.
 // Throws std::invalid_argument for an unknown name, or T1 outside library mode.
-Tier BuildTier(const std::string& name, const TierRequest& request,
-               std::vector<planner::Scenario>* test_cities = nullptr);
+Tier BuildTier(const std::string& name, const TierRequest& request, TestCities* test_cities = nullptr);
 
 // The validation set (scenarios.validation_maps), spread to `episodes`.
 std::vector<planner::Scenario> ValidationScenarios(planner::ScenarioLibrary& library, int64_t episodes);
@@ -75,7 +89,8 @@ std::vector<planner::Scenario> ValidationScenarios(planner::ScenarioLibrary& lib
 // by_place, baselines {straight, avoider}, parts [...]}.
 using PolicyFactory = std::function<std::unique_ptr<EvalPolicy>(int num_envs)>;
 nlohmann::json EvaluateTier(const Tier& tier, const PolicyFactory& make_policy, int num_envs,
-                            int64_t episodes, uint64_t seed);
+                            int64_t episodes, uint64_t seed,
+                            const std::vector<std::string>& baselines = {"straight", "avoider"});
 
 // The tier names a list means: "all" is every tier that applies (T1 only in library mode).
 // Throws std::invalid_argument for an unknown name.

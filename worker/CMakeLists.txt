@@ -3,6 +3,7 @@
 set(WINGMAN_WORKER_SOURCES
   prepared_scenario.cpp
   uav_env.cpp
+  oracle.cpp
   env_batch.cpp
   scenario_feed.cpp
   baselines.cpp

@@ -349,6 +349,32 @@ StepResult UavEnv::Step(int action, float* obs) {
   return {reward, outcome};
 }
 
+Outcome UavEnv::Transition(float s, float h, int t, int action, float* s_next,
+                          float* h_next) const {
+  const PreparedScenario& sc = *sc_;
+  const Eigen::Vector3f prev = SlaveAt(s, h);
+  *s_next = std::min(s + dx_[action], sc.slave.length());
+  *h_next = h + dz_[action];
+  const Eigen::Vector3f pos = SlaveAt(*s_next, *h_next);
+  if (OutsideMap(sc, pos)) return Outcome::kOutOfMap;
+  if (InBuilding(sc, pos, building_r_)) return Outcome::kCollisionBuilding;
+  float sep2;
+  if (dynamic_) {
+    sep2 = kInf;
+    for (size_t m = 0; m < sc.masters.size(); ++m) {
+      const Eigen::Vector3f before = MasterAt(m, t);
+      const Eigen::Vector3f a = prev - before;
+      sep2 = std::min(sep2, SweptDistance2(a, (pos - MasterAt(m, t + 1)) - a));
+    }
+  } else {
+    const float d = sc.tube->Query(pos).distance;
+    sep2 = d * d;
+  }
+  if (std::sqrt(sep2) < sep_) return Outcome::kCollisionMaster;
+  if ((sc.goal - pos).squaredNorm() < goal_r2_) return Outcome::kGoal;
+  return Outcome::kNone;
+}
+
 void UavEnv::WriteObs(const Eigen::Vector3f& master_point, const Eigen::Vector3f& master_vel,
                       float* obs) {
   const ObsInputs in{pos_, vel_, master_point, master_vel, s_, h_};

@@ -101,6 +101,11 @@ class UavEnv {
   int num_masters() const { return static_cast<int>(sc_->masters.size()); }
   // True if p is outside the map or in a building (the first two endings).
   bool Blocked(const Eigen::Vector3f& p) const;
+  // The ending (kNone if the flight goes on) of flying `action` from arc length s and offset h
+  // at step t of this episode, with the same kinematics and checks as Step but without the
+  // timeout and without changing the episode; the next state goes to *s_next, *h_next.
+  // For searches over action sequences (worker/oracle.h).
+  Outcome Transition(float s, float h, int t, int action, float* s_next, float* h_next) const;
 
  private:
   void Begin(size_t index, float* obs);

@@ -314,3 +314,49 @@ TEST_F(ReportTest, SweepRunsGetTheirOwnFigures) {
 
 }  // namespace
 }  // namespace wingman::report
+
+namespace wingman::report {
+namespace {
+
+// summary.json test_tiers -> the generalisation table: one run gives the Wilson interval of its
+// episodes, two seeds the t interval of their two rates; the avoider's rate is averaged.
+TEST_F(ReportTest, GeneralisationTableFromTestTiers) {
+  const auto tiers = [](int goal, double avoider) {
+    return json::array({{{"tier", "T3"}, {"episodes", 1000}, {"goal", goal}, {"success_rate", goal / 1000.0},
+                         {"baselines", {{"straight", 0.0}, {"avoider", avoider}}}}});
+  };
+  const fs::path a = InprocRun(dir_, "ddqn", 1, 0.5, 0.9, EvalJson(900, 40, 30, 20, 10, 100));
+  const fs::path b = InprocRun(dir_, "ddqn", 2, 0.5, 0.9, EvalJson(900, 40, 30, 20, 10, 100));
+  const fs::path c = InprocRun(dir_, "ppo", 1, 0.5, 0.9, EvalJson(900, 40, 30, 20, 10, 100));
+  Write(a / "summary.json", json{{"test_tiers", tiers(900, 0.8)}}.dump());
+  Write(b / "summary.json", json{{"test_tiers", tiers(940, 0.9)}}.dump());
+  Write(c / "summary.json", json{{"test_tiers", tiers(950, 0.85)}}.dump());
+  ReportOptions o;
+  o.out_dir = dir_ / "report";
+  const ReportResult r = WriteReport({LoadRun(a), LoadRun(b), LoadRun(c)}, o);
+  const auto row = [&](const std::string& algo) {
+    return *std::find_if(r.rows.begin(), r.rows.end(), [&](const GroupRow& g) { return g.algo == algo; });
+  };
+  const TierCell& ddqn = row("ddqn").tiers.at("T3");
+  EXPECT_EQ(ddqn.runs, 2);
+  EXPECT_NEAR(ddqn.success.centre, 0.92, 1e-12);
+  // t interval of {0.90, 0.94}: mean 0.92, s = 0.02 * sqrt(2), half = 12.706 * s / sqrt(2) = 0.2541
+  EXPECT_NEAR(ddqn.success.hi - ddqn.success.centre, 12.7062 * 0.02, 1e-4);
+  EXPECT_NEAR(ddqn.avoider, 0.85, 1e-12);
+  const TierCell& ppo = row("ppo").tiers.at("T3");
+  const Interval w = WilsonInterval(950, 1000);
+  EXPECT_NEAR(ppo.success.lo, w.lo, 1e-12);
+  EXPECT_NEAR(ppo.success.hi, w.hi, 1e-12);
+  const std::string md = Slurp(o.out_dir / "summary.md");
+  EXPECT_NE(md.find("## Generalisation (test tiers)"), std::string::npos);
+  EXPECT_NE(md.find("| T3 |"), std::string::npos);
+  EXPECT_NE(Slurp(o.out_dir / "index.html").find("id=\"generalisation\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(o.out_dir / "figures" / "generalisation_t3.svg"));
+  const json report = json::parse(Slurp(o.out_dir / "report.json"));
+  bool found = false;
+  for (const json& g : report["rows"]) found = found || g["tiers"].contains("T3");
+  EXPECT_TRUE(found);
+}
+
+}  // namespace
+}  // namespace wingman::report
