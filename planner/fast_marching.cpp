@@ -63,7 +63,7 @@ void FastMarcher::Resize(int nx, int ny, int nz) {
     // Padding: blocked, never reached.
     front_.assign(n, CellFront{kUnreached, kUnreached, kUnreached, kBlockedInvSpeed});
     t_.assign(n, kUnreached);
-    tent_.assign(n, kUnreached);
+    tent_.assign(n, -kUnreached);  // padding done; the untidy reset or SetSpeed sets the rest
     times_in_tent_ = false;
     pos_.clear();
     pos_.shrink_to_fit();
@@ -77,6 +77,8 @@ void FastMarcher::Resize(int nx, int ny, int nz) {
       for (int i = 0; i < nx; ++i) row[i].inv_speed = 1.0f;
     }
   max_speed_ = min_speed_ = 1.0f;
+  untidy_reset_done_ = false;
+  complete_ = true;
 }
 
 void FastMarcher::SetSpeed(const float* speed) {
@@ -85,15 +87,22 @@ void FastMarcher::SetSpeed(const float* speed) {
     for (int j = 0; j < ny_; ++j) {
       const float* s = speed + static_cast<int64_t>(nx_) * (j + static_cast<int64_t>(ny_) * k);
       CellFront* row = front_.data() + PaddedIndex(0, j, k);
-      // Branch-free; NaN compares false, so it is blocked.
+      float* tent = tent_.data() + PaddedIndex(0, j, k);
+      // Branch-free; NaN compares false, so it is blocked. Whole records and the tentative
+      // times are written (the untidy wave's start state), so that the wave after a new speed
+      // map does not pass over the grid again to reset them (on 280x280x80, 125 MB read and
+      // written once less per plan).
       for (int i = 0; i < nx_; ++i) {
         const bool ok = s[i] > 0.0f;
         const float v = ok ? s[i] : 1.0f;
-        row[i].inv_speed = ok ? 1.0f / v : kBlockedInvSpeed;
+        row[i] = CellFront{kUnreached, kUnreached, kUnreached, ok ? 1.0f / v : kBlockedInvSpeed};
+        tent[i] = ok ? kUnreached : -kUnreached;
         vmax = std::max(vmax, ok ? v : 0.0f);
         vmin = std::min(vmin, ok ? v : std::numeric_limits<float>::infinity());
       }
     }
+  untidy_reset_done_ = true;
+  complete_ = true;
   if (vmax == 0.0f) vmax = vmin = 1.0f;
   max_speed_ = vmax;
   min_speed_ = vmin;
@@ -152,7 +161,8 @@ inline int32_t FastMarcher::PopMin() {
   return top;
 }
 
-FmSummary FastMarcher::Run(const std::vector<FmSource>& sources, const FastMarchingOptions& options) {
+FmSummary FastMarcher::Run(const std::vector<FmSource>& sources, const FastMarchingOptions& options,
+                           std::vector<int32_t> stop) {
   const auto t0 = Clock::now();
   FmSummary summary;
   std::string why;
@@ -166,6 +176,10 @@ FmSummary FastMarcher::Run(const std::vector<FmSource>& sources, const FastMarch
   }
   heap_.clear();
   seeds_.clear();
+  stop_ = std::move(stop);
+  stop_next_ = 0;
+  complete_ = true;
+  run_options_ = options;
   // A rejected wave leaves every time unreached, as a wave that reaches nothing.
   auto reject = [&](FmStatus status, std::string message) {
     std::fill(t_.begin(), t_.end(), kUnreached);
@@ -201,8 +215,21 @@ void FastMarcher::ResetForHeap() {
   for (size_t c = 0; c < n; ++c) pos_[c] = Blocked(static_cast<int32_t>(c)) ? kBlocked : kFar;
 }
 
+FmSummary FastMarcher::Resume() {
+  if (complete_) {
+    FmSummary s;
+    s.status = FmStatus::kSuccess;
+    s.message = "the wave is complete";
+    return s;
+  }
+  stop_.clear();
+  stop_next_ = 0;
+  run_options_.deadline_ms = 0.0;
+  const auto t0 = Clock::now();
+  return heap_wave_ ? MarchHeap(run_options_, t0) : MarchUntidyAndSummarize(run_options_, t0);
+}
+
 FmSummary FastMarcher::RunHeap(const FastMarchingOptions& options, Clock::time_point t0) {
-  FmSummary summary;
   ResetForHeap();
   for (const auto& [c, time] : seeds_) {
     if (pos_[c] >= 0) {
@@ -211,6 +238,12 @@ FmSummary FastMarcher::RunHeap(const FastMarchingOptions& options, Clock::time_p
       Push(c, time);
     }
   }
+  heap_wave_ = true;
+  return MarchHeap(options, t0);
+}
+
+FmSummary FastMarcher::MarchHeap(const FastMarchingOptions& options, Clock::time_point t0) {
+  FmSummary summary;
   const int32_t sy = sx_, sz = sx_ * sy_;
   const int32_t offsets[6] = {-1, 1, -sy, sy, -sz, sz};
   const bool second = options.order == 2;
@@ -218,7 +251,16 @@ FmSummary FastMarcher::RunHeap(const FastMarchingOptions& options, Clock::time_p
   int64_t frozen = 0;
   float* t = t_.data();
   int32_t* pos = pos_.data();
+  const bool stopping = !stop_.empty();
+  complete_ = false;
   while (!heap_.empty()) {
+    if (stopping && (frozen & 63) == 0 && StopReached([pos](int32_t c) { return pos[c] <= kFrozen; })) {
+      summary.status = FmStatus::kSuccess;
+      summary.frozen = frozen;
+      summary.elapsed_ms = MsSince(t0);
+      summary.message = "paused: " + std::to_string(frozen) + " cells frozen, the stop cells among them";
+      return summary;
+    }
     const float key = heap_[0].key;
     const int32_t c = PopMin();
     pos[c] = kFrozen;
@@ -245,6 +287,7 @@ FmSummary FastMarcher::RunHeap(const FastMarchingOptions& options, Clock::time_p
       }
     }
   }
+  complete_ = true;
   summary.status = FmStatus::kSuccess;
   summary.frozen = frozen;
   summary.elapsed_ms = MsSince(t0);

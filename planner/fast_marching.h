@@ -24,6 +24,10 @@
 //           in untidy_marching.cpp, with its memory layout (a per-cell record of the axis minima)
 //           and prefetching. The heap and the Eikonal update are in fast_marching.cpp and
 //           eikonal_update.h.
+//
+// Early stop: FMM freezes cells in increasing T and a frozen time is final, so a wave may stop
+// once a given set of cells is frozen (FM² needs T only downhill of its start) and Resume() later
+// completes it with the same floats as one uninterrupted wave.
 #pragma once
 
 #include <chrono>
@@ -81,8 +85,16 @@ class FastMarcher {
   void Resize(int nx, int ny, int nz);
   // Speed per cell (x fastest, nx*ny*nz values); <= 0 or NaN marks an obstacle.
   void SetSpeed(const float* speed);
-  // Runs one wave from `sources` (sources in obstacles or outside are an error).
-  FmSummary Run(const std::vector<FmSource>& sources, const FastMarchingOptions& options = {});
+  // Runs one wave from `sources` (sources in obstacles or outside are an error). With `stop`
+  // cells (PaddedIndex), the wave pauses once each of them is frozen or blocked (complete() is
+  // then false); cells not yet frozen read kUnreached until Resume().
+  FmSummary Run(const std::vector<FmSource>& sources, const FastMarchingOptions& options = {},
+                std::vector<int32_t> stop = {});
+  // Completes a paused wave (no deadline); a no-op on a complete one.
+  FmSummary Resume();
+  bool complete() const { return complete_; }
+  // Cell (PaddedIndex) frozen or blocked: its Time is final.
+  bool Settled(int32_t c) const { return Blocked(c) || TimeAt(c) != kUnreached; }
 
   int nx() const { return nx_; }
   int ny() const { return ny_; }
@@ -122,10 +134,17 @@ class FastMarcher {
   }
   void ResetForHeap();
   FmSummary RunHeap(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
+  FmSummary MarchHeap(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
   FmSummary RunUntidy(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
+  FmSummary MarchUntidyAndSummarize(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0);
   template <int kOrder, bool kPrefetch>
-  int64_t MarchUntidy(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0, double delta,
-                      size_t mask, float base, bool* timed_out);
+  int64_t MarchUntidy(const FastMarchingOptions& options, std::chrono::steady_clock::time_point t0, bool* timed_out);
+  // The stop cells all settled (checked from the first unsettled one on: settling is final).
+  template <class IsSettled>
+  bool StopReached(IsSettled settled) {
+    while (stop_next_ < stop_.size() && settled(stop_[stop_next_])) ++stop_next_;
+    return stop_next_ == stop_.size();
+  }
   void Push(int32_t cell, float key);
   void Decrease(int32_t slot, float key);
   int32_t PopMin();
@@ -139,6 +158,20 @@ class FastMarcher {
   std::vector<std::pair<int32_t, float>> seeds_;
   std::vector<std::vector<int32_t>> buckets_;
   int64_t last_bucket_ = 0;
+  // The untidy wave's state between Run and Resume: the next bucket, the bucket width, the mask
+  // of the circular window and the base time.
+  int64_t next_bucket_ = 0;
+  double delta_ = 1.0;
+  size_t mask_ = 0;
+  float base_ = 0.0f;
+  std::vector<int32_t> stop_;  // pause once these cells are settled (empty: run to the end)
+  size_t stop_next_ = 0;
+  bool complete_ = true;
+  bool heap_wave_ = false;       // the paused wave is the heap's
+  FastMarchingOptions run_options_;
+  // SetSpeed also wrote the untidy wave's start state (axis minima unreached, tent reset), so the
+  // next untidy wave skips its reset pass over the grid.
+  bool untidy_reset_done_ = false;
   HugeVector<float> tent_;       // untidy: tentative times, padded; -T or -inf once frozen, -inf if blocked
   bool times_in_tent_ = false;   // T is in tent_ (TimeAt), not in t_
   float max_speed_ = 1.0f, min_speed_ = 1.0f;

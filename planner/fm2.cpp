@@ -139,7 +139,9 @@ PlanStatus Fm2Planner::CheckPoint(const Eigen::Vector3d& p, bool is_start, std::
   return PlanStatus::kSuccess;
 }
 
-PlanSummary Fm2Planner::SetGoal(const Eigen::Vector3d& goal) {
+PlanSummary Fm2Planner::SetGoal(const Eigen::Vector3d& goal) { return RunSecondWave(goal, nullptr); }
+
+PlanSummary Fm2Planner::RunSecondWave(const Eigen::Vector3d& goal, const Eigen::Vector3d* start) {
   PlanSummary s;
   if (!map_) {
     s.status = PlanStatus::kNoMap;
@@ -148,6 +150,7 @@ PlanSummary Fm2Planner::SetGoal(const Eigen::Vector3d& goal) {
   }
   s.cells = map_->cells();
   if (has_goal_ && goal == goal_) {
+    if (!start) marcher_.Resume();  // SetGoal promises the whole field
     s = goal_summary_;
     s.arrival_ms = 0.0;
     return s;
@@ -161,7 +164,18 @@ PlanSummary Fm2Planner::SetGoal(const Eigen::Vector3d& goal) {
   const int k = static_cast<int>(std::lround(goal.z()));
   const float w = velocity_[map_->Index(i, j, k)];
   const float t = static_cast<float>((goal - Eigen::Vector3d(i, j, k)).norm() / w);
-  const FmSummary fm = marcher_.Run({{i, j, k, t}}, options_.marching);
+  // The descent's first steps read T within two cells of the start (the interpolation's corners
+  // and their neighbours): the wave pauses once those are frozen.
+  std::vector<int32_t> stop;
+  if (start) {
+    const int si = static_cast<int>(std::lround(start->x())), sj = static_cast<int>(std::lround(start->y())),
+              sk = static_cast<int>(std::lround(start->z()));
+    for (int dk = -2; dk <= 2; ++dk)
+      for (int dj = -2; dj <= 2; ++dj)
+        for (int di = -2; di <= 2; ++di)
+          if (map_->InBounds(si + di, sj + dj, sk + dk)) stop.push_back(marcher_.PaddedIndex(si + di, sj + dj, sk + dk));
+  }
+  const FmSummary fm = marcher_.Run({{i, j, k, t}}, options_.marching, std::move(stop));
   s.arrival_ms = MsSince(t0);
   if (fm.status == FmStatus::kDeadlineExceeded) {
     s.status = PlanStatus::kDeadlineExceeded;
@@ -189,7 +203,7 @@ double Fm2Planner::ArrivalInterpolated(const Eigen::Vector3d& p) const {
   for (int c = 0; c < 8; ++c) {
     const int i = i0 + (c & 1), j = j0 + ((c >> 1) & 1), k = k0 + ((c >> 2) & 1);
     if (!map_->InBounds(i, j, k)) continue;
-    const float t = marcher_.Time(i, j, k);
+    const float t = Arrival(i, j, k);
     if (t == kUnreached) continue;
     const double w = ((c & 1) ? fx : 1 - fx) * (((c >> 1) & 1) ? fy : 1 - fy) * (((c >> 2) & 1) ? fz : 1 - fz);
     sum += w * t;
@@ -199,12 +213,12 @@ double Fm2Planner::ArrivalInterpolated(const Eigen::Vector3d& p) const {
 }
 
 Eigen::Vector3d Fm2Planner::CellGradient(int i, int j, int k) const {
-  const float t = marcher_.Time(i, j, k);
+  const float t = Arrival(i, j, k);
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
   const int d[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   for (int a = 0; a < 3; ++a) {
-    const float lo = marcher_.Time(i - d[a][0], j - d[a][1], k - d[a][2]);
-    const float hi = marcher_.Time(i + d[a][0], j + d[a][1], k + d[a][2]);
+    const float lo = Arrival(i - d[a][0], j - d[a][1], k - d[a][2]);
+    const float hi = Arrival(i + d[a][0], j + d[a][1], k + d[a][2]);
     const bool has_lo = lo != kUnreached, has_hi = hi != kUnreached;
     if (has_lo && has_hi) g[a] = 0.5 * (static_cast<double>(hi) - lo);
     else if (has_hi) g[a] = static_cast<double>(hi) - t;
@@ -220,7 +234,7 @@ bool Fm2Planner::Direction(const Eigen::Vector3d& p, Eigen::Vector3d* dir) const
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (int c = 0; c < 8; ++c) {
     const int i = i0 + (c & 1), j = j0 + ((c >> 1) & 1), k = k0 + ((c >> 2) & 1);
-    if (!map_->InBounds(i, j, k) || marcher_.Time(i, j, k) == kUnreached) continue;
+    if (!map_->InBounds(i, j, k) || Arrival(i, j, k) == kUnreached) continue;
     Eigen::Vector3d g = CellGradient(i, j, k);
     const double n = g.norm();
     if (n < 1e-12) continue;
@@ -252,7 +266,7 @@ PlanResult Fm2Planner::Descend(const Eigen::Vector3d& start) {
   const auto t0 = Clock::now();
   const int si = static_cast<int>(std::lround(start.x())), sj = static_cast<int>(std::lround(start.y())),
             sk = static_cast<int>(std::lround(start.z()));
-  const float tstart = marcher_.Time(si, sj, sk);
+  const float tstart = Arrival(si, sj, sk);
   if (tstart == kUnreached) {
     s.status = PlanStatus::kUnreachable;
     s.message = "the goal " + Fmt(goal_) + " cannot be reached from the start " + Fmt(start);
@@ -280,14 +294,14 @@ PlanResult Fm2Planner::Descend(const Eigen::Vector3d& start) {
       // Discrete fallback: jump to the reached 26-neighbour cell of least arrival time.
       const int ci = static_cast<int>(std::lround(x.x())), cj = static_cast<int>(std::lround(x.y())),
                 ck = static_cast<int>(std::lround(x.z()));
-      float tbest = marcher_.Time(ci, cj, ck);
+      float tbest = Arrival(ci, cj, ck);
       Eigen::Vector3d target(ci, cj, ck);
       bool found = false;
       for (int dk = -1; dk <= 1; ++dk)
         for (int dj = -1; dj <= 1; ++dj)
           for (int di = -1; di <= 1; ++di) {
             if (!map_->InBounds(ci + di, cj + dj, ck + dk)) continue;
-            const float t = marcher_.Time(ci + di, cj + dj, ck + dk);
+            const float t = Arrival(ci + di, cj + dj, ck + dk);
             if (t < tbest) {
               tbest = t;
               target = Eigen::Vector3d(ci + di, cj + dj, ck + dk);
@@ -340,7 +354,7 @@ PlanResult Fm2Planner::Plan(const Eigen::Vector3d& start, const Eigen::Vector3d&
     r.summary.cells = map_->cells();
     return r;
   }
-  const PlanSummary g = SetGoal(goal);
+  const PlanSummary g = RunSecondWave(goal, options_.stop_at_start ? &start : nullptr);
   if (!g.ok()) {
     r.summary = g;
     return r;

@@ -11,6 +11,12 @@
 //
 // Caching: W is computed once per map (SetMap), T once per goal (the last goal is kept), so many
 // starts to one goal cost only the descent. Failures are statuses, not exceptions.
+//
+// Early stop (stop_at_start): the descent from a start only goes down T, so Plan stops the second
+// wave once the cells around the start are frozen (on the benchmark cities a third of the grid is
+// left). Any read of T beyond what is frozen (the descent's, ArrivalAt, ExportArrival, a later
+// start) first completes the wave, which then has the floats of an uninterrupted one: paths and
+// arrival times are the same either way.
 #pragma once
 
 #include <Eigen/Core>
@@ -31,6 +37,7 @@ struct Fm2Options {
   double step = 0.5;             // gradient-descent step, cells
   std::string first_wave = "edt";  // "edt" (exact, linear time) or "fmm" (marching front)
   FastMarchingOptions marching;  // order and deadline of the second wave (and of a marched first)
+  bool stop_at_start = true;     // Plan: pause the second wave once the start's cells are frozen
 
   template <class V>
   void Visit(V& v) {
@@ -38,6 +45,7 @@ struct Fm2Options {
     v.Field("min_velocity", min_velocity, "floor of the velocity map in free cells", 1e-6, 1.0);
     v.Field("step", step, "gradient-descent step (cells)", 0.01, 10.0);
     v.Choice("first_wave", first_wave, "how the clearance is computed", {"edt", "fmm"});
+    v.Field("stop_at_start", stop_at_start, "Plan pauses the second wave once the cells around the start are frozen (same path and times)");
     v.Section("marching", marching);
   }
   bool IsValid(std::string* why) const;
@@ -93,13 +101,25 @@ class Fm2Planner {
   bool has_goal() const { return has_goal_; }
   const Eigen::Vector3d& goal() const { return goal_; }
   // Arrival time of cell (i, j, k) from the current goal (kUnreached if not reached).
-  float ArrivalAt(int i, int j, int k) const { return marcher_.Time(i, j, k); }
+  float ArrivalAt(int i, int j, int k) const { return Arrival(i, j, k); }
   // Trilinearly interpolated arrival time over reached cells (kUnreached if none near).
   double ArrivalInterpolated(const Eigen::Vector3d& p) const;
-  void ExportArrival(std::vector<float>* out) const { marcher_.ExportTimes(out); }
+  void ExportArrival(std::vector<float>* out) const {
+    marcher_.Resume();
+    marcher_.ExportTimes(out);
+  }
 
  private:
   PlanStatus CheckPoint(const Eigen::Vector3d& p, bool is_start, std::string* message) const;
+  // The second wave from `goal`; with `start`, paused once the cells around it are frozen.
+  PlanSummary RunSecondWave(const Eigen::Vector3d& goal, const Eigen::Vector3d* start);
+  // T of cell (i, j, k), completing a paused wave first where the cell is not frozen yet.
+  float Arrival(int i, int j, int k) const {
+    const float t = marcher_.Time(i, j, k);
+    if (t != kUnreached || marcher_.complete() || marcher_.Settled(marcher_.PaddedIndex(i, j, k))) return t;
+    marcher_.Resume();
+    return marcher_.Time(i, j, k);
+  }
   bool Direction(const Eigen::Vector3d& p, Eigen::Vector3d* dir) const;
   Eigen::Vector3d CellGradient(int i, int j, int k) const;
 
@@ -110,7 +130,9 @@ class Fm2Planner {
   std::shared_ptr<ScalarField> clearance_store_;
   EdtWorkspace edt_work_;
   std::vector<float> velocity_;
-  FastMarcher marcher_;
+  // Mutable: reading T of a paused wave completes it (the values are fixed either way), so the
+  // const readers may advance it; a planner is used by one thread at a time.
+  mutable FastMarcher marcher_;
   bool has_goal_ = false;
   Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
   PlanSummary goal_summary_;

@@ -54,10 +54,11 @@ double MsSince(Clock::time_point t0) {
 // The hot loop, on raw arrays with the strides in registers. A cell is queued again only when a
 // smaller candidate moves it to an earlier bucket.
 template <int kOrder, bool kPrefetch>
-int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time_point t0,
-                                 double delta, size_t mask, float base, bool* timed_out) {
+int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time_point t0, bool* timed_out) {
   const int32_t sy = sx_, sz = sx_ * sy_;
-  const float inv_delta = static_cast<float>(1.0 / delta);
+  const size_t mask = mask_;
+  const float base = base_;
+  const float inv_delta = static_cast<float>(1.0 / delta_);
   const bool deadline = options.deadline_ms > 0.0;
   float* const __restrict t = t_.data();
   // tent: the tentative time of a far or band cell (+0 or more), kDone (-inf) if blocked, and once
@@ -78,7 +79,9 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
                unreached = _mm256_set1_ps(kUnreached), top = _mm256_set1_ps(1.0e9f),
                vbase = _mm256_set1_ps(base), vinv_delta = _mm256_set1_ps(inv_delta);
 #endif
-  for (int64_t current = 0; current <= last; ++current) {
+  const bool stopping = !stop_.empty();
+  int64_t current = next_bucket_;
+  for (; current <= last; ++current) {
     std::vector<int32_t>& bucket = buckets[static_cast<size_t>(current) & mask];
     {
       // A stale entry is a cell that moved to an earlier bucket and was frozen there, so most
@@ -222,11 +225,16 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
       }
     }
     bucket.clear();
+    // Between buckets the wave can pause and resume with the same floats.
+    if (stopping && StopReached([tent](int32_t c) { return std::signbit(tent[c]); })) break;
     if (deadline && (current & 63) == 0 && MsSince(t0) > options.deadline_ms) {
       *timed_out = true;
       break;
     }
   }
+  next_bucket_ = current + 1;
+  last_bucket_ = last;
+  complete_ = current > last;
   return frozen;
 }
 
@@ -241,17 +249,15 @@ FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time
   while (nb < static_cast<size_t>(window)) nb <<= 1;
   if (buckets_.size() < nb) buckets_.resize(nb);
   for (auto& b : buckets_) b.clear();
-  const size_t mask = nb - 1;
-  {
+  delta_ = delta;
+  mask_ = nb - 1;
+  if (!untidy_reset_done_) {
     // One branch-free pass: every time unreached, no axis minimum yet, and blocked cells
     // (obstacles, padding) start done.
     CellFront* front = front_.data();
     float* tent = tent_.data();
     const size_t n = tent_.size();
     for (size_t c = 0; c < n; ++c) tent[c] = front[c].inv_speed < 0.0f ? kDone : kUnreached;
-    // The first order leaves T in tent (TimeAt); the second writes t as cells freeze.
-    times_in_tent_ = options.order == 1;
-    if (!times_in_tent_) std::fill(t_.begin(), t_.end(), kUnreached);
 #if defined(__AVX2__)
     const __m128 inf4 = _mm_set1_ps(kUnreached);
     for (size_t c = 0; c < n; ++c)
@@ -260,10 +266,18 @@ FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time
     for (size_t c = 0; c < n; ++c) front[c].x = front[c].y = front[c].z = kUnreached;
 #endif
   }
+  untidy_reset_done_ = false;
+  // The first order leaves T in tent (TimeAt); the second writes t as cells freeze.
+  times_in_tent_ = options.order == 1;
+  if (!times_in_tent_) std::fill(t_.begin(), t_.end(), kUnreached);
   // Bucket numbers are relative to the least source time so that they start at 0.
   float base = kUnreached;
   for (const auto& sd : seeds_) base = std::min(base, sd.second);
+  base_ = base;
+  const size_t mask = mask_;
   last_bucket_ = 0;
+  next_bucket_ = 0;
+  heap_wave_ = false;
   for (const auto& [c, time] : seeds_) {
     if (time < tent_[c]) {
       tent_[c] = time;
@@ -272,15 +286,20 @@ FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time
       buckets_[static_cast<size_t>(b) & mask].push_back(c);
     }
   }
+  return MarchUntidyAndSummarize(options, t0);
+}
+
+FmSummary FastMarcher::MarchUntidyAndSummarize(const FastMarchingOptions& options, Clock::time_point t0) {
+  FmSummary summary;
   bool timed_out = false;
   const bool prefetch = front_.size() * (sizeof(CellFront) + 2 * sizeof(float)) > kPrefetchBytes;
   int64_t frozen;
   if (options.order == 2) {
-    frozen = prefetch ? MarchUntidy<2, true>(options, t0, delta, mask, base, &timed_out)
-                      : MarchUntidy<2, false>(options, t0, delta, mask, base, &timed_out);
+    frozen = prefetch ? MarchUntidy<2, true>(options, t0, &timed_out)
+                      : MarchUntidy<2, false>(options, t0, &timed_out);
   } else {
-    frozen = prefetch ? MarchUntidy<1, true>(options, t0, delta, mask, base, &timed_out)
-                      : MarchUntidy<1, false>(options, t0, delta, mask, base, &timed_out);
+    frozen = prefetch ? MarchUntidy<1, true>(options, t0, &timed_out)
+                      : MarchUntidy<1, false>(options, t0, &timed_out);
   }
   summary.frozen = frozen;
   summary.elapsed_ms = MsSince(t0);
@@ -291,7 +310,7 @@ FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time
     return summary;
   }
   summary.status = FmStatus::kSuccess;
-  summary.message = "success: " + std::to_string(frozen) + " cells frozen";
+  summary.message = (complete_ ? "success: " : "paused: ") + std::to_string(frozen) + " cells frozen";
   return summary;
 }
 

@@ -342,3 +342,63 @@ TEST(FastMarching, AReusedMarcherGivesTheFloatsOfAFreshOne) {
 
 }  // namespace
 }  // namespace wingman::planner
+
+namespace wingman::planner {
+namespace {
+
+// A wave paused once some cells are frozen holds final times for the frozen cells, kUnreached for
+// the others, and after Resume() the floats of an uninterrupted wave, bit for bit; the next wave
+// on the same speed map (no SetSpeed between) starts clean.
+TEST(FastMarching, APausedWaveResumesToTheFloatsOfAnUninterruptedOne) {
+  const VoxelMap map = GenerateCity(CityOptions{}, 2);
+  const ScalarField clearance = ClearanceEdt(map);
+  std::vector<float> speed(clearance.values.size());
+  for (size_t c = 0; c < speed.size(); ++c)
+    speed[c] = map.occupancy()[c] ? 0.0f : std::max(std::min(clearance.values[c], 4.0f) / 4.0f, 0.01f);
+  FmSource goal{55, 50, 6, 0.0f};
+  while (map.Occupied(goal.i, goal.j, goal.k)) --goal.i;
+  FmSource near{10, 12, 5, 0.0f};
+  while (map.Occupied(near.i, near.j, near.k)) ++near.i;
+  for (const char* q : {"untidy", "heap"}) {
+    for (int order : {1, 2}) {
+      FastMarchingOptions o;
+      o.queue = q;
+      o.order = order;
+      std::vector<float> whole, resumed;
+      ASSERT_TRUE(FastMarch(map.nx(), map.ny(), map.nz(), speed, {goal}, o, &whole).ok());
+      FastMarcher m;
+      m.Resize(map.nx(), map.ny(), map.nz());
+      m.SetSpeed(speed.data());
+      for (int pass = 0; pass < 2; ++pass) {  // the second pass reuses the marcher as it is
+        const int32_t stop = m.PaddedIndex(near.i, near.j, near.k);
+        const FmSummary s = m.Run({goal}, o, {stop});
+        ASSERT_TRUE(s.ok()) << s.message;
+        EXPECT_FALSE(m.complete()) << q << " order " << order;
+        EXPECT_TRUE(m.Settled(stop));
+        size_t frozen = 0, unreached = 0;
+        for (int k = 0; k < map.nz(); ++k)
+          for (int j = 0; j < map.ny(); ++j)
+            for (int i = 0; i < map.nx(); ++i) {
+              const float t = m.Time(i, j, k), want = whole[map.Index(i, j, k)];
+              if (t == kUnreached) {
+                ++unreached;
+              } else {
+                ++frozen;
+                ASSERT_EQ(std::memcmp(&t, &want, sizeof t), 0) << q << " order " << order;
+              }
+            }
+        EXPECT_GT(frozen, 0u);
+        EXPECT_GT(unreached, map.cells() / 10) << "the wave did not pause early";
+        ASSERT_TRUE(m.Resume().ok());
+        EXPECT_TRUE(m.complete());
+        m.ExportTimes(&resumed);
+        ASSERT_EQ(resumed.size(), whole.size());
+        EXPECT_EQ(std::memcmp(resumed.data(), whole.data(), whole.size() * sizeof(float)), 0)
+            << q << " order " << order << " pass " << pass;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace wingman::planner

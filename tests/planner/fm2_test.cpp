@@ -2,6 +2,8 @@
 // the success rate over 100 random start/goal pairs (OMPL-style), statuses, caching.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "planner/fm2.h"
 #include "planner/maps.h"
 #include "planner/path.h"
@@ -187,6 +189,39 @@ TEST(Fm2, PathFollowsTheArrivalTimeDownhill) {
   }
   // Steps are `step` long (the last may be shorter).
   for (size_t i = 1; i + 1 < r.path.size(); ++i) EXPECT_LE((r.path[i] - r.path[i - 1]).norm(), 0.5 + 1e-9);
+}
+
+}  // namespace
+}  // namespace wingman::planner
+
+namespace wingman::planner {
+namespace {
+
+// Plan pauses the second wave once the start's cells are frozen; the descent completes it where
+// it reads further. Paths and arrival times are those of whole waves, bit for bit.
+TEST(Fm2, PausedSecondWaveGivesTheSamePathsAndTimes) {
+  auto map = std::make_shared<const VoxelMap>(LoadMap("city:seed=4"));
+  Fm2Options whole_options;
+  whole_options.stop_at_start = false;
+  Fm2Planner paused, whole(whole_options);
+  ASSERT_TRUE(paused.SetMap(map).ok());
+  ASSERT_TRUE(whole.SetMap(map).ok());
+  Rng rng(11);
+  Eigen::Vector3d goal;
+  for (int n = 0; n < 12; ++n) {
+    const Eigen::Vector3d start = RandomFree(*map, *paused.clearance(), rng, 2.0);
+    // Three starts per goal: the cached, still paused wave serves the second and third.
+    if (n % 3 == 0) goal = RandomFree(*map, *paused.clearance(), rng, 2.0);
+    const PlanResult a = paused.Plan(start, goal), b = whole.Plan(start, goal);
+    ASSERT_EQ(a.summary.status, b.summary.status) << a.summary.message;
+    ASSERT_EQ(a.path.size(), b.path.size());
+    EXPECT_EQ(std::memcmp(a.path.data(), b.path.data(), a.path.size() * sizeof(a.path[0])), 0) << "plan " << n;
+    if (n % 3 != 2) continue;  // (exporting completes the wave)
+    std::vector<float> ta, tb;
+    paused.ExportArrival(&ta);
+    whole.ExportArrival(&tb);
+    EXPECT_EQ(std::memcmp(ta.data(), tb.data(), ta.size() * sizeof(float)), 0) << "plan " << n;
+  }
 }
 
 }  // namespace
