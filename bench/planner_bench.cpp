@@ -6,6 +6,9 @@
 //   wingman_bench_planner [google benchmark flags]
 //   wingman_bench_planner --export DIR   writes DIR/grid<N>_{occupancy,velocity,arrival}.npy and
 //                                        DIR/grids.json for bench/peers/skfmm_fm2.py, then exits
+//   wingman_bench_planner --accuracy     the untidy queue against the exact heap on the three grids
+//                                        (largest and mean relative error of T, path lengths), one
+//                                        JSON object
 //   wingman_bench_planner --plans G N [QUEUE]
 //                                        N full plans on grid G (0, 1, 2) and nothing else: the
 //                                        min and median of each phase (for quick A/B runs, and
@@ -16,6 +19,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -143,6 +147,25 @@ BENCHMARK_CAPTURE(BM_Fmm, heap, "heap")->DenseRange(0, 2)->Unit(benchmark::kMill
 BENCHMARK_CAPTURE(BM_Fm2, untidy, "untidy")->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Fm2, heap, "heap")->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
+// The full plan without the early stop: both waves over the whole grid, as scikit-fmm's.
+void BM_Fm2Full(benchmark::State& state) {
+  const int s = kScales[state.range(0)];
+  const Grid& g = GetGrid(s);
+  Fm2Options o = ScaledFm2(s);
+  o.stop_at_start = false;
+  Fm2Planner planner(o);
+  planner.SetMap(g.map);
+  planner.Plan(g.start, g.goal);
+  for (auto _ : state) {
+    planner.SetMap(g.map);
+    const PlanResult r = planner.Plan(g.start, g.goal);
+    if (!r.summary.ok()) state.SkipWithError(r.summary.message.c_str());
+    benchmark::DoNotOptimize(r.path.data());
+  }
+  Counters(state, g.map->cells());
+}
+BENCHMARK(BM_Fm2Full)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
 // .npy (version 1.0), C order, shape (nz, ny, nx): our storage is x fastest.
 void WriteNpy(const std::filesystem::path& path, const char* descr, const void* data, size_t bytes, const VoxelMap& m) {
   std::string header = std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (" +
@@ -183,10 +206,61 @@ int Export(const std::filesystem::path& dir) {
                      {"cells", g.map->cells()},
                      {"shape", {g.map->nz(), g.map->ny(), g.map->nx()}},
                      {"goal", {g.goal.z(), g.goal.y(), g.goal.x()}},
+                     {"start", {g.start.z(), g.start.y(), g.start.x()}},
                      {"saturation", planner.options().saturation},
                      {"min_velocity", planner.options().min_velocity}});
   }
   std::ofstream(dir / "grids.json") << grids.dump(1) << "\n";
+  return 0;
+}
+
+double PathLength(const Path& p) {
+  double l = 0.0;
+  for (size_t i = 1; i < p.size(); ++i) l += (p[i] - p[i - 1]).norm();
+  return l;
+}
+
+// The untidy queue's T and path against the heap's (the exact FMM order) on each grid: relative
+// error |T_untidy - T_heap| / T_heap over the cells both reach (T_heap > 0), and path lengths.
+int Accuracy() {
+  nlohmann::json grids = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) {
+    const int s = kScales[i];
+    const Grid& g = GetGrid(s);
+    std::vector<float> t[2];
+    double length[2] = {0.0, 0.0};
+    for (int q = 0; q < 2; ++q) {
+      Fm2Options o = ScaledFm2(s);
+      o.marching.queue = q == 0 ? "untidy" : "heap";
+      Fm2Planner planner(o);
+      planner.SetMap(g.map);
+      const PlanResult r = planner.Plan(g.start, g.goal);
+      if (!r.summary.ok()) {
+        std::cerr << "accuracy: " << r.summary.message << "\n";
+        return 1;
+      }
+      planner.ExportArrival(&t[q]);
+      length[q] = PathLength(r.path);
+    }
+    double max_rel = 0.0, sum_rel = 0.0, max_abs = 0.0;
+    int64_t n = 0;
+    for (size_t c = 0; c < t[0].size(); ++c) {
+      if (t[0][c] == kUnreached || t[1][c] == kUnreached || !(t[1][c] > 0.0f)) continue;
+      const double d = std::abs(static_cast<double>(t[0][c]) - t[1][c]);
+      max_abs = std::max(max_abs, d);
+      max_rel = std::max(max_rel, d / t[1][c]);
+      sum_rel += d / t[1][c];
+      ++n;
+    }
+    grids.push_back({{"cells", g.map->cells()},
+                     {"untidy_max_rel_error", max_rel},
+                     {"untidy_mean_rel_error", n ? sum_rel / n : 0.0},
+                     {"untidy_max_abs_error", max_abs},
+                     {"path_length_untidy", length[0]},
+                     {"path_length_heap", length[1]},
+                     {"path_length_diff", length[0] - length[1]}});
+  }
+  std::cout << nlohmann::json{{"grids", grids}}.dump() << "\n";
   return 0;
 }
 
@@ -226,6 +300,8 @@ int Plans(int grid, int n, const char* queue) {
 }  // namespace wingman::planner
 
 int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--accuracy") == 0) return wingman::planner::Accuracy();
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--export") == 0) return wingman::planner::Export(argv[i + 1]);
     if (std::strcmp(argv[i], "--plans") == 0 && i + 2 < argc)

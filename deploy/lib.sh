@@ -18,7 +18,7 @@ WINGMAN_BUILD_PACKAGES=(
 # Extra packages for the full test suite (benchmark peers, browser test, report figures, the
 # TensorBoard event file reader).
 WINGMAN_TEST_PACKAGES=(
-  python3 python3-scikit-fmm python3-numpy python3-torch python3-protobuf protobuf-compiler
+  python3 python3-scikit-fmm python3-numpy python3-scipy python3-torch python3-protobuf protobuf-compiler
   chromium nodejs gnuplot-nox prometheus openssl iproute2 clang libclang-rt-14-dev
 )
 

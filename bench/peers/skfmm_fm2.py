@@ -1,11 +1,13 @@
 #!/usr/bin/python3
-"""scikit-fmm peer of the planner benchmark (bench/suites/planner).
+"""scikit-fmm and SciPy peers of the planner benchmark (bench/suites/planner).
 
 Reads the city grids that `wingman_bench_planner --export DIR` wrote (occupancy, Wingman's velocity
 map W and arrival time T) and, on each, times scikit-fmm's FM² (skfmm.distance for the first wave,
 W = min(d, s) / s, skfmm.travel_time from the goal for the second) and its second wave alone; then
 runs skfmm.travel_time over Wingman's own W (first order, as Wingman's default) and reports the
-largest difference to Wingman's T over the cells both reach.
+largest difference to Wingman's T over the cells both reach. With SciPy installed, also times
+scipy.ndimage.distance_transform_edt over the free cells (the exact EDT, as Wingman's first wave)
+and reports the largest difference of the speed map W built from it to Wingman's.
 
   skfmm_fm2.py DIR [--repeat N]      prints one JSON object: {"grids": [...]}
 """
@@ -15,6 +17,11 @@ import time
 
 import numpy as np
 import skfmm
+
+try:
+    from scipy import ndimage
+except ImportError:  # the EDT row is then left empty
+    ndimage = None
 
 
 def best_of(fn, repeat):
@@ -70,7 +77,16 @@ def main():
         gz, gy, gx = g["goal"]
         far = both & (((zz - gz) ** 2 + (yy - gy) ** 2 + (xx - gx) ** 2) > 4)
         diff_far = np.abs(t_sk[far] - t_ours[far])
+        scipy_edt_ms = None
+        edt_max_abs_diff = None
+        if ndimage is not None:
+            free = ~occ
+            scipy_edt_ms, d_sp = best_of(lambda: ndimage.distance_transform_edt(free), reps)
+            w_sp = np.maximum(np.minimum(d_sp, sat) / sat, vmin)
+            edt_max_abs_diff = float(np.abs(w_sp[free] - w_ours[free]).max())
         out.append({
+            "scipy_edt_ms": scipy_edt_ms,
+            "scipy_w_max_abs_diff": edt_max_abs_diff,
             "cells": g["cells"],
             "skfmm_fm2_ms": fm2_ms,
             "skfmm_fmm_ms": fmm_ms,
