@@ -12,11 +12,12 @@
 // Caching: W is computed once per map (SetMap), T once per goal (the last goal is kept), so many
 // starts to one goal cost only the descent. Failures are statuses, not exceptions.
 //
-// Early stop (stop_at_start): the descent from a start only goes down T, so Plan stops the second
-// wave once the cells around the start are frozen (on the benchmark cities a third of the grid is
-// left). Any read of T beyond what is frozen (the descent's, ArrivalAt, ExportArrival, a later
-// start) first completes the wave, which then has the floats of an uninterrupted one: paths and
-// arrival times are the same either way.
+// Early stop (stop_at_start): the descent from a start only goes down T, so Plan pauses the
+// second wave once the cells around the start are frozen (the cells of larger T are left: a third
+// of two of the three benchmark cities, whose starts and goals are at opposite corners). Any read
+// of T beyond what is frozen (the descent's, ArrivalAt, ExportArrival, a later start) first
+// completes the wave, which then has the floats of an uninterrupted one: paths and arrival times
+// are the same either way.
 #pragma once
 
 #include <Eigen/Core>

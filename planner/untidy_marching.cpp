@@ -239,7 +239,6 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
 }
 
 FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time_point t0) {
-  FmSummary summary;
   // Bucket width delta = bucket_width * h / F_max; a candidate exceeds the cell just frozen by at
   // most h / F_min, so a circular window of h / (F_min delta) + 2 buckets never wraps onto itself.
   const double delta = options.bucket_width / max_speed_;
@@ -253,7 +252,8 @@ FmSummary FastMarcher::RunUntidy(const FastMarchingOptions& options, Clock::time
   mask_ = nb - 1;
   if (!untidy_reset_done_) {
     // One branch-free pass: every time unreached, no axis minimum yet, and blocked cells
-    // (obstacles, padding) start done.
+    // (obstacles, padding) start done. (SetSpeed writes the same state: the first wave after it
+    // skips this pass.)
     CellFront* front = front_.data();
     float* tent = tent_.data();
     const size_t n = tent_.size();
