@@ -35,6 +35,7 @@
 #include "app/learner_env.h"
 #include "common/run_dir.h"
 #include "transport/process.h"
+#include "transport/weights_auth.h"
 
 namespace wingman::app {
 namespace {
@@ -303,8 +304,14 @@ int RunLaunch(const LaunchArgs& args) {
   uint64_t restarts = 0;
   // Workers below the learner (launch.worker_nice). Like the learner and the dashboard, they get
   // SIGTERM should the launcher die (even by SIGKILL): nothing of a run outlives its launcher.
+  // The run key (transport/weights_auth.h): the learner signs its weights with it and the workers
+  // load only weights that verify. Drawn per launch, handed to the children in their environment
+  // only (never on a command line or in the run folder).
+  const std::string run_key =
+      std::string(transport::kRunKeyVariable) + "=" + transport::RunKeyHex(transport::NewRunKey());
   transport::SpawnOptions worker_spawn;
   worker_spawn.parent_death_signal = SIGTERM;
+  worker_spawn.env = {run_key};
   if (config.launch.worker_nice > 0) {
     worker_spawn.own_session = true;
     worker_spawn.nice = config.launch.worker_nice;
@@ -331,6 +338,7 @@ int RunLaunch(const LaunchArgs& args) {
         (dir.logs_dir() / "learner.log").string(),
         transport::SpawnOptions{.own_session = config.launch.learner_own_session,
                                 .parent_death_signal = SIGTERM,
+                                .env = {run_key},
                                 .nice = 0,
                                 .cpus = {}});
   };
@@ -458,6 +466,7 @@ int RunLaunch(const LaunchArgs& args) {
       {"lost_batches", learner_json["transport"]["lost_batches"]},
       {"rejected", learner_json["transport"]["rejected"]},
       {"foreign_run", learner_json["transport"]["foreign_run"]},
+      {"impersonation", learner_json["transport"]["impersonation"]},
       {"shm_cleaned", cleaned},
       {"run_id", run_id}};
   WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");

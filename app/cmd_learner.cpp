@@ -24,6 +24,7 @@
 #include "learner/learner_state.h"
 #include "learner/nn/checkpoint.h"
 #include "transport/learner_service.h"
+#include "transport/process.h"
 #include "transport/transport_dds.h"
 
 namespace wingman::app {
@@ -32,6 +33,9 @@ namespace {
 namespace fs = std::filesystem;
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
+// How long a stopping learner may take for its final checkpoint and evaluation once its launcher
+// is gone (a launcher waits up to 600 s for one it stops itself).
+constexpr double kStopGraceS = 120;
 
 // The learning core's objects (QLearner, ReplayBuffer) behind the learner service's Trainer.
 class DqnTrainer final : public transport::Trainer {
@@ -201,6 +205,9 @@ int RunLearner(const LearnerArgs& args) {
   JsonlWriter metrics = dir.OpenMetrics(config.run.tensorboard);
   ::signal(SIGINT, OnSignal);
   ::signal(SIGTERM, OnSignal);
+  // Stops (final checkpoint and evaluation) when the launcher is gone, and ends the process if
+  // that takes longer than kStopGraceS: nothing of a run outlives its launcher for long.
+  const transport::ParentWatch parent_watch(g_stop, kStopGraceS, /*any_stop=*/false, "learner");
   if (IsOnPolicyAlgo(config.train.algo)) {  // A3C / A2C / PPO: app/distributed_on_policy.h
     return RunOnPolicyLearnerProcess(config, dir, args.run_id, !args.resume.empty(), metrics,
                                      LogProgress, g_stop, args.linger_s);

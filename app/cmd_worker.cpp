@@ -27,6 +27,7 @@
 #include "common/run_dir.h"
 #include "learner/exploration.h"
 #include "learner/nn/network.h"
+#include "transport/process.h"
 #include "transport/transport_dds.h"
 #include "transport/worker_loop.h"
 #include "worker/scenario_file.h"
@@ -36,6 +37,8 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
+// How long a stopping worker may take (its DDS teardown waits up to 5 s for acknowledgements).
+constexpr double kStopGraceS = 15;
 
 // worker::EnvBatch as the worker loop's VectorEnv, keeping each finished episode's flown path.
 class UavVectorEnv final : public transport::VectorEnv {
@@ -159,6 +162,23 @@ void RunWorkerProgram(const std::vector<planner::Scenario>& scenarios) {
     ::close(fd);
     return;
   }
+  // SIGINT and SIGTERM are blocked from the check of g_stop to the exec: a stop asked for while
+  // planning ends the worker here, and one that arrives later stays pending across the exec
+  // (the signal mask and pending signals are kept) for the new image's handler, which unblocks
+  // them once installed (RunWorker). Without this, a SIGTERM caught while planning (the
+  // launcher's parent-death signal) set a flag that the exec then threw away, and the worker
+  // trained on, an orphan, for as long as anyone let it.
+  sigset_t stop_signals, previous;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  ::sigprocmask(SIG_BLOCK, &stop_signals, &previous);
+  if (g_stop) {
+    ::sigprocmask(SIG_SETMASK, &previous, nullptr);
+    ::close(fd);
+    spdlog::info("stopped while planning: {} is not started", program.string());
+    return;
+  }
   spdlog::info("{} training scenarios planned: the worker goes on in {}", scenarios.size(),
                program.string());
   spdlog::default_logger()->flush();
@@ -169,6 +189,7 @@ void RunWorkerProgram(const std::vector<planner::Scenario>& scenarios) {
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   ::execv(program.c_str(), argv.data());
+  ::sigprocmask(SIG_SETMASK, &previous, nullptr);
   spdlog::warn("could not run {}: {}: the worker runs in this program", program.string(),
                std::strerror(errno));
   ::close(fd);
@@ -214,8 +235,22 @@ int RunWorker(const WorkerArgs& args) {
   SetupLogging("", config.run.log_level);  // the launcher writes our output to logs/worker-I.log
   ::signal(SIGINT, OnSignal);
   ::signal(SIGTERM, OnSignal);
+  // A stop signal held back across the exec of build/wingman-worker (RunWorkerProgram) is
+  // delivered now, to the handler just installed.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  ::sigprocmask(SIG_UNBLOCK, &stop_signals, nullptr);
+  // Second line of defence: stops when the launcher is gone, and ends the process if a stop
+  // takes longer than the launcher would wait before its SIGKILL.
+  const transport::ParentWatch parent_watch(g_stop, kStopGraceS, /*any_stop=*/true, "worker");
   const auto t0 = std::chrono::steady_clock::now();
   auto train_set = TrainingScenarios(config, args);
+  if (g_stop) {
+    spdlog::info("worker {}: stopped before it started", args.id);
+    return kExitOk;
+  }
   if (IsOnPolicyAlgo(config.train.algo)) {  // A3C / A2C / PPO: app/distributed_on_policy.h
     return RunOnPolicyWorkerProcess(config, args.id, args.run_id, train_set, t0, g_stop);
   }
@@ -267,9 +302,9 @@ int RunWorker(const WorkerArgs& args) {
       transport::RunWorkerLoop(o, env, &policy, *transport, g_stop);
   spdlog::info(
       "worker {} done: {} env steps, {} episodes, {} batches, {} retries, {} failures, "
-      "{} weights loaded ({} rejected), policy version {}",
+      "{} weights loaded ({} rejected, {} refused), policy version {}",
       args.id, s.env_steps, s.episodes, s.batches_sent, s.publish_retries, s.publish_failures,
-      s.weights_loaded, s.weights_rejected, s.policy_version);
+      s.weights_loaded, s.weights_rejected, transport->refused_weights(), s.policy_version);
   return kExitOk;
 }
 

@@ -57,6 +57,7 @@ struct WeightsMessage {
   uint64_t version = 0;
   std::string architecture;
   std::vector<float> params;
+  std::vector<uint8_t> mac;  // HMAC-SHA256 of the run's learner (transport/weights_auth.h), or empty
 };
 
 struct EpisodeSummaryMessage {

@@ -2,9 +2,12 @@
 # bookkeeping, bounded queue), the in-process transport and the dummy environment. No DDS.
 add_library(wingman_transport STATIC learner_inbox.cpp inproc_transport.cpp dummy_env.cpp
             worker_loop.cpp segment_worker_loop.cpp learner_service.cpp segment_service.cpp
-            process.cpp)
+            process.cpp weights_auth.cpp)
 target_include_directories(wingman_transport PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(wingman_transport PUBLIC wingman_common wingman_learner Threads::Threads)
+# OpenSSL (already there for Fast DDS's security plugins): the weights' HMAC.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_link_libraries(wingman_transport PUBLIC wingman_common wingman_learner Threads::Threads
+                      OpenSSL::Crypto)
 
 # wingman_dds: the DDS edge, only *_dds.* files (Fast DDS, generated types, IDL <-> plain).
 file(GLOB WINGMAN_DDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_dds.cpp)

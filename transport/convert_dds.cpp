@@ -85,6 +85,7 @@ void ToIdl(const WeightsMessage& in, idl::Weights* out) {
   out->version(in.version);
   out->architecture(in.architecture);
   out->params(in.params);
+  out->mac(in.mac);
 }
 
 void FromIdl(idl::Weights&& in, WeightsMessage* out) {
@@ -92,6 +93,7 @@ void FromIdl(idl::Weights&& in, WeightsMessage* out) {
   out->version = in.version();
   out->architecture = std::move(in.architecture());
   out->params = std::move(in.params());
+  out->mac = std::move(in.mac());
 }
 
 void ToIdl(const EpisodeSummaryMessage& in, idl::EpisodeSummary* out) {

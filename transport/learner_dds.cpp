@@ -4,7 +4,9 @@
 // written by a thread of their own: the training thread only leaves a copy in a slot (the newest
 // replaces one not yet written; readers keep only the last anyway, KEEP_LAST 1), so that the
 // serialisation and the delivery to N readers run on the DDS threads' CPUs, not on the training
-// thread's.
+// thread's. Every reader and writer is in the run's DDS partition (other runs' samples are never
+// delivered), every sample is handed to the inbox with the participant that wrote it (worker
+// ids belong to writers: learner_inbox.h), and the weights carry the run key's HMAC.
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -19,6 +21,7 @@
 #include "transport/convert_dds.h"
 #include "transport/participant_dds.h"
 #include "transport/transport_dds.h"
+#include "transport/weights_auth.h"
 #include "wingmanPubSubTypes.h"
 
 namespace wingman::transport {
@@ -28,8 +31,9 @@ namespace dds = eprosima::fastdds::dds;
 class LearnerDds final : public LearnerTransport {
  public:
   LearnerDds(const TransportOptions& options, const std::string& run_id, TransitionSpec spec)
-      : inbox_(run_id, spec, options.inbox_batches, options.lost_after_s),
-        participant_(options, options.participant_profile) {
+      : key_(RunKeyFromEnvironment()),
+        inbox_(run_id, spec, options.inbox_batches, options.lost_after_s),
+        participant_(options, options.participant_profile, RunPartition(run_id)) {
     auto* transitions = participant_.MakeTopic(
         kTransitionsTopic, dds::TypeSupport(new idl::TransitionBatchPubSubType()));
     auto* segments =
@@ -103,6 +107,10 @@ class LearnerDds final : public LearnerTransport {
  private:
   bool WriteWeights(const WeightsMessage& weights) {
     ToIdl(weights, &weights_sample_);
+    if (key_) {
+      const WeightsMac mac = SignWeights(*key_, weights);
+      weights_sample_.mac().assign(mac.begin(), mac.end());
+    }
     return weights_->write(&weights_sample_);
   }
 
@@ -138,14 +146,14 @@ class LearnerDds final : public LearnerTransport {
         if (!info.valid_data) continue;
         WorkerStatusMessage m;
         FromIdl(std::move(status), &m);
-        inbox_.OnStatus(m);
+        inbox_.OnStatus(m, SourceOf(info));
       }
       while (!stopping_ &&
              episodes_->take_next_sample(&episode, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
         EpisodeSummaryMessage m;
         FromIdl(std::move(episode), &m);
-        inbox_.OnEpisode(std::move(m));
+        inbox_.OnEpisode(std::move(m), SourceOf(info));
       }
       // Bounded per pass so heartbeats are not starved by a flood of transitions. A sample is
       // taken only when the inbox has room for it: while the inbox is full the samples wait in
@@ -165,7 +173,7 @@ class LearnerDds final : public LearnerTransport {
         if (!info.valid_data) continue;
         TransitionBatch m;
         FromIdl(std::move(transition), &m);
-        inbox_.OnTransitions(std::move(m));
+        inbox_.OnTransitions(std::move(m), SourceOf(info));
       }
       for (int i = 0; i < 64 && !stopping_; ++i) {
         if (!inbox_.HasSegmentRoom()) {
@@ -177,7 +185,7 @@ class LearnerDds final : public LearnerTransport {
         if (!info.valid_data) continue;
         RolloutSegment m;
         FromIdl(std::move(segment), &m);
-        inbox_.OnSegment(std::move(m));
+        inbox_.OnSegment(std::move(m), SourceOf(info));
       }
       // Full: wait for room (woken as soon as the learner drains), at most kFullWait, then take
       // heartbeats again and try once more, without waiting for a new DDS trigger.
@@ -191,6 +199,7 @@ class LearnerDds final : public LearnerTransport {
     }
   }
 
+  const std::optional<RunKey> key_;  // signs the weights (transport/weights_auth.h)
   LearnerInbox inbox_;
   ParticipantDds participant_;
   dds::DataReader* transitions_ = nullptr;

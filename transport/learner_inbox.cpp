@@ -15,6 +15,8 @@ const char* ToString(RejectReason reason) {
       return "bad_action";
     case RejectReason::kBadWorker:
       return "bad_worker";
+    case RejectReason::kForgedSequence:
+      return "forged_sequence";
     case RejectReason::kCount:
       break;
   }
@@ -24,6 +26,11 @@ const char* ToString(RejectReason reason) {
 const char* ToString(WorkerState state) { return state == WorkerState::kAlive ? "alive" : "lost"; }
 
 namespace {
+// a + b, held at the largest value instead of wrapping.
+uint64_t SaturatingAdd(uint64_t a, uint64_t b) {
+  return a > UINT64_MAX - b ? UINT64_MAX : a + b;
+}
+
 bool AllFinite(const std::vector<float>& v) {
   for (float x : v) {
     if (!std::isfinite(x)) return false;
@@ -105,23 +112,43 @@ double LearnerInbox::Now() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
-WorkerRecord& LearnerInbox::Touch(uint32_t worker_id, uint64_t incarnation) {
+WorkerRecord* LearnerInbox::Touch(uint32_t worker_id, uint64_t incarnation,
+                                  const SourceId& source) {
   const double now = Now();
   auto [it, inserted] = workers_.try_emplace(worker_id);
   WorkerRecord& w = it->second;
   if (inserted) {
     w.worker_id = worker_id;
     w.incarnation = incarnation;
+    w.owner = source;
+    w.last_seen_s = now;
+    return &w;
+  }
+  if (source != w.owner) {
+    // Another source may take the id only from an owner that is gone, and only as a new
+    // incarnation (a restarted process); anything else speaks for a worker it is not.
+    const bool owner_gone = now - w.last_seen_s > lost_after_s_;
+    if (!owner_gone || incarnation == w.incarnation) {
+      ++w.impersonations;
+      ++stats_.impersonation;
+      return nullptr;
+    }
+    w.owner = source;
+    w.incarnation = incarnation;
+    w.next_sequence = 0;
+    w.have_sequence = false;
+    ++w.restarts;
   } else if (incarnation > w.incarnation) {  // the worker restarted: its sequence restarts
     w.incarnation = incarnation;
     w.next_sequence = 0;
+    w.have_sequence = false;
     ++w.restarts;
   }
   // The states are updated only when asked for (Workers()): a worker silent for longer than
   // lost_after_s whose next sample arrives before anyone asked was still lost for that time, and
   // is counted so. times_lost and times_back then count every silence, however short the gap
   // between two looks at the states (a restarted worker can be back within a second).
-  if (!inserted && w.state == WorkerState::kAlive && now - w.last_seen_s > lost_after_s_) {
+  if (w.state == WorkerState::kAlive && now - w.last_seen_s > lost_after_s_) {
     w.state = WorkerState::kLost;
     ++w.times_lost;
   }
@@ -130,12 +157,12 @@ WorkerRecord& LearnerInbox::Touch(uint32_t worker_id, uint64_t incarnation) {
     ++w.times_back;
   }
   w.last_seen_s = now;
-  return w;
+  return &w;
 }
 
 template <class Sample>
 bool LearnerInbox::Account(const Sample& sample, bool valid, RejectReason reason,
-                           uint64_t transitions) {
+                           uint64_t transitions, const SourceId& source) {
   std::lock_guard lock(mutex_);
   if (sample.run_id != run_id_) {
     ++stats_.foreign_run;
@@ -145,29 +172,39 @@ bool LearnerInbox::Account(const Sample& sample, bool valid, RejectReason reason
     valid = false;
     reason = RejectReason::kBadWorker;
   }
-  if (!valid) {
-    ++stats_.rejected[static_cast<size_t>(reason)];
+  auto reject = [&](WorkerRecord* w, RejectReason r) {
+    ++stats_.rejected[static_cast<size_t>(r)];
     ++stats_.rejected_total;
-    if (reason != RejectReason::kBadWorker) ++Touch(sample.worker_id, sample.incarnation).rejected;
+    if (w) ++w->rejected;
     return false;
-  }
-  WorkerRecord& w = Touch(sample.worker_id, sample.incarnation);
-  if (sample.incarnation == w.incarnation) {
-    if (sample.sequence > w.next_sequence) {
-      const uint64_t gap = sample.sequence - w.next_sequence;
-      w.lost_batches += gap;
-      stats_.lost_batches += gap;
+  };
+  if (!valid && reason == RejectReason::kBadWorker) return reject(nullptr, reason);
+  WorkerRecord* w = Touch(sample.worker_id, sample.incarnation, source);
+  if (!w) return false;  // impersonation, counted by Touch
+  if (!valid) return reject(w, reason);
+  if (sample.incarnation == w->incarnation) {
+    if (!w->have_sequence) {
+      // The first batch this learner sees of an incarnation sets the baseline: what was written
+      // before this learner listened (a restarted learner) is not known to be lost.
+      w->have_sequence = true;
+      w->next_sequence = sample.sequence;
     }
-    if (sample.sequence >= w.next_sequence) w.next_sequence = sample.sequence + 1;
+    if (sample.sequence > w->next_sequence) {
+      const uint64_t gap = sample.sequence - w->next_sequence;
+      if (gap > kMaxSequenceGap) return reject(w, RejectReason::kForgedSequence);
+      w->lost_batches = SaturatingAdd(w->lost_batches, gap);
+      stats_.lost_batches = SaturatingAdd(stats_.lost_batches, gap);
+    }
+    if (sample.sequence >= w->next_sequence) w->next_sequence = sample.sequence + 1;
   }
-  ++w.batches;
-  w.transitions += transitions;
-  w.acting_version = sample.policy_version;
-  w.policy_lag =
+  ++w->batches;
+  w->transitions = SaturatingAdd(w->transitions, transitions);
+  w->acting_version = sample.policy_version;
+  w->policy_lag =
       learner_version_ > sample.policy_version ? learner_version_ - sample.policy_version : 0;
-  if (w.policy_lag > w.max_policy_lag) w.max_policy_lag = w.policy_lag;
+  if (w->policy_lag > w->max_policy_lag) w->max_policy_lag = w->policy_lag;
   ++stats_.batches;
-  stats_.transitions += transitions;
+  stats_.transitions = SaturatingAdd(stats_.transitions, transitions);
   return true;
 }
 
@@ -198,18 +235,18 @@ bool LearnerInbox::WaitForSegmentRoom(std::chrono::milliseconds timeout) {
   return segments_.WaitForRoom(timeout);
 }
 
-void LearnerInbox::OnTransitions(TransitionBatch&& batch) {
+void LearnerInbox::OnTransitions(TransitionBatch&& batch, const SourceId& source) {
   RejectReason reason{};
   const bool valid = ValidateBatch(batch, spec_, &reason);
-  if (!Account(batch, valid, reason, batch.count)) return;
+  if (!Account(batch, valid, reason, batch.count, source)) return;
   PushWithBackPressure(queue_, std::move(batch));
 }
 
-void LearnerInbox::OnSegment(RolloutSegment&& segment) {
+void LearnerInbox::OnSegment(RolloutSegment&& segment, const SourceId& source) {
   RejectReason reason{};
   const bool valid = ValidateSegment(segment, spec_, &reason);
   const uint64_t steps = static_cast<uint64_t>(segment.steps) * segment.envs;
-  if (!Account(segment, valid, reason, steps)) return;
+  if (!Account(segment, valid, reason, steps, source)) return;
   {
     std::lock_guard lock(mutex_);
     ++stats_.segments;
@@ -217,7 +254,7 @@ void LearnerInbox::OnSegment(RolloutSegment&& segment) {
   PushWithBackPressure(segments_, std::move(segment));
 }
 
-void LearnerInbox::OnEpisode(EpisodeSummaryMessage&& episode) {
+void LearnerInbox::OnEpisode(EpisodeSummaryMessage&& episode, const SourceId& source) {
   std::lock_guard lock(mutex_);
   if (episode.run_id != run_id_) {
     ++stats_.foreign_run;
@@ -228,6 +265,12 @@ void LearnerInbox::OnEpisode(EpisodeSummaryMessage&& episode) {
     ++stats_.rejected_total;
     return;
   }
+  // An episode of a worker the source does not own is impersonation; from the owner it is a sign
+  // of life like any other sample. (No incarnation in an episode: the owner's is assumed.)
+  auto it = workers_.find(episode.worker_id);
+  if (it != workers_.end()) {
+    if (!Touch(episode.worker_id, it->second.incarnation, source)) return;
+  }
   ++stats_.episodes;
   if (episodes_.size() >= kMaxPendingEpisodes) {
     ++stats_.episodes_overflow;
@@ -236,7 +279,7 @@ void LearnerInbox::OnEpisode(EpisodeSummaryMessage&& episode) {
   episodes_.push_back(std::move(episode));
 }
 
-void LearnerInbox::OnStatus(const WorkerStatusMessage& status) {
+void LearnerInbox::OnStatus(const WorkerStatusMessage& status, const SourceId& source) {
   std::lock_guard lock(mutex_);
   if (status.run_id != run_id_) {
     ++stats_.foreign_run;
@@ -247,12 +290,13 @@ void LearnerInbox::OnStatus(const WorkerStatusMessage& status) {
     ++stats_.rejected_total;
     return;
   }
+  WorkerRecord* w = Touch(status.worker_id, status.incarnation, source);
+  if (!w) return;  // impersonation, counted by Touch
   ++stats_.statuses;
-  WorkerRecord& w = Touch(status.worker_id, status.incarnation);
-  if (status.incarnation == w.incarnation) {
-    w.pid = status.pid;
-    w.status = status;
-    w.status_s = w.last_seen_s;
+  if (status.incarnation == w->incarnation) {
+    w->pid = status.pid;
+    w->status = status;
+    w->status_s = w->last_seen_s;
   }
 }
 

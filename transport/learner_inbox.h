@@ -1,7 +1,17 @@
 // Where every sample the learner receives arrives, whatever the transport: it ignores samples of
 // other runs, rejects invalid ones (per reason), counts per-worker sequence gaps as lost batches,
-// follows each worker through its heartbeats (alive / lost / back) and its policy lag, and hands
+// follows each worker through its samples (alive / lost / back) and its policy lag, and hands
 // valid batches to the training loop through a bounded queue.
+//
+// Identity: a worker id belongs to the source (over DDS: the GUID prefix of the writing
+// participant, from SampleInfo, never from the payload) that first sent a sample with it. A sample
+// with that id from another source is counted as impersonation and touches none of the worker's
+// counters, unless the owner is gone (silent for longer than lost_after_s) and the sample carries
+// another incarnation: that is the worker restarted (a new process, a new participant), and the
+// id passes to the new source. A live worker's id is never taken over.
+// Sequence gaps are bounded: a gap above kMaxSequenceGap cannot come from a real worker (it would
+// have written that many batches) and is rejected as forged, so that no single sample can make a
+// counter jump or wrap.
 #pragma once
 
 #include <array>
@@ -25,8 +35,18 @@ struct TransitionSpec {
   uint32_t max_segment_steps = 1u << 20;  // T * E of one rollout segment
 };
 
-enum class RejectReason { kBadShape, kNonFinite, kBadAction, kBadWorker, kCount };
-const char* ToString(RejectReason reason);  // bad_shape | non_finite | bad_action | bad_worker
+enum class RejectReason { kBadShape, kNonFinite, kBadAction, kBadWorker, kForgedSequence, kCount };
+// bad_shape | non_finite | bad_action | bad_worker | forged_sequence
+const char* ToString(RejectReason reason);
+
+// Who sent a sample, as the transport knows it (DDS: the 12-byte GUID prefix of the writing
+// participant). All zero: unknown (the in-process transport), and no ownership is checked.
+using SourceId = std::array<uint8_t, 12>;
+inline constexpr SourceId kUnknownSource{};
+
+// The largest sequence gap a real worker can leave: batches written while the learner did not
+// take them (a restarted learner) stay far below it.
+inline constexpr uint64_t kMaxSequenceGap = 1u << 20;
 
 // Checks a batch against `spec`; returns true if valid, else sets *reason.
 bool ValidateBatch(const TransitionBatch& batch, const TransitionSpec& spec, RejectReason* reason);
@@ -55,6 +75,9 @@ struct WorkerRecord {
   uint64_t policy_lag = 0;      // learner version - acting version, at its last batch
   uint64_t max_policy_lag = 0;
   uint64_t next_sequence = 0;  // expected sequence of the next batch of this incarnation
+  bool have_sequence = false;  // a batch of this incarnation was seen (next_sequence is set)
+  SourceId owner{};            // the source this id belongs to
+  uint64_t impersonations = 0; // samples with this id from another source (none counted above)
   WorkerStatusMessage status;  // last heartbeat
   double status_s = 0;         // inbox clock when it arrived
 };
@@ -67,6 +90,7 @@ struct InboxStats {
   std::array<uint64_t, static_cast<size_t>(RejectReason::kCount)> rejected{};
   uint64_t rejected_total = 0;
   uint64_t lost_batches = 0;
+  uint64_t impersonation = 0;  // samples of a worker id from a source that does not own it
   uint64_t episodes = 0;
   uint64_t statuses = 0;
   uint64_t queue_waits = 0;  // the receive side found the queue full and waited (back-pressure)
@@ -80,10 +104,11 @@ class LearnerInbox {
 
   // Called by the transport's receive side. OnTransitions blocks while the queue is full
   // (back-pressure) until there is room or the inbox is closed.
-  void OnTransitions(TransitionBatch&& batch);
+  // `source`: who wrote the sample (kUnknownSource: not checked).
+  void OnTransitions(TransitionBatch&& batch, const SourceId& source = kUnknownSource);
   // The same for the on-policy learners' rollout segments (one sequence per worker incarnation:
   // a worker sends either transitions or segments).
-  void OnSegment(RolloutSegment&& segment);
+  void OnSegment(RolloutSegment&& segment, const SourceId& source = kUnknownSource);
   // For a receive side that leaves samples in the transport while the queue is full (the DDS
   // reader's history, so that DDS holds the writers back), free to handle heartbeats meanwhile:
   // whether OnTransitions / OnSegment would find room now (with one producer: will find it).
@@ -92,8 +117,8 @@ class LearnerInbox {
   // Waits up to `timeout` for room, counted as a queue wait; true when there is room.
   bool WaitForTransitionRoom(std::chrono::milliseconds timeout);
   bool WaitForSegmentRoom(std::chrono::milliseconds timeout);
-  void OnEpisode(EpisodeSummaryMessage&& episode);
-  void OnStatus(const WorkerStatusMessage& status);
+  void OnEpisode(EpisodeSummaryMessage&& episode, const SourceId& source = kUnknownSource);
+  void OnStatus(const WorkerStatusMessage& status, const SourceId& source = kUnknownSource);
   // Samples of other topics the transport saw with a foreign run id.
   void CountForeign();
 
@@ -119,10 +144,13 @@ class LearnerInbox {
   double Now() const;  // seconds since the inbox was made
 
  private:
-  WorkerRecord& Touch(uint32_t worker_id, uint64_t incarnation);  // mutex_ held
+  // The worker's record if `source` may speak for it (owner, first sender or a restart after the
+  // owner left), refreshed; nullptr (counted as impersonation) otherwise. mutex_ held.
+  WorkerRecord* Touch(uint32_t worker_id, uint64_t incarnation, const SourceId& source);
   // Run id, validity, sequence gap and lag bookkeeping of one sample; false if it is not queued.
   template <class Sample>
-  bool Account(const Sample& sample, bool valid, RejectReason reason, uint64_t transitions);
+  bool Account(const Sample& sample, bool valid, RejectReason reason, uint64_t transitions,
+               const SourceId& source);
   template <class Sample>
   void PushWithBackPressure(BoundedQueue<Sample>& queue, Sample&& sample);
   void CountQueueWait();  // takes mutex_

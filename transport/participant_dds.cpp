@@ -1,5 +1,6 @@
 #include "transport/participant_dds.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -46,7 +47,23 @@ void LoadQosProfiles(const std::string& file) {
   loaded.insert(file);
 }
 
-ParticipantDds::ParticipantDds(const TransportOptions& options, const std::string& profile) {
+std::string RunPartition(const std::string& run_id) {
+  if (run_id.empty() || run_id.find_first_of("*?[]\\") != std::string::npos) {
+    throw std::invalid_argument("DDS: run id '" + run_id +
+                                "' cannot name a partition (empty, or one of * ? [ ] \\ in it)");
+  }
+  return "wingman-run-" + run_id;
+}
+
+SourceId SourceOf(const dds::SampleInfo& info) {
+  SourceId id;
+  const auto& prefix = info.sample_identity.writer_guid().guidPrefix.value;
+  std::copy(std::begin(prefix), std::end(prefix), id.begin());
+  return id;
+}
+
+ParticipantDds::ParticipantDds(const TransportOptions& options, const std::string& profile,
+                               const std::string& partition) {
   const std::string file = ResolveQosFile(options);
   LoadQosProfiles(file);
   auto* factory = dds::DomainParticipantFactory::get_instance();
@@ -75,8 +92,12 @@ ParticipantDds::ParticipantDds(const TransportOptions& options, const std::strin
                              "' of '" + file +
                              "' (missing profile, or an element Fast DDS does not know)");
   }
-  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  dds::PublisherQos publisher_qos = dds::PUBLISHER_QOS_DEFAULT;
+  publisher_qos.partition().push_back(partition.c_str());
+  dds::SubscriberQos subscriber_qos = dds::SUBSCRIBER_QOS_DEFAULT;
+  subscriber_qos.partition().push_back(partition.c_str());
+  publisher_ = participant_->create_publisher(publisher_qos);
+  subscriber_ = participant_->create_subscriber(subscriber_qos);
   if (!publisher_ || !subscriber_) {
     participant_->delete_contained_entities();
     factory->delete_participant(participant_);

@@ -7,11 +7,13 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <string>
 
+#include "transport/learner_inbox.h"
 #include "transport/transport.h"
 
 namespace wingman::transport {
@@ -24,14 +26,28 @@ inline constexpr const char* kEpisodesTopic = "wingman/episodes";
 inline constexpr const char* kStatusTopic = "wingman/worker_status";
 inline constexpr const char* kMetricsTopic = "wingman/learner_metrics";
 
+// The DDS partition of a run: every writer and reader of a run is in it, so that DDS matches only
+// the endpoints of the same run and never delivers (or even sends) another run's samples. Throws
+// std::invalid_argument for an empty run id or one with a partition wildcard (* ? [ ] \).
+std::string RunPartition(const std::string& run_id);
+// Every partition: a passive observer of all runs on the domain (the dashboard).
+inline constexpr const char* kAllRunsPartition = "*";
+
+// Who wrote a sample: the GUID prefix of the writing participant, from the RTPS header (never
+// from the payload).
+SourceId SourceOf(const eprosima::fastdds::dds::SampleInfo& info);
+
 // Loads `file` into the participant factory once per process; throws if Fast DDS rejects it.
 void LoadQosProfiles(const std::string& file);
 
 class ParticipantDds {
  public:
   // `profile`: the participant profile to use (options.participant_profile or
-  // options.worker_participant_profile).
-  ParticipantDds(const TransportOptions& options, const std::string& profile);
+  // options.worker_participant_profile). `partition`: of its publisher and subscriber (the run's,
+  // RunPartition; the partition is the run's identity, not QoS, so it is set here and not in
+  // the XML profiles).
+  ParticipantDds(const TransportOptions& options, const std::string& profile,
+                 const std::string& partition = kAllRunsPartition);
   ~ParticipantDds();
   ParticipantDds(const ParticipantDds&) = delete;
   ParticipantDds& operator=(const ParticipantDds&) = delete;

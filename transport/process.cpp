@@ -8,12 +8,15 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+extern char** environ;
 
 namespace wingman::transport {
 
@@ -28,11 +31,33 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   const pid_t parent = ::getpid();
+  // The child's environment, made here: after fork only async-signal-safe calls are allowed.
+  std::vector<std::string> added = options.env;
+  if (options.parent_death_signal != 0) {
+    added.push_back(std::string(kParentPidVariable) + "=" + std::to_string(parent));
+  }
+  std::vector<std::string> env_text;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry(*e);
+    const std::string name = entry.substr(0, entry.find('='));
+    bool replaced = false;
+    for (const auto& a : added) replaced = replaced || a.substr(0, a.find('=')) == name;
+    if (!replaced) env_text.push_back(entry);
+  }
+  env_text.insert(env_text.end(), added.begin(), added.end());
+  std::vector<char*> envp;
+  for (auto& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed for " + argv[0]);
   if (pid == 0) {
-    // Child: default signal dispositions, a member of the parent's process group unless it asked
-    // for its own session.
+    // Child: the parent-death signal first (the parent may die any time from now on), default
+    // signal dispositions, a member of the parent's process group unless it asked for its own
+    // session.
+    if (options.parent_death_signal != 0) {
+      ::prctl(PR_SET_PDEATHSIG, options.parent_death_signal);
+      if (::getppid() != parent) std::_Exit(127);  // the parent died before prctl
+    }
     ::signal(SIGINT, SIG_DFL);
     ::signal(SIGTERM, SIG_DFL);
     if (options.own_session) ::setsid();
@@ -50,10 +75,6 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
       ::setpriority(PRIO_PROCESS, 0, options.nice);
     }
     PinCallingThread(options.cpus);  // no-op when empty; a system call, nothing allocated
-    if (options.parent_death_signal != 0) {
-      ::prctl(PR_SET_PDEATHSIG, options.parent_death_signal);
-      if (::getppid() != parent) std::_Exit(127);  // the parent died before prctl
-    }
     if (!log_file.empty()) {
       const int fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       if (fd >= 0) {
@@ -62,10 +83,52 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
         ::close(fd);
       }
     }
-    ::execv(args[0], args.data());
+    ::execve(args[0], args.data(), envp.data());
     std::_Exit(127);
   }
   return pid;
+}
+
+ParentWatch::ParentWatch(std::atomic<bool>& stop, double grace_s, bool any_stop,
+                         const char* role)
+    : stop_(stop), grace_s_(grace_s), any_stop_(any_stop), role_(role) {
+  if (const char* text = std::getenv(kParentPidVariable); text && *text) {
+    parent_ = static_cast<pid_t>(std::strtol(text, nullptr, 10));
+    if (parent_ > 0 && ::getppid() != parent_) {  // gone already (before this image started)
+      parent_gone_ = true;
+      stop_ = true;
+    }
+  }
+  thread_ = std::thread([this] { Run(); });
+}
+
+ParentWatch::~ParentWatch() {
+  done_ = true;
+  thread_.join();
+}
+
+void ParentWatch::Run() {
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point stop_seen{};
+  bool stopping = false;
+  while (!done_) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (parent_ > 0 && !parent_gone_ && ::getppid() != parent_) {
+      parent_gone_ = true;
+      stop_ = true;
+      std::fprintf(stderr, "%s: parent %d is gone: stopping\n", role_.c_str(), parent_);
+    }
+    if (!stopping && (any_stop_ ? stop_.load() : parent_gone_.load())) {
+      stopping = true;
+      stop_seen = Clock::now();
+    }
+    if (stopping && std::chrono::duration<double>(Clock::now() - stop_seen).count() > grace_s_) {
+      std::fprintf(stderr, "%s: still running %.0f s after the stop: exiting now\n",
+                   role_.c_str(), grace_s_);
+      std::fflush(stderr);
+      std::_Exit(kOrphanExitStatus);
+    }
+  }
 }
 
 CpuSplit SplitLastCpus(uint32_t k) {

@@ -5,8 +5,10 @@
 
 #include <sys/types.h>
 
+#include <atomic>
 #include <cstdint>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace wingman::transport {
@@ -21,8 +23,14 @@ struct SpawnOptions {
   // CPU is then shared between the groups first, and within each group between its threads.
   bool own_session = false;
   // prctl(PR_SET_PDEATHSIG): the signal the child gets when the parent dies (0: none), so that a
-  // child outside the parent's process group does not outlive it.
+  // child outside the parent's process group does not outlive it. The kernel sends it when the
+  // *thread* that forked exits, so SpawnProcess must be called from a thread that lives as long
+  // as the parent (the launcher's main thread). It survives the exec of a program without
+  // set-user-id or capabilities, and a child exits at once if the parent died before prctl.
+  // The child also gets WINGMAN_PARENT_PID (ParentWatch: the second line of defence).
   int parent_death_signal = 0;
+  // Environment entries (NAME=VALUE) added to, or replacing, the parent's for the child.
+  std::vector<std::string> env;
   // Nice value of the child, 0-19 (0: inherited). With own_session it is also written to
   // /proc/self/autogroup, the nice of the child's new scheduling group: where the kernel groups
   // by session, a task's own nice only weighs against the tasks of its group (sched(7)).
@@ -74,6 +82,34 @@ class IdleCpuMeter {
 // process holds, with `fastdds shm clean` (fastdds-tools); returns how many it removed, or -1 if
 // the tool is missing or failed. Segments of live processes are never touched.
 int CleanDdsSharedMemory();
+
+// The second line of defence against orphans, for a process started by SpawnProcess with a
+// parent-death signal: a thread that sets `stop` as soon as the parent named by
+// $WINGMAN_PARENT_PID is gone (the process was re-parented), whatever happened to the signal
+// (delivered to an image that an exec replaced, or lost in a race), and that ends the process
+// with std::_Exit(kOrphanExitStatus) if it is still running `grace_s` after that, or, with
+// `any_stop`, after `stop` was set by anyone (a teardown stuck in a library).
+inline constexpr const char* kParentPidVariable = "WINGMAN_PARENT_PID";
+inline constexpr int kOrphanExitStatus = 3;
+class ParentWatch {
+ public:
+  ParentWatch(std::atomic<bool>& stop, double grace_s, bool any_stop, const char* role);
+  ~ParentWatch();
+  ParentWatch(const ParentWatch&) = delete;
+  ParentWatch& operator=(const ParentWatch&) = delete;
+  bool parent_gone() const { return parent_gone_; }
+
+ private:
+  void Run();
+  std::atomic<bool>& stop_;
+  const double grace_s_;
+  const bool any_stop_;
+  const std::string role_;
+  pid_t parent_ = 0;  // 0: no parent to watch
+  std::atomic<bool> parent_gone_{false};
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
 
 // The path of the running executable (/proc/self/exe).
 std::string SelfExecutable();

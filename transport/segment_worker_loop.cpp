@@ -49,7 +49,8 @@ WorkerLoopStats RunSegmentWorkerLoop(const SegmentLoopOptions& o, SegmentActor& 
     st.env_steps_per_s = steps_per_s;
     st.samples_sent = s.segments_sent;
     st.publish_failures = s.publish_failures;
-    st.weights_rejected = s.weights_rejected + transport.foreign_weights();
+    st.weights_rejected =
+        s.weights_rejected + transport.foreign_weights() + transport.refused_weights();
     if (!transport.PublishStatus(st)) ++s.publish_failures;
   };
   auto heartbeat_due = [&] {

@@ -83,6 +83,9 @@ class WorkerTransport {
   virtual bool PollWeights(uint64_t have_version, WeightsMessage* out) = 0;
   // Weights samples ignored because they belong to another run.
   virtual uint64_t foreign_weights() const = 0;
+  // Weights samples of this run refused: not finite, or not from the run's learner
+  // (transport/weights_auth.h).
+  virtual uint64_t refused_weights() const { return 0; }
   // True when a learner is there to receive transitions (over DDS: the transitions writer has
   // matched a reader). Samples written before would be lost, so the worker loop waits for it.
   virtual bool LearnerConnected() = 0;

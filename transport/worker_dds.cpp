@@ -1,10 +1,19 @@
 // The worker's DDS role: writers for transitions, episodes and status; a reader for weights.
+// All in the run's partition. Weights are loaded only from the run's learner: with the run key,
+// those whose HMAC verifies (transport/weights_auth.h); without it, those of the first learner
+// participant heard from, until its writer is no longer matched (a restarted learner). Weights
+// with a non-finite parameter are refused either way.
+#include <spdlog/spdlog.h>
+
 #include <atomic>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastrtps/rtps/common/InstanceHandle.h>
+#include <vector>
 
 #include "transport/convert_dds.h"
 #include "transport/participant_dds.h"
 #include "transport/transport_dds.h"
+#include "transport/weights_auth.h"
 #include "wingmanPubSubTypes.h"
 
 namespace wingman::transport {
@@ -14,7 +23,9 @@ namespace dds = eprosima::fastdds::dds;
 class WorkerDds final : public WorkerTransport {
  public:
   WorkerDds(const TransportOptions& options, std::string run_id)
-      : run_id_(std::move(run_id)), participant_(options, options.worker_participant_profile) {
+      : run_id_(std::move(run_id)),
+        key_(RunKeyFromEnvironment()),
+        participant_(options, options.worker_participant_profile, RunPartition(run_id_)) {
     auto* transitions = participant_.MakeTopic(
         kTransitionsTopic, dds::TypeSupport(new idl::TransitionBatchPubSubType()));
     auto* segments =
@@ -69,13 +80,28 @@ class WorkerDds final : public WorkerTransport {
         continue;
       }
       if (sample.version() <= have_version) continue;
-      FromIdl(std::move(sample), out);
+      WeightsMessage candidate;
+      FromIdl(std::move(sample), &candidate);
+      const SourceId source = SourceOf(info);
+      WeightsVerdict verdict = CheckWeights(key_, candidate);
+      if (verdict == WeightsVerdict::kAccepted && !key_ && !FromPinnedLearner(source)) {
+        verdict = WeightsVerdict::kBadSignature;  // another participant than the run's learner
+      }
+      if (verdict != WeightsVerdict::kAccepted) {
+        if (refused_++ < 10) {
+          spdlog::warn("worker: refused weights version {} of run {}: {}", candidate.version,
+                       candidate.run_id, ToString(verdict));
+        }
+        continue;
+      }
+      *out = std::move(candidate);
       have_version = out->version;
       got = true;
     }
     return got;
   }
   uint64_t foreign_weights() const override { return foreign_; }
+  uint64_t refused_weights() const override { return refused_; }
   // The learner reads both topics; a worker of either family waits for both to match.
   bool LearnerConnected() override {
     dds::PublicationMatchedStatus status;
@@ -88,7 +114,29 @@ class WorkerDds final : public WorkerTransport {
   }
 
  private:
+  // Without a run key: true if `source` is the learner participant this worker follows, pinning
+  // the first one heard from, and the next one once the pinned learner's writer is unmatched.
+  bool FromPinnedLearner(const SourceId& source) {
+    if (pinned_ && *pinned_ == source) return true;
+    if (pinned_) {
+      std::vector<dds::InstanceHandle_t> writers;
+      weights_->get_matched_publications(writers);
+      for (const auto& h : writers) {
+        SourceId prefix;
+        const eprosima::fastrtps::rtps::octet* guid = h.value;  // GUID: 12-byte prefix, entity
+        std::copy(guid, guid + prefix.size(), prefix.begin());
+        if (prefix == *pinned_) return false;  // the run's learner is still there
+      }
+      spdlog::info("worker: the learner that sent the weights is gone; following the next one");
+    }
+    pinned_ = source;
+    return true;
+  }
+
   const std::string run_id_;
+  const std::optional<RunKey> key_;
+  std::optional<SourceId> pinned_;
+  uint64_t refused_ = 0;
   ParticipantDds participant_;
   dds::DataWriter* transitions_ = nullptr;
   dds::DataWriter* segments_ = nullptr;

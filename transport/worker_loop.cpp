@@ -120,7 +120,8 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
     st.env_steps_per_s = steps_per_s;
     st.samples_sent = s.batches_sent;
     st.publish_failures = s.publish_failures;
-    st.weights_rejected = s.weights_rejected + transport.foreign_weights();
+    st.weights_rejected =
+        s.weights_rejected + transport.foreign_weights() + transport.refused_weights();
     if (!transport.PublishStatus(st)) ++s.publish_failures;
   };
 

@@ -8,8 +8,8 @@ wingman_add_test(reliability_unit_tests
 
 if(TARGET wingman_dds AND TARGET wingman)
   # A hostile participant: the workers' own DDS writer publishing bad samples and a flood.
-  add_executable(wingman_rogue rogue_publisher.cpp)
-  target_link_libraries(wingman_rogue PRIVATE wingman_dds)
+  add_executable(wingman_rogue rogue_dds.cpp)
+  target_link_libraries(wingman_rogue PRIVATE wingman_dds nlohmann_json::nlohmann_json)
   set_target_properties(wingman_rogue PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
   wingman_add_test(reliability_fault_tests

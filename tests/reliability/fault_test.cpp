@@ -10,14 +10,17 @@
 //     (DDQN and PPO);
 //   - a secured run (--secure) trains;
 //   - the launcher SIGKILLed: its learner, workers and dashboard stop too;
-//   - a rogue participant on the run's domain publishes bad samples of every kind and a flood:
-//     each is rejected and counted per reason, the weights stay finite, the memory stays bounded
-//     under the flood and goes back after the 4 MB samples.
+//   - the launcher SIGKILLed while its workers still plan: they stop too;
+//   - a rogue participant on the run's domain runs every attack (bad samples of every kind,
+//     impersonated workers, poisoned weights, a flood of another run): each is refused and
+//     counted, the real workers' counters stay right, no worker loads a poisoned weight, the
+//     memory stays bounded; under --secure DDS-Security refuses the rogue itself.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -419,15 +422,111 @@ TEST(Faults, NothingOutlivesAKilledLauncher) {
   fs::remove_all(dir);
 }
 
-// A rogue participant on the run's domain (tests/reliability/rogue_publisher.cpp: the workers' own
-// DDS writer): first a flood of kFlood well-formed samples of another run (the learner's memory
-// is measured around it), then kCount samples of every bad kind (5 of them 4 MB each). (Was
-// disabled on 2026-12-13: the rogue aborted with status 134 before its samples went out, an
-// uncaught nlohmann type_error in its own bookkeeping, not in the learner.)
-TEST(Faults, RogueSamplesAreRejectedPerReasonAndWeightsStayFinite) {
+// The launcher SIGKILLed while its workers (nice 5) are still planning their scenarios: each gets
+// its SIGTERM while planning, and must not lose it in the exec of build/wingman-worker
+// (app/cmd_worker.cpp RunWorkerProgram); should it, its ParentWatch stops it anyway.
+TEST(Faults, NothingOutlivesALauncherKilledWhileItsWorkersPlan) {
+  const fs::path dir = TempDir("orphans-planning");
+  const std::string config = WriteConfig(
+      dir, 192,
+      "train: {algo: ddqn, budget: 1000000000, learning_starts: 2000}\n"
+      "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
+      "max_seconds: 0, worker_nice: 5}\n");
+  const pid_t launch = transport::SpawnProcess({WINGMAN_BINARY, "launch", "--config", config},
+                                               (dir / "launch.out").string());
+  const transport::testing::KillOnExit stop_launch(launch);
+  std::vector<pid_t> run_processes;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const auto learner = Children(launch, "learner"), workers = Children(launch, "worker");
+        if (learner.size() != 1 || workers.size() != 2) return false;
+        run_processes = learner;
+        run_processes.insert(run_processes.end(), workers.begin(), workers.end());
+        return true;
+      },
+      60s));
+  ASSERT_EQ(::kill(launch, SIGKILL), 0);
+  EXPECT_EQ(WaitExit(launch), 128 + SIGKILL);
+  for (pid_t pid : run_processes) {
+    EXPECT_TRUE(WaitFor([&] { return Gone(pid); }, 60s)) << "process " << pid << " outlived it";
+  }
+  fs::remove_all(dir);
+}
+
+// What wingman_rogue (tests/reliability/rogue_dds.cpp) said and how it ended.
+struct RogueRun {
+  int status = -1;
+  json out;  // its JSON line
+};
+RogueRun RunRogue(const fs::path& dir, uint32_t domain, const std::string& run_id,
+                  const std::string& obs_dim, const std::string& actions,
+                  const std::vector<std::string>& extra, const std::string& name) {
+  std::vector<std::string> argv = {WINGMAN_ROGUE, "--domain", std::to_string(domain), "--run-id",
+                                   run_id, "--obs-dim", obs_dim, "--actions", actions};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  const pid_t pid = transport::SpawnProcess(argv, (dir / name).string());
+  RogueRun r;
+  r.status = WaitExit(pid);
+  std::ifstream in(dir / name);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '{') r.out = json::parse(line, nullptr, false);
+  }
+  std::printf("%s: status %d, %s\n", name.c_str(), r.status, r.out.dump().c_str());
+  return r;
+}
+
+// The worker's last words (app/cmd_worker.cpp): "... {loaded} weights loaded ({rejected}
+// rejected, {refused} refused), policy version {v}".
+struct WorkerEnd {
+  uint64_t loaded = 0, refused = 0, version = 0;
+  bool found = false;
+};
+WorkerEnd ReadWorkerEnd(const fs::path& log_file) {
+  std::ifstream log(log_file);
+  const std::string text{std::istreambuf_iterator<char>(log), {}};
+  std::smatch m;
+  WorkerEnd e;
+  const std::regex re("(\\d+) weights loaded \\((\\d+) rejected, (\\d+) refused\\), policy version (\\d+)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator();
+       ++it) {
+    e.loaded = std::stoull((*it)[1].str());
+    e.refused = std::stoull((*it)[3].str());
+    e.version = std::stoull((*it)[4].str());
+    e.found = true;
+  }
+  return e;
+}
+
+// The network's input size and action count, from the learner's log.
+bool NetworkShape(const fs::path& run, std::string* obs_dim, std::string* actions) {
+  std::ifstream log(run / "logs" / "learner.log");
+  const std::string text{std::istreambuf_iterator<char>(log), {}};
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex("mlp-v1 in=(\\d+) .* actions=(\\d+)"))) return false;
+  *obs_dim = m[1].str();
+  *actions = m[2].str();
+  return true;
+}
+
+// A rogue participant on the run's domain, in the run's partition, with the run's topics and QoS
+// (tests/reliability/rogue_dds.cpp), against a DDQN run on one host without DDS-Security:
+//   - a flood of kFlood samples of another run (in that run's partition, as a second run on the
+//     domain would write them): DDS never delivers them to this run's learner, which neither
+//     counts nor holds them (memory measured around the flood);
+//   - kCount samples of every bad kind, under worker id 900: each rejected under its reason;
+//   - kCount forged samples of every kind under each real worker's id (forged restarts, a forged
+//     sequence of 10^12, incarnation 2^64 - 1, episodes): all counted impersonation, and the
+//     real workers' counters, pids, restarts and liveness untouched;
+//   - kCount weights of each poisoned kind (NaN with the real mac, a version from the future
+//     unsigned, a forged mac): no worker loads one, they follow the learner's versions;
+//   - training goes on (updates after the attacks), the final network is finite.
+// The throughput cost of the flood is measured by bench/rogue-flood, not asserted here.
+TEST(Faults, EveryRogueAttackIsRefusedAndTrainingGoesOn) {
+  constexpr uint32_t kDomain = 185;
   const fs::path dir = TempDir("rogue");
   const std::string config = WriteConfig(
-      dir, 185,
+      dir, kDomain,
       "train: {algo: ddqn, budget: 1000000000, learning_starts: 2000}\n"
       "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
       "max_seconds: 0}\n");
@@ -435,79 +534,151 @@ TEST(Faults, RogueSamplesAreRejectedPerReasonAndWeightsStayFinite) {
   const pid_t launch = transport::SpawnProcess({WINGMAN_BINARY, "launch", "--config", config},
                                                (dir / "launch.out").string());
   const transport::testing::KillOnExit stop_launch(launch);
-  ASSERT_TRUE(WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > 1000; }, 120s));
-  std::string run_id;
+  ASSERT_TRUE(WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > 1000; }, 180s));
+  std::string run_id, obs_dim, actions;
   std::getline(std::ifstream(run / "run_id"), run_id);
-  std::ifstream log(run / "logs" / "learner.log");
-  const std::string text{std::istreambuf_iterator<char>(log), {}};
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(text, m, std::regex("mlp-v1 in=(\\d+) .* actions=(\\d+)")));
-  const int obs_dim = std::stoi(m[1].str());
+  ASSERT_TRUE(NetworkShape(run, &obs_dim, &actions));
   const pid_t learner = Children(launch, "learner").at(0);
-  constexpr int kCount = 50, kFlood = 20000, kHuge = 5;
-  auto rogue = [&](int count, int flood, const std::string& out) {
-    const pid_t pid = transport::SpawnProcess(
-        {WINGMAN_ROGUE, "--domain", "185", "--run-id", run_id, "--obs-dim", m[1].str(), "--actions",
-         m[2].str(), "--count", std::to_string(count), "--flood", std::to_string(flood)},
-        (dir / out).string());
-    const int status = WaitExit(pid);
-    std::ifstream in(dir / out);
-    const std::string said{std::istreambuf_iterator<char>(in), {}};
-    std::printf("%s: %s", out.c_str(), said.c_str());  // what it sent, per kind, and how long
-    EXPECT_EQ(status, 0) << said;
-    std::this_thread::sleep_for(2s);
-  };
+  std::vector<pid_t> worker_pids = Children(launch, "worker");
+  ASSERT_EQ(worker_pids.size(), 2u);
+  constexpr int kCount = 20, kFlood = 20000, kHuge = 5;
   std::this_thread::sleep_for(3s);  // replay and buffers settle
   const double rss_before = RssMb(learner);
-  rogue(0, kFlood, "rogue-flood.out");
+  const RogueRun flood = RunRogue(dir, kDomain, run_id, obs_dim, actions,
+                                  {"--attacks", "flood", "--flood", std::to_string(kFlood)},
+                                  "rogue-flood.out");
+  EXPECT_EQ(flood.status, 0);
+  EXPECT_EQ(flood.out["sent"].value("flood_foreign_run", 0), kFlood);
   const double rss_flood = RssMb(learner);
-  rogue(kCount, 0, "rogue-bad.out");
+  const RogueRun attack = RunRogue(
+      dir, kDomain, run_id, obs_dim, actions,
+      {"--attacks", "bad,impersonate,weights", "--count", std::to_string(kCount), "--huge",
+       std::to_string(kHuge)},
+      "rogue-attacks.out");
+  EXPECT_EQ(attack.status, 0);
+  EXPECT_TRUE(attack.out.value("weights_seen", false));
+  ASSERT_EQ(attack.out["workers"].size(), 2u) << "the rogue heard both workers";
   const double rss_bad = RssMb(learner);
+  const uint64_t updates_after_attack = LastUpdates(run / "metrics.jsonl");
+  ASSERT_TRUE(WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > updates_after_attack + 500; },
+                      180s))
+      << "training did not go on after the attacks";
+  const json last = Records(run / "metrics.jsonl", "learner").back();
   ::kill(launch, SIGINT);
   EXPECT_EQ(WaitExit(launch), 0) << "see " << dir / "launch.out";
   const json l = ReadJson(run / "learner.json");
   const json& t = l["transport"];
   std::printf(
       "learner RSS %.1f MB before the rogue, %.1f MB after the flood, %.1f MB after the "
-      "bad samples; %s\n",
+      "attacks; %s\n",
       rss_before, rss_flood, rss_bad, t.dump().c_str());
-  // Every bad sample is refused and counted under its reason, none twice, none elsewhere.
+  // Every bad sample is refused and counted under its reason, none twice, none elsewhere; the
+  // flood of the other run is not among them: DDS did not deliver it.
   EXPECT_EQ(t["rejected"]["non_finite"], 2 * kCount);         // NaN obs, inf reward
   EXPECT_EQ(t["rejected"]["bad_shape"], 2 * kCount + kHuge);  // wrong obs_dim, short, 4 MB
   EXPECT_EQ(t["rejected"]["bad_action"], 2 * kCount);         // a = A, a = -1
   EXPECT_EQ(t["rejected"]["bad_worker"], kCount);             // worker id 2^30
-  EXPECT_EQ(t["rejected_total"], 7 * kCount + kHuge);
-  EXPECT_EQ(t["foreign_run"].get<int>(), kFlood + kCount);  // the flood, the forged run id
-  // The rogue's worker id (900) is listed with what it sent under that id (all but bad_worker).
+  EXPECT_EQ(t["rejected"]["forged_sequence"], kCount);        // gaps of 10^12
+  EXPECT_EQ(t["rejected_total"], 8 * kCount + kHuge);
+  EXPECT_EQ(t["foreign_run"].get<int>(), kCount);  // the forged run id in this run's partition
+  // Per real worker: 2 kCount forged heartbeats, 2 kCount forged batches, kCount episodes.
+  EXPECT_EQ(t["impersonation"].get<int>(), 2 * 5 * kCount);
   int rogue_rejected = -1;
+  std::sort(worker_pids.begin(), worker_pids.end());
   for (const json& w : t["workers"]) {
-    if (w["id"] == 900) rogue_rejected = w["rejected"].get<int>();
+    if (w["id"] == 900) {
+      rogue_rejected = w["rejected"].get<int>();
+      continue;
+    }
+    SCOPED_TRACE("worker " + w["id"].dump());
+    EXPECT_EQ(w["impersonations"], 5 * kCount);
+    EXPECT_EQ(w["restarts"], 0);
+    EXPECT_EQ(w["lost_batches"], 0);
+    EXPECT_EQ(w["rejected"], 0);
+    EXPECT_LT(w["env_steps"].get<uint64_t>(), 1000000000000ull);
+    EXPECT_TRUE(std::binary_search(worker_pids.begin(), worker_pids.end(), w["pid"].get<pid_t>()))
+        << w.dump();
   }
-  EXPECT_EQ(rogue_rejected, 6 * kCount + kHuge) << t["workers"].dump();
-  // Bounded memory under the flood, from the QoS of deploy/qos/wingman.xml: the learner's
-  // transitions reader keeps at most 1024 samples (one of 64 transitions is 64 (2 obs_dim + 3)
-  // 4 bytes, 7.8 KB here: 8 MB), the rogue's shared-memory segment (1 MB; 16 MB when this bound
-  // was set) is mapped into the learner while the rogue lives, and the replay buffer (5.6 MB) may
-  // still be filling: 30 MB, 40 MB with margin. A learner that kept the flood would grow by
-  // 156 MB.
-  const double flood_mb = kFlood * 64.0 * (2 * obs_dim + 3) * 4 / 1e6;
+  EXPECT_EQ(rogue_rejected, 7 * kCount + kHuge) << t["workers"].dump();
+  // Both real workers alive in the last record before the stop, whatever the rogue said.
+  int alive = 0;
+  for (const json& w : last["inbox"]["workers"]) {
+    if (w["id"] != 900) alive += w["state"] == "alive";
+  }
+  EXPECT_EQ(alive, 2) << last["inbox"].dump();
+  // No worker ever loaded a poisoned weight: both follow the learner's own versions (the rogue's
+  // start at 10^9) and refused what the rogue sent them.
+  for (int i = 0; i < 2; ++i) {
+    SCOPED_TRACE("worker " + std::to_string(i));
+    const WorkerEnd e = ReadWorkerEnd(run / "logs" / ("worker-" + std::to_string(i) + ".log"));
+    ASSERT_TRUE(e.found);
+    EXPECT_GT(e.loaded, 1u);
+    EXPECT_GT(e.version, 1u);
+    EXPECT_LT(e.version, 1000000000u);
+    EXPECT_GE(e.refused, 1u);
+  }
+  // Bounded memory under the flood: none of it reaches the learner (its readers are in another
+  // partition); the rogue's shared-memory segment (1 MB) and the replay buffer still filling
+  // (5.6 MB) remain: 40 MB with margin. A learner that kept the flood would grow by 156 MB.
+  const double flood_mb = kFlood * 64.0 * (2 * std::stoi(obs_dim) + 3) * 4 / 1e6;
   std::printf("RSS growth over the flood %.1f MB (bound 40 MB; the flood itself is %.0f MB)\n",
               rss_flood - rss_before, flood_mb);
   EXPECT_GT(flood_mb, 3 * 40.0);
   EXPECT_LT(rss_flood - rss_before, 40.0);
   // The 4 MB samples are refused and their memory goes back: the transitions reader frees each
   // payload once taken (DYNAMIC history memory in deploy/qos/wingman.xml) and the learner maps
-  // buffers of 256 KB or more one by one (mallopt). Before, with DYNAMIC_REUSABLE payloads and
-  // glibc's rising mmap threshold, the learner kept +112 to +525 MB after these 5 samples. A
-  // learner that kept one copy of each would grow by kHuge * 4 MB.
+  // buffers of 256 KB or more one by one (mallopt). A learner that kept one copy of each would
+  // grow by kHuge * 4 MB.
   const double huge_mb = kHuge * 4.0 * (1 << 20) / 1e6;
-  std::printf("RSS growth over the bad samples %.1f MB (bound %.0f MB)\n", rss_bad - rss_flood,
+  std::printf("RSS growth over the attacks %.1f MB (bound %.0f MB)\n", rss_bad - rss_flood,
               huge_mb);
   EXPECT_LT(rss_bad - rss_flood, huge_mb);
   const learner::nn::Checkpoint net =
       learner::nn::ReadCheckpoint(run / "checkpoints" / "final.wnet");
   for (float w : net.params) ASSERT_TRUE(std::isfinite(w));
   EXPECT_EQ(l["final_eval"]["episodes"], 30);
+  fs::remove_all(dir);
+}
+
+// The same rogue against a --secure run: without an identity of the run's CA it is not
+// authenticated, so DDS-Security matches none of its endpoints. It finds nothing to write to
+// (exit 3), and the learner and the workers see none of its samples: nothing rejected, nothing
+// foreign, no impersonation, no weights refused.
+TEST(Faults, UnderSecureEveryRogueSampleIsRefusedByDdsSecurity) {
+  constexpr uint32_t kDomain = 191;
+  const fs::path dir = TempDir("rogue-secure");
+  const std::string config = WriteConfig(
+      dir, kDomain,
+      "train: {algo: ddqn, budget: 1000000000, learning_starts: 2000}\n"
+      "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
+      "max_seconds: 0}\n");
+  const fs::path run = dir / "run";
+  const pid_t launch = transport::SpawnProcess(
+      {WINGMAN_BINARY, "launch", "--config", config, "--secure"}, (dir / "launch.out").string());
+  const transport::testing::KillOnExit stop_launch(launch);
+  ASSERT_TRUE(WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > 1000; }, 180s));
+  std::string run_id, obs_dim, actions;
+  std::getline(std::ifstream(run / "run_id"), run_id);
+  ASSERT_TRUE(NetworkShape(run, &obs_dim, &actions));
+  const RogueRun attack = RunRogue(
+      dir, kDomain, run_id, obs_dim, actions,
+      {"--count", "20", "--flood", "2000", "--wait-s", "15"}, "rogue-secure.out");
+  EXPECT_EQ(attack.status, 3) << "the rogue found an endpoint of a secured run to write to";
+  EXPECT_FALSE(attack.out.value("matched", true));
+  ::kill(launch, SIGINT);
+  EXPECT_EQ(WaitExit(launch), 0) << "see " << dir / "launch.out";
+  const json t = ReadJson(run / "learner.json")["transport"];
+  std::printf("%s\n", t.dump().c_str());
+  EXPECT_EQ(t["rejected_total"], 0);
+  EXPECT_EQ(t["foreign_run"], 0);
+  EXPECT_EQ(t["impersonation"], 0);
+  EXPECT_EQ(t["lost_batches"], 0);
+  for (int i = 0; i < 2; ++i) {
+    const WorkerEnd e = ReadWorkerEnd(run / "logs" / ("worker-" + std::to_string(i) + ".log"));
+    ASSERT_TRUE(e.found) << i;
+    EXPECT_EQ(e.refused, 0u) << i;
+    EXPECT_GT(e.loaded, 0u) << i;
+  }
   fs::remove_all(dir);
 }
 

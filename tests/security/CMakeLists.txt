@@ -21,16 +21,16 @@ set_target_properties(wingman_dds_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CM
 # Many hosts on one machine: network namespaces + veth pairs (needs root; exit 77 = skipped).
 set(WINGMAN_NETNS_TEST ${PROJECT_SOURCE_DIR}/deploy/multihost/netns-test)
 add_test(NAME multihost_netns_discovery_server
-  COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery server --domain 61
-          --probe $<TARGET_FILE:wingman_dds_probe>)
+  COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery server --unsecured-trusted-network
+          --domain 61 --probe $<TARGET_FILE:wingman_dds_probe>)
 add_test(NAME multihost_netns_secure_peers
   COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery peers --secure --domain 62
           --probe $<TARGET_FILE:wingman_dds_probe>)
 # The same with the real `wingman learner` and `wingman worker` processes, and training across
 # the namespaces.
 add_test(NAME multihost_netns_wingman_training
-  COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery peers --domain 63 --processes wingman
-          --wingman $<TARGET_FILE:wingman>)
+  COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery peers --unsecured-trusted-network
+          --domain 63 --processes wingman --wingman $<TARGET_FILE:wingman>)
 add_test(NAME multihost_netns_wingman_training_secure
   COMMAND ${WINGMAN_NETNS_TEST} --workers 2 --discovery peers --secure --domain 65
           --processes wingman --wingman $<TARGET_FILE:wingman>)

@@ -56,6 +56,7 @@ struct ParticipantOptions {
   std::string discovery_server_prefix = "44.53.00.5f.45.50.52.4f.53.49.4d.41";
   double lease_s = 0;              // participant lease duration (0: Fast DDS default, 20 s)
   std::string profile;             // start from this participant profile of the loaded XML files
+  std::string partition;           // of its publishers and subscribers (empty: the default one)
 };
 
 // Polls `done` every 10 ms until it holds or `timeout_s` passes; returns the last value.
@@ -70,7 +71,7 @@ inline bool WaitFor(const std::function<bool()>& done, double timeout_s) {
 
 class Participant : public fdds::DomainParticipantListener {
  public:
-  explicit Participant(const ParticipantOptions& o) {
+  explicit Participant(const ParticipantOptions& o) : partition_(o.partition) {
     fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     if (!o.profile.empty() &&
@@ -113,6 +114,7 @@ class Participant : public fdds::DomainParticipantListener {
   Participant& operator=(const Participant&) = delete;
 
   fdds::DomainParticipant* get() const { return participant_; }
+  const std::string& partition() const { return partition_; }
 
   // The topic `name` of type T (T is the generated PubSubType); created once.
   template <class PubSubT>
@@ -142,6 +144,7 @@ class Participant : public fdds::DomainParticipantListener {
   }
 
  private:
+  const std::string partition_;
   static void AddDiscoveryServer(fdds::DomainParticipantQos& qos, const std::string& address,
                                  const std::string& prefix) {
     const auto colon = address.find(':');
@@ -194,7 +197,9 @@ class Writer : public fdds::DataWriterListener {
   // nullptr when Fast DDS refuses the writer (e.g. the permissions deny publishing the topic).
   static std::unique_ptr<Writer> TryCreate(Participant& p, const std::string& topic, int depth = 64) {
     std::unique_ptr<Writer> w(new Writer(p));
-    w->publisher_ = p.get()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    fdds::PublisherQos pub_qos = fdds::PUBLISHER_QOS_DEFAULT;
+    if (!p.partition().empty()) pub_qos.partition().push_back(p.partition().c_str());
+    w->publisher_ = p.get()->create_publisher(pub_qos);
     if (w->publisher_ == nullptr) return nullptr;
     w->writer_ = w->publisher_->create_datawriter(p.topic<PubSubT>(topic), WriterQos(depth), w.get());
     if (w->writer_ == nullptr) return nullptr;
@@ -237,7 +242,9 @@ class Reader : public fdds::DataReaderListener {
                                                   const fdds::DataReaderQos& qos,
                                                   Callback on_sample = {}) {
     std::unique_ptr<Reader> r(new Reader(p, std::move(on_sample)));
-    r->subscriber_ = p.get()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    fdds::SubscriberQos sub_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+    if (!p.partition().empty()) sub_qos.partition().push_back(p.partition().c_str());
+    r->subscriber_ = p.get()->create_subscriber(sub_qos);
     if (r->subscriber_ == nullptr) return nullptr;
     r->reader_ = r->subscriber_->create_datareader(p.topic<PubSubT>(topic), qos, r.get());
     if (r->reader_ == nullptr) return nullptr;

@@ -96,6 +96,8 @@ TEST_F(TransportSecurity, SecuredLearnerTransportAcceptsOnlyAuthenticatedWorkers
 
   ParticipantOptions worker_o, intruder_o;
   worker_o.domain_id = intruder_o.domain_id = kDomain;
+  // Both in the run's partition: what keeps the intruder out is DDS-Security, not the partition.
+  worker_o.partition = intruder_o.partition = transport::RunPartition(kRunId);
   worker_o.credentials = (dir_ / "credentials").string();
   worker_o.role = "worker";
   Participant worker(worker_o);

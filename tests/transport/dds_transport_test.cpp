@@ -167,20 +167,68 @@ TEST(DdsTransport, LearnerRejectsAndCountsBadAndForeignSamples) {
   auto dims = MakeBatch("run-a", 1, 1, 4, 7);
   auto action = MakeBatch("run-a", 1, 2);
   action.actions[0] = 9;
-  auto foreign = MakeBatch("run-b", 1, 3);
+  auto foreign = MakeBatch("run-b", 1, 3);  // another run id in this run's partition
   auto good = MakeBatch("run-a", 1, 4);
-  for (const auto* b : {&nan, &dims, &action, &foreign, &good})
+  auto next = MakeBatch("run-a", 1, 6);
+  for (const auto* b : {&nan, &dims, &action, &foreign, &good, &next})
     ASSERT_TRUE(rogue->PublishTransitions(*b));
   ASSERT_TRUE(WaitFor([&] {
     const auto s = learner->inbox().Stats();
-    return s.rejected_total == 3 && s.foreign_run == 1 && s.batches == 1;
+    return s.rejected_total == 3 && s.foreign_run == 1 && s.batches == 2;
   }));
   const auto s = learner->inbox().Stats();
   EXPECT_EQ(s.rejected[static_cast<size_t>(RejectReason::kNonFinite)], 1u);
   EXPECT_EQ(s.rejected[static_cast<size_t>(RejectReason::kBadShape)], 1u);
   EXPECT_EQ(s.rejected[static_cast<size_t>(RejectReason::kBadAction)], 1u);
-  // The good batch has sequence 4 and the rejected ones did not advance the sequence: 4 lost.
-  EXPECT_EQ(s.lost_batches, 4u);
+  // The first good batch (sequence 4) sets the baseline, the next (6) leaves one lost.
+  EXPECT_EQ(s.lost_batches, 1u);
+}
+
+// Another run on the same domain: its workers' writers are in its own DDS partition, so they
+// never match this run's learner, and nothing of theirs is delivered, counted or held.
+TEST(DdsTransport, AnotherRunsWorkersNeverMatchThisRunsLearner) {
+  const TransportOptions t = Options(169);
+  auto learner = MakeDdsLearnerTransport(t, "run-a", TransitionSpec{3, 2, 64});
+  auto mine = MakeDdsWorkerTransport(t, "run-a");
+  auto other = MakeDdsWorkerTransport(t, "run-b");
+  ASSERT_TRUE(WaitFor([&] { return mine->LearnerConnected(); }));
+  for (uint64_t s = 0; s < 50; ++s) other->PublishTransitions(MakeBatch("run-b", 1, s));
+  ASSERT_TRUE(mine->PublishTransitions(MakeBatch("run-a", 1, 0)));
+  ASSERT_TRUE(WaitFor([&] { return learner->inbox().Stats().batches == 1; }));
+  EXPECT_FALSE(other->LearnerConnected());
+  EXPECT_EQ(learner->inbox().Stats().foreign_run, 0u);
+}
+
+// A worker id belongs to the participant that first used it: a second participant writing
+// under it is counted as impersonation, and the owner's counters do not move.
+TEST(DdsTransport, ASecondParticipantCannotSpeakForAWorker) {
+  const TransportOptions t = Options(168);
+  auto learner = MakeDdsLearnerTransport(t, "run-i", TransitionSpec{3, 2, 64});
+  auto real = MakeDdsWorkerTransport(t, "run-i");
+  auto rogue = MakeDdsWorkerTransport(t, "run-i");
+  WorkerStatusMessage st;
+  st.run_id = "run-i";
+  st.worker_id = 1;
+  st.incarnation = 10;
+  st.env_steps = 100;
+  ASSERT_TRUE(WaitFor([&] {
+    real->PublishStatus(st);
+    return learner->inbox().Stats().statuses > 0;
+  }));
+  ASSERT_TRUE(WaitFor([&] { return rogue->LearnerConnected(); }));
+  WorkerStatusMessage forged = st;
+  forged.incarnation = 11;
+  forged.env_steps = 1000000000000ull;
+  ASSERT_TRUE(rogue->PublishStatus(forged));
+  TransitionBatch b = MakeBatch("run-i", 1, 1000000000000ull, 4, 3, 10);
+  ASSERT_TRUE(rogue->PublishTransitions(b));
+  ASSERT_TRUE(WaitFor([&] { return learner->inbox().Stats().impersonation == 2; }));
+  const WorkerRecord w = learner->inbox().Workers().at(0);
+  EXPECT_EQ(w.incarnation, 10u);
+  EXPECT_EQ(w.status.env_steps, 100u);
+  EXPECT_EQ(w.restarts, 0u);
+  EXPECT_EQ(w.batches, 0u);
+  EXPECT_EQ(learner->inbox().Stats().lost_batches, 0u);
 }
 
 TEST(DdsTransport, LateJoinerGetsTheLatestWeightsAndIgnoresOtherRuns) {
@@ -202,16 +250,20 @@ TEST(DdsTransport, LateJoinerGetsTheLatestWeightsAndIgnoresOtherRuns) {
   EXPECT_EQ(got.params.size(), 40000u);
   EXPECT_EQ(got.params[0], 5.f);
 
-  // Weights of another learner on the same domain are ignored and counted.
+  // Weights of another run's learner on the same domain never reach this run's workers: that
+  // learner is in another DDS partition. This run's next version does.
   auto other = MakeDdsLearnerTransport(t, "run-x", TransitionSpec{3, 2, 64});
-  w.run_id = "run-x";
-  w.version = 9;
-  ASSERT_TRUE(other->PublishWeights(w));
-  ASSERT_TRUE(WaitFor([&] {
-    WeightsMessage ignored;
-    EXPECT_FALSE(late->PollWeights(5, &ignored));
-    return late->foreign_weights() >= 1;
-  }));
+  WeightsMessage x = w;
+  x.run_id = "run-x";
+  x.version = 9;
+  ASSERT_TRUE(other->PublishWeights(x));
+  w.version = 6;
+  ASSERT_TRUE(learner->PublishWeights(w));
+  ASSERT_TRUE(WaitFor([&] { return late->PollWeights(5, &got); }));
+  EXPECT_EQ(got.version, 6u);
+  EXPECT_EQ(got.run_id, "run-w");
+  EXPECT_EQ(late->foreign_weights(), 0u);
+  EXPECT_EQ(late->refused_weights(), 0u);
 }
 
 // A burst of versions, written by the learner's weights thread (transport.weights_async) or by

@@ -207,6 +207,114 @@ TEST(LearnerInbox, SaysWhenThereIsRoomAndWakesAWaiterWhenTheLearnerDrains) {
   EXPECT_FALSE(inbox.WaitForTransitionRoom(10s));  // closed: no room, and no wait
 }
 
+// Worker ids belong to the source that first sent them (over DDS: the writing participant).
+constexpr SourceId kWorkerA{1, 2, 3};
+constexpr SourceId kWorkerB{4, 5, 6};
+constexpr SourceId kRogue{9, 9, 9};
+
+WorkerStatusMessage Status(uint32_t id, uint64_t incarnation, uint64_t env_steps) {
+  WorkerStatusMessage st;
+  st.run_id = "run";
+  st.worker_id = id;
+  st.incarnation = incarnation;
+  st.env_steps = env_steps;
+  st.pid = 100 + id;
+  return st;
+}
+
+TEST(LearnerInbox, AnImpersonatorTouchesNoneOfTheWorkersCounters) {
+  LearnerInbox inbox("run", kSpec, 64, 10.0);
+  inbox.OnStatus(Status(0, 7, 1000), kWorkerA);
+  inbox.OnTransitions(MakeBatch("run", 0, 0, 4, 3, 7), kWorkerA);
+  inbox.OnTransitions(MakeBatch("run", 0, 1, 4, 3, 7), kWorkerA);
+  // Forged restart, forged heartbeat, forged sequence, forged episode: none from the owner.
+  inbox.OnStatus(Status(0, 8, 1000000000000ull), kRogue);
+  inbox.OnStatus(Status(0, UINT64_MAX, 1), kRogue);
+  inbox.OnTransitions(MakeBatch("run", 0, 1000000000000ull, 4, 3, 7), kRogue);
+  inbox.OnTransitions(MakeBatch("run", 0, 5, 4, 3, 8), kRogue);
+  EpisodeSummaryMessage e;
+  e.run_id = "run";
+  e.worker_id = 0;
+  inbox.OnEpisode(std::move(e), kRogue);
+  // The real worker goes on as before.
+  inbox.OnTransitions(MakeBatch("run", 0, 2, 4, 3, 7), kWorkerA);
+  inbox.OnStatus(Status(0, 7, 2000), kWorkerA);
+  const InboxStats s = inbox.Stats();
+  EXPECT_EQ(s.impersonation, 5u);
+  EXPECT_EQ(s.lost_batches, 0u);
+  EXPECT_EQ(s.batches, 3u);
+  EXPECT_EQ(s.episodes, 0u);
+  EXPECT_EQ(s.rejected_total, 0u);
+  const WorkerRecord w = inbox.Workers().at(0);
+  EXPECT_EQ(w.incarnation, 7u);
+  EXPECT_EQ(w.restarts, 0u);
+  EXPECT_EQ(w.batches, 3u);
+  EXPECT_EQ(w.transitions, 12u);
+  EXPECT_EQ(w.lost_batches, 0u);
+  EXPECT_EQ(w.status.env_steps, 2000u);
+  EXPECT_EQ(w.pid, 100u);
+  EXPECT_EQ(w.impersonations, 5u);
+  EXPECT_EQ(w.state, WorkerState::kAlive);
+  std::vector<TransitionBatch> out;
+  EXPECT_EQ(inbox.DrainTransitions(&out, 10, 0ms), 3u);
+}
+
+TEST(LearnerInbox, ARestartedWorkerTakesItsIdOnceTheOldProcessIsSilent) {
+  LearnerInbox inbox("run", kSpec, 64, /*lost_after_s=*/0.05);
+  inbox.OnTransitions(MakeBatch("run", 0, 0, 4, 3, 1), kWorkerA);
+  // A new process (new participant, new incarnation) while the old one still speaks: refused.
+  inbox.OnStatus(Status(0, 2, 0), kWorkerB);
+  EXPECT_EQ(inbox.Stats().impersonation, 1u);
+  std::this_thread::sleep_for(120ms);  // the old process is silent for longer than lost_after_s
+  inbox.OnStatus(Status(0, 2, 0), kWorkerB);
+  inbox.OnTransitions(MakeBatch("run", 0, 0, 4, 3, 2), kWorkerB);
+  WorkerRecord w = inbox.Workers().at(0);
+  EXPECT_EQ(w.owner, kWorkerB);
+  EXPECT_EQ(w.restarts, 1u);
+  EXPECT_EQ(w.incarnation, 2u);
+  EXPECT_EQ(w.batches, 2u);
+  EXPECT_EQ(w.lost_batches, 0u);
+  // The old process's writer, should it speak again, is now the impersonator.
+  inbox.OnTransitions(MakeBatch("run", 0, 1, 4, 3, 1), kWorkerA);
+  EXPECT_EQ(inbox.Stats().impersonation, 2u);
+  EXPECT_EQ(inbox.Workers().at(0).batches, 2u);
+}
+
+TEST(LearnerInbox, ASequenceGapNoWriterCouldLeaveIsRejectedAsForged) {
+  LearnerInbox inbox("run", kSpec, 64, 10.0);
+  inbox.OnTransitions(MakeBatch("run", 0, 0), kWorkerA);
+  inbox.OnTransitions(MakeBatch("run", 0, 1000000000000ull), kWorkerA);
+  inbox.OnTransitions(MakeBatch("run", 0, UINT64_MAX), kWorkerA);
+  inbox.OnTransitions(MakeBatch("run", 0, 3), kWorkerA);  // two real losses
+  const InboxStats s = inbox.Stats();
+  EXPECT_EQ(Rejected(inbox, RejectReason::kForgedSequence), 2u);
+  EXPECT_EQ(s.lost_batches, 2u);
+  EXPECT_EQ(inbox.Workers().at(0).lost_batches, 2u);
+  EXPECT_EQ(inbox.Workers().at(0).batches, 2u);
+}
+
+// A learner that starts (or restarts) while a worker is at sequence 5000 does not count the
+// batches written before it listened as lost.
+TEST(LearnerInbox, TheFirstBatchOfAnIncarnationSetsTheSequenceBaseline) {
+  LearnerInbox inbox("run", kSpec, 64, 10.0);
+  inbox.OnTransitions(MakeBatch("run", 0, 5000), kWorkerA);
+  inbox.OnTransitions(MakeBatch("run", 0, 5001), kWorkerA);
+  EXPECT_EQ(inbox.Stats().lost_batches, 0u);
+}
+
+TEST(LearnerInbox, EveryValidSampleOfTheOwnerKeepsItAlive) {
+  LearnerInbox inbox("run", kSpec, 64, /*lost_after_s=*/0.5);
+  inbox.OnStatus(Status(0, 1, 0), kWorkerA);
+  // No heartbeat for over 1 s (twice lost_after_s), but a batch every 25 ms: never lost.
+  const auto start = std::chrono::steady_clock::now();
+  for (uint64_t i = 0; std::chrono::steady_clock::now() - start < 1100ms; ++i) {
+    inbox.OnTransitions(MakeBatch("run", 0, i), kWorkerA);
+    EXPECT_EQ(inbox.Workers().at(0).state, WorkerState::kAlive);
+    std::this_thread::sleep_for(25ms);
+  }
+  EXPECT_EQ(inbox.Workers().at(0).times_lost, 0u);
+}
+
 TEST(LearnerInbox, RejectsAnImpossibleSpec) {
   EXPECT_THROW(LearnerInbox("run", TransitionSpec{0, 2, 64}, 4, 1.0), std::invalid_argument);
 }
