@@ -246,6 +246,9 @@ int RunWorker(const WorkerArgs& args) {
   // takes longer than the launcher would wait before its SIGKILL.
   const transport::ParentWatch parent_watch(g_stop, kStopGraceS, /*any_stop=*/true, "worker");
   const auto t0 = std::chrono::steady_clock::now();
+  if (args.scenarios_fd < 0) {
+    spdlog::info("worker {} (pid {}): preparing its training scenarios", args.id, ::getpid());
+  }
   auto train_set = TrainingScenarios(config, args);
   if (g_stop) {
     spdlog::info("worker {}: stopped before it started", args.id);

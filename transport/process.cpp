@@ -40,7 +40,8 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
   for (char** e = environ; *e; ++e) {
     const std::string entry(*e);
     const std::string name = entry.substr(0, entry.find('='));
-    bool replaced = false;
+    // A parent pid is only ever the spawning process's own: never handed down a generation.
+    bool replaced = name == kParentPidVariable;
     for (const auto& a : added) replaced = replaced || a.substr(0, a.find('=')) == name;
     if (!replaced) env_text.push_back(entry);
   }

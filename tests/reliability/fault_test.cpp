@@ -436,10 +436,18 @@ TEST(Faults, NothingOutlivesALauncherKilledWhileItsWorkersPlan) {
                                                (dir / "launch.out").string());
   const transport::testing::KillOnExit stop_launch(launch);
   std::vector<pid_t> run_processes;
+  const fs::path logs = dir / "run" / "logs";
+  auto planning = [&](int id) {
+    std::ifstream in(logs / ("worker-" + std::to_string(id) + ".log"));
+    const std::string text{std::istreambuf_iterator<char>(in), {}};
+    return text.find("preparing its training scenarios") != std::string::npos;
+  };
   ASSERT_TRUE(WaitFor(
       [&] {
         const auto learner = Children(launch, "learner"), workers = Children(launch, "worker");
-        if (learner.size() != 1 || workers.size() != 2) return false;
+        if (learner.size() != 1 || workers.size() != 2 || !planning(0) || !planning(1)) {
+          return false;
+        }
         run_processes = learner;
         run_processes.insert(run_processes.end(), workers.begin(), workers.end());
         return true;
@@ -612,6 +620,9 @@ TEST(Faults, EveryRogueAttackIsRefusedAndTrainingGoesOn) {
     SCOPED_TRACE("worker " + std::to_string(i));
     const WorkerEnd e = ReadWorkerEnd(run / "logs" / ("worker-" + std::to_string(i) + ".log"));
     ASSERT_TRUE(e.found);
+    std::printf("worker %d: %lu weights loaded, %lu refused, policy version %lu\n", i,
+                static_cast<unsigned long>(e.loaded), static_cast<unsigned long>(e.refused),
+                static_cast<unsigned long>(e.version));
     EXPECT_GT(e.loaded, 1u);
     EXPECT_GT(e.version, 1u);
     EXPECT_LT(e.version, 1000000000u);

@@ -18,7 +18,8 @@
 //                  batch_incarnation          a forged incarnation, sequence 10^6
 //                  episode                    an episode under its id
 //                                             -> all counted impersonation, its counters untouched
-//   weights      after one real weights sample (its architecture and size), --count of each:
+//   weights      after one real weights sample (its architecture and size), the three kinds in
+//                turn every 2 ms for --weights-s seconds (5), at least --count of each:
 //                  weights_nan                version 10^9 + k, NaN parameters, the real mac
 //                  weights_future             version 2 10^9 + k, zero parameters, no mac
 //                  weights_forged_mac         version 3 10^9 + k, real parameters, a random mac
@@ -157,7 +158,8 @@ int Usage() {
   std::fprintf(stderr,
                "usage: wingman_rogue --domain D --run-id R --obs-dim N --actions A [--count K] "
                "[--attacks bad,impersonate,weights,flood] [--flood F] [--flood-s S] "
-               "[--flood-partition foreign|run] [--huge H] [--wait-s W] [--give-up-s S] "
+               "[--flood-partition foreign|run] [--huge H] [--wait-s W] [--weights-s S] "
+               "[--give-up-s S] "
                "[--qos FILE]\n");
   return 2;
 }
@@ -169,7 +171,7 @@ int main(int argc, char** argv) {
   options.worker_participant_profile = "wingman_shm";
   std::string run_id, attacks = "bad,impersonate,weights,flood", flood_partition = "foreign";
   uint32_t obs_dim = 0, actions = 0, count = 20, flood = 0, huge = 5, give_up_s = 600;
-  double flood_s = 0, wait_s = 30;
+  double flood_s = 0, wait_s = 30, weights_s = 5;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--domain") options.domain_id = std::stoul(v);
@@ -183,6 +185,7 @@ int main(int argc, char** argv) {
     else if (k == "--flood-partition") flood_partition = v;
     else if (k == "--huge") huge = std::stoul(v);
     else if (k == "--wait-s") wait_s = std::stod(v);
+    else if (k == "--weights-s") weights_s = std::stod(v);
     else if (k == "--give-up-s") give_up_s = std::stoul(v);
     else if (k == "--qos") options.qos_file = v;
     else return Usage();
@@ -348,41 +351,35 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     if (weights_seen) {
+      // The three kinds in turn for --weights-s seconds: a worker's weights reader keeps one
+      // sample, and the learner's next version replaces a rogue one within milliseconds, so
+      // the rogue keeps writing until the workers have met its weights.
       std::mt19937_64 rng(42);
-      wingman::WeightsMessage w = real;
-      timed("weights_nan", [&] {
-        uint64_t ok = 0;
-        for (uint32_t k = 0; k < count; ++k) {
-          w.version = 1000000000ull + k;
-          std::fill(w.params.begin(), w.params.end(), nan);
-          ok += hand_over(w, run);
+      const char* kinds[] = {"weights_nan", "weights_future", "weights_forged_mac"};
+      const auto t0 = Clock::now();
+      const auto stop = t0 + std::chrono::duration<double>(weights_s);
+      for (uint64_t k = 0; Clock::now() < stop || k < 3 * uint64_t{count}; ++k) {
+        wingman::WeightsMessage w = real;
+        switch (k % 3) {
+          case 0:  // NaN, with the learner's own mac
+            w.version = 1000000000ull + k;
+            std::fill(w.params.begin(), w.params.end(), nan);
+            break;
+          case 1:  // a version from the future, unsigned, all zeros
+            w.version = 2000000000ull + k;
+            std::fill(w.params.begin(), w.params.end(), 0.0f);
+            w.mac.clear();
+            break;
+          default:  // the learner's parameters, a forged mac
+            w.version = 3000000000ull + k;
+            w.mac.resize(32);
+            for (auto& byte : w.mac) byte = static_cast<uint8_t>(rng());
         }
-        return ok;
-      });
-      w = real;
-      w.mac.clear();
-      timed("weights_future", [&] {
-        uint64_t ok = 0;
-        for (uint32_t k = 0; k < count; ++k) {
-          w.version = 2000000000ull + k;
-          std::fill(w.params.begin(), w.params.end(), 0.0f);
-          ok += hand_over(w, run);
-        }
-        return ok;
-      });
-      w = real;
-      timed("weights_forged_mac", [&] {
-        uint64_t ok = 0;
-        for (uint32_t k = 0; k < count; ++k) {
-          w.version = 3000000000ull + k;
-          w.mac.resize(32);
-          for (auto& byte : w.mac) byte = static_cast<uint8_t>(rng());
-          ok += hand_over(w, run);
-        }
-        return ok;
-      });
-      // The rogue's weights writer keeps its last sample for late joiners (TRANSIENT_LOCAL);
-      // a restarted worker would meet it too.
+        const bool ok = hand_over(w, run);
+        sent[kinds[k % 3]] = sent.value(kinds[k % 3], uint64_t{0}) + (ok ? 1 : 0);
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+      seconds["weights"] = std::chrono::duration<double>(Clock::now() - t0).count();
     }
   }
 

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <thread>
 
@@ -51,9 +52,10 @@ TEST(ParentWatchDeathTest, EndsAProcessWhoseStopTakesLongerThanTheGrace) {
 // The child of SpawnProcess gets the parent-death signal and $WINGMAN_PARENT_PID, and the
 // environment entries asked for.
 TEST(SpawnProcess, HandsTheChildItsParentAndItsEnvironment) {
-  const std::string out = ::testing::TempDir() + "/spawn-env.txt";
+  const std::string out = ::testing::TempDir() + "/spawn-env-" + std::to_string(::getpid()) + ".txt";
+  std::remove(out.c_str());  // SpawnProcess appends
   const pid_t pid = SpawnProcess(
-      {"/bin/sh", "-c", "echo $WINGMAN_PARENT_PID $WINGMAN_TEST_ENTRY; grep SigPnd /proc/self/status >/dev/null"},
+      {"/bin/sh", "-c", "echo $WINGMAN_PARENT_PID $WINGMAN_TEST_ENTRY"},
       out, SpawnOptions{.parent_death_signal = SIGTERM, .env = {"WINGMAN_TEST_ENTRY=42"}});
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
@@ -62,6 +64,7 @@ TEST(SpawnProcess, HandsTheChildItsParentAndItsEnvironment) {
   in >> parent >> entry;
   EXPECT_EQ(parent, std::to_string(::getpid()));
   EXPECT_EQ(entry, "42");
+  std::remove(out.c_str());
 }
 
 }  // namespace
