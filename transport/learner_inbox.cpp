@@ -27,9 +27,7 @@ const char* ToString(WorkerState state) { return state == WorkerState::kAlive ? 
 
 namespace {
 // a + b, held at the largest value instead of wrapping.
-uint64_t SaturatingAdd(uint64_t a, uint64_t b) {
-  return a > UINT64_MAX - b ? UINT64_MAX : a + b;
-}
+uint64_t SaturatingAdd(uint64_t a, uint64_t b) { return a > UINT64_MAX - b ? UINT64_MAX : a + b; }
 
 bool AllFinite(const std::vector<float>& v) {
   for (float x : v) {

@@ -77,7 +77,7 @@ struct WorkerRecord {
   uint64_t next_sequence = 0;  // expected sequence of the next batch of this incarnation
   bool have_sequence = false;  // a batch of this incarnation was seen (next_sequence is set)
   SourceId owner{};            // the source this id belongs to
-  uint64_t impersonations = 0; // samples with this id from another source (none counted above)
+  uint64_t impersonations = 0;  // samples with this id from another source (none counted above)
   WorkerStatusMessage status;  // last heartbeat
   double status_s = 0;         // inbox clock when it arrived
 };

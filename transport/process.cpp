@@ -1,11 +1,10 @@
 #include "transport/process.h"
 
+#include <fcntl.h>
 #include <sched.h>
+#include <signal.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
-
-#include <fcntl.h>
-#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -90,8 +89,7 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
   return pid;
 }
 
-ParentWatch::ParentWatch(std::atomic<bool>& stop, double grace_s, bool any_stop,
-                         const char* role)
+ParentWatch::ParentWatch(std::atomic<bool>& stop, double grace_s, bool any_stop, const char* role)
     : stop_(stop), grace_s_(grace_s), any_stop_(any_stop), role_(role) {
   if (const char* text = std::getenv(kParentPidVariable); text && *text) {
     parent_ = static_cast<pid_t>(std::strtol(text, nullptr, 10));
@@ -124,8 +122,8 @@ void ParentWatch::Run() {
       stop_seen = Clock::now();
     }
     if (stopping && std::chrono::duration<double>(Clock::now() - stop_seen).count() > grace_s_) {
-      std::fprintf(stderr, "%s: still running %.0f s after the stop: exiting now\n",
-                   role_.c_str(), grace_s_);
+      std::fprintf(stderr, "%s: still running %.0f s after the stop: exiting now\n", role_.c_str(),
+                   grace_s_);
       std::fflush(stderr);
       std::_Exit(kOrphanExitStatus);
     }

@@ -74,7 +74,8 @@ std::optional<RunKey> RunKeyFromEnvironment() {
 
 WeightsMac SignWeights(const RunKey& key, const WeightsMessage& w) {
   HMAC_CTX* ctx = HMAC_CTX_new();
-  if (!ctx || HMAC_Init_ex(ctx, key.data(), static_cast<int>(key.size()), EVP_sha256(), nullptr) != 1) {
+  if (!ctx ||
+      HMAC_Init_ex(ctx, key.data(), static_cast<int>(key.size()), EVP_sha256(), nullptr) != 1) {
     HMAC_CTX_free(ctx);
     throw std::runtime_error("SignWeights: OpenSSL HMAC_Init_ex failed");
   }

@@ -3,11 +3,11 @@
 // those whose HMAC verifies (transport/weights_auth.h); without it, those of the first learner
 // participant heard from, until its writer is no longer matched (a restarted learner). Weights
 // with a non-finite parameter are refused either way.
+#include <fastrtps/rtps/common/InstanceHandle.h>
 #include <spdlog/spdlog.h>
 
 #include <atomic>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastrtps/rtps/common/InstanceHandle.h>
 #include <vector>
 
 #include "transport/convert_dds.h"

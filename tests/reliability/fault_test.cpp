@@ -469,8 +469,9 @@ struct RogueRun {
 RogueRun RunRogue(const fs::path& dir, uint32_t domain, const std::string& run_id,
                   const std::string& obs_dim, const std::string& actions,
                   const std::vector<std::string>& extra, const std::string& name) {
-  std::vector<std::string> argv = {WINGMAN_ROGUE, "--domain", std::to_string(domain), "--run-id",
-                                   run_id, "--obs-dim", obs_dim, "--actions", actions};
+  std::vector<std::string> argv = {WINGMAN_ROGUE, "--domain",  std::to_string(domain),
+                                   "--run-id",    run_id,      "--obs-dim",
+                                   obs_dim,       "--actions", actions};
   argv.insert(argv.end(), extra.begin(), extra.end());
   const pid_t pid = transport::SpawnProcess(argv, (dir / name).string());
   RogueRun r;
@@ -495,7 +496,8 @@ WorkerEnd ReadWorkerEnd(const fs::path& log_file) {
   const std::string text{std::istreambuf_iterator<char>(log), {}};
   std::smatch m;
   WorkerEnd e;
-  const std::regex re("(\\d+) weights loaded \\((\\d+) rejected, (\\d+) refused\\), policy version (\\d+)");
+  const std::regex re(
+      "(\\d+) weights loaded \\((\\d+) rejected, (\\d+) refused\\), policy version (\\d+)");
   for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator();
        ++it) {
     e.loaded = std::stoull((*it)[1].str());
@@ -552,24 +554,23 @@ TEST(Faults, EveryRogueAttackIsRefusedAndTrainingGoesOn) {
   constexpr int kCount = 20, kFlood = 20000, kHuge = 5;
   std::this_thread::sleep_for(3s);  // replay and buffers settle
   const double rss_before = RssMb(learner);
-  const RogueRun flood = RunRogue(dir, kDomain, run_id, obs_dim, actions,
-                                  {"--attacks", "flood", "--flood", std::to_string(kFlood)},
-                                  "rogue-flood.out");
+  const RogueRun flood =
+      RunRogue(dir, kDomain, run_id, obs_dim, actions,
+               {"--attacks", "flood", "--flood", std::to_string(kFlood)}, "rogue-flood.out");
   EXPECT_EQ(flood.status, 0);
   EXPECT_EQ(flood.out["sent"].value("flood_foreign_run", 0), kFlood);
   const double rss_flood = RssMb(learner);
-  const RogueRun attack = RunRogue(
-      dir, kDomain, run_id, obs_dim, actions,
-      {"--attacks", "bad,impersonate,weights", "--count", std::to_string(kCount), "--huge",
-       std::to_string(kHuge)},
-      "rogue-attacks.out");
+  const RogueRun attack = RunRogue(dir, kDomain, run_id, obs_dim, actions,
+                                   {"--attacks", "bad,impersonate,weights", "--count",
+                                    std::to_string(kCount), "--huge", std::to_string(kHuge)},
+                                   "rogue-attacks.out");
   EXPECT_EQ(attack.status, 0);
   EXPECT_TRUE(attack.out.value("weights_seen", false));
   ASSERT_EQ(attack.out["workers"].size(), 2u) << "the rogue heard both workers";
   const double rss_bad = RssMb(learner);
   const uint64_t updates_after_attack = LastUpdates(run / "metrics.jsonl");
-  ASSERT_TRUE(WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > updates_after_attack + 500; },
-                      180s))
+  ASSERT_TRUE(WaitFor(
+      [&] { return LastUpdates(run / "metrics.jsonl") > updates_after_attack + 500; }, 180s))
       << "training did not go on after the attacks";
   const json last = Records(run / "metrics.jsonl", "learner").back();
   ::kill(launch, SIGINT);
@@ -671,9 +672,9 @@ TEST(Faults, UnderSecureEveryRogueSampleIsRefusedByDdsSecurity) {
   std::string run_id, obs_dim, actions;
   std::getline(std::ifstream(run / "run_id"), run_id);
   ASSERT_TRUE(NetworkShape(run, &obs_dim, &actions));
-  const RogueRun attack = RunRogue(
-      dir, kDomain, run_id, obs_dim, actions,
-      {"--count", "20", "--flood", "2000", "--wait-s", "15"}, "rogue-secure.out");
+  const RogueRun attack =
+      RunRogue(dir, kDomain, run_id, obs_dim, actions,
+               {"--count", "20", "--flood", "2000", "--wait-s", "15"}, "rogue-secure.out");
   EXPECT_EQ(attack.status, 3) << "the rogue found an endpoint of a secured run to write to";
   EXPECT_FALSE(attack.out.value("matched", true));
   ::kill(launch, SIGINT);

@@ -9,8 +9,9 @@
 //                                             (min(--count, --huge) of them)
 //                  action_high, action_negative                          -> rejected bad_action
 //                  bad_worker                 worker id 2^30             -> rejected bad_worker
-//                  forged_sequence            a gap of 10^12 batches     -> rejected forged_sequence
-//                  foreign_run                another run id in the payload -> counted foreign_run
+//                  forged_sequence            a gap of 10^12 batches     -> rejected
+//                  forged_sequence foreign_run                another run id in the payload ->
+//                  counted foreign_run
 //   impersonate  for every real worker it hears (its heartbeats), --count samples of each:
 //                  status_restart             a forged higher incarnation, 10^12 env steps
 //                  status_max                 incarnation 2^64 - 1
@@ -35,9 +36,9 @@
 // refused the rogue, or there is no run).
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <cstdio>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <functional>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -86,8 +87,8 @@ class RogueDds {
         wt::kEpisodesTopic, dds::TypeSupport(new wingman::idl::EpisodeSummaryPubSubType()));
     auto* status = participant_.MakeTopic(
         wt::kStatusTopic, dds::TypeSupport(new wingman::idl::WorkerStatusPubSubType()));
-    auto* weights = participant_.MakeTopic(
-        wt::kWeightsTopic, dds::TypeSupport(new wingman::idl::WeightsPubSubType()));
+    auto* weights = participant_.MakeTopic(wt::kWeightsTopic,
+                                           dds::TypeSupport(new wingman::idl::WeightsPubSubType()));
     transitions_ = participant_.MakeWriter(transitions, "wingman_transitions_writer");
     episodes_ = participant_.MakeWriter(episodes, "wingman_episodes_writer");
     status_ = participant_.MakeWriter(status, "wingman_status_writer");
@@ -174,21 +175,36 @@ int main(int argc, char** argv) {
   double flood_s = 0, wait_s = 30, weights_s = 5;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--domain") options.domain_id = std::stoul(v);
-    else if (k == "--run-id") run_id = v;
-    else if (k == "--obs-dim") obs_dim = std::stoul(v);
-    else if (k == "--actions") actions = std::stoul(v);
-    else if (k == "--count") count = std::stoul(v);
-    else if (k == "--attacks") attacks = v;
-    else if (k == "--flood") flood = std::stoul(v);
-    else if (k == "--flood-s") flood_s = std::stod(v);
-    else if (k == "--flood-partition") flood_partition = v;
-    else if (k == "--huge") huge = std::stoul(v);
-    else if (k == "--wait-s") wait_s = std::stod(v);
-    else if (k == "--weights-s") weights_s = std::stod(v);
-    else if (k == "--give-up-s") give_up_s = std::stoul(v);
-    else if (k == "--qos") options.qos_file = v;
-    else return Usage();
+    if (k == "--domain")
+      options.domain_id = std::stoul(v);
+    else if (k == "--run-id")
+      run_id = v;
+    else if (k == "--obs-dim")
+      obs_dim = std::stoul(v);
+    else if (k == "--actions")
+      actions = std::stoul(v);
+    else if (k == "--count")
+      count = std::stoul(v);
+    else if (k == "--attacks")
+      attacks = v;
+    else if (k == "--flood")
+      flood = std::stoul(v);
+    else if (k == "--flood-s")
+      flood_s = std::stod(v);
+    else if (k == "--flood-partition")
+      flood_partition = v;
+    else if (k == "--huge")
+      huge = std::stoul(v);
+    else if (k == "--wait-s")
+      wait_s = std::stod(v);
+    else if (k == "--weights-s")
+      weights_s = std::stod(v);
+    else if (k == "--give-up-s")
+      give_up_s = std::stoul(v);
+    else if (k == "--qos")
+      options.qos_file = v;
+    else
+      return Usage();
   }
   if (run_id.empty() || obs_dim == 0 || actions == 0) return Usage();
   if (flood_partition != "foreign" && flood_partition != "run") return Usage();

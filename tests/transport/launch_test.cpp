@@ -206,7 +206,7 @@ TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
   // Each worker's own last log line says so (the dashboard's workers.jsonl may have no status
   // line yet in a run this short: it attaches as a separate process).
   const std::regex done(
-      R"(worker (\d+) done: .* (\d+) weights loaded \((\d+) rejected\), policy version (\d+))");
+      R"(worker (\d+) done: .* (\d+) weights loaded \((\d+) rejected, \d+ refused\), policy version (\d+))");
   // A worker still starting when the learner reaches the budget steps nothing and loads nothing
   // (the learner is fast in its own session: one worker alone may bring the 60k steps); every
   // worker must reject nothing, and the run must have had a worker acting with loaded weights.

@@ -52,11 +52,12 @@ TEST(ParentWatchDeathTest, EndsAProcessWhoseStopTakesLongerThanTheGrace) {
 // The child of SpawnProcess gets the parent-death signal and $WINGMAN_PARENT_PID, and the
 // environment entries asked for.
 TEST(SpawnProcess, HandsTheChildItsParentAndItsEnvironment) {
-  const std::string out = ::testing::TempDir() + "/spawn-env-" + std::to_string(::getpid()) + ".txt";
+  const std::string out =
+      ::testing::TempDir() + "/spawn-env-" + std::to_string(::getpid()) + ".txt";
   std::remove(out.c_str());  // SpawnProcess appends
-  const pid_t pid = SpawnProcess(
-      {"/bin/sh", "-c", "echo $WINGMAN_PARENT_PID $WINGMAN_TEST_ENTRY"},
-      out, SpawnOptions{.parent_death_signal = SIGTERM, .env = {"WINGMAN_TEST_ENTRY=42"}});
+  const pid_t pid =
+      SpawnProcess({"/bin/sh", "-c", "echo $WINGMAN_PARENT_PID $WINGMAN_TEST_ENTRY"}, out,
+                   SpawnOptions{.parent_death_signal = SIGTERM, .env = {"WINGMAN_TEST_ENTRY=42"}});
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   std::ifstream in(out);

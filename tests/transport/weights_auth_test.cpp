@@ -45,7 +45,8 @@ TEST(WeightsAuth, OnlyTheKeyHolderSignsWeightsThatVerify) {
 
 TEST(WeightsAuth, NonFiniteWeightsAreRefusedEvenWhenSigned) {
   const RunKey key = NewRunKey();
-  for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+  for (float bad :
+       {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
     WeightsMessage w = Weights();
     w.params[2] = bad;
     const WeightsMac mac = SignWeights(key, w);
