@@ -207,7 +207,9 @@ int RunLearner(const LearnerArgs& args) {
   ::signal(SIGTERM, OnSignal);
   // Stops (final checkpoint and evaluation) when the launcher is gone, and ends the process if
   // that takes longer than kStopGraceS: nothing of a run outlives its launcher for long.
-  const transport::ParentWatch parent_watch(g_stop, kStopGraceS, /*any_stop=*/false, "learner");
+  const transport::ParentWatch parent_watch(
+      g_stop, kStopGraceS, /*any_stop=*/false, "learner",
+      transport::SplitLastCpus(config.launch.learner_cpus).rest);
   if (IsOnPolicyAlgo(config.train.algo)) {  // A3C / A2C / PPO: app/distributed_on_policy.h
     return RunOnPolicyLearnerProcess(config, dir, args.run_id, !args.resume.empty(), metrics,
                                      LogProgress, g_stop, args.linger_s);

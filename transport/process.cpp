@@ -89,8 +89,9 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
   return pid;
 }
 
-ParentWatch::ParentWatch(std::atomic<bool>& stop, double grace_s, bool any_stop, const char* role)
-    : stop_(stop), grace_s_(grace_s), any_stop_(any_stop), role_(role) {
+ParentWatch::ParentWatch(std::atomic<bool>& stop, double grace_s, bool any_stop,
+                         const char* role, std::vector<int> cpus)
+    : stop_(stop), grace_s_(grace_s), any_stop_(any_stop), role_(role), cpus_(std::move(cpus)) {
   if (const char* text = std::getenv(kParentPidVariable); text && *text) {
     parent_ = static_cast<pid_t>(std::strtol(text, nullptr, 10));
     if (parent_ > 0 && ::getppid() != parent_) {  // gone already (before this image started)
@@ -108,6 +109,7 @@ ParentWatch::~ParentWatch() {
 
 void ParentWatch::Run() {
   using Clock = std::chrono::steady_clock;
+  PinCallingThread(cpus_);  // no-op when empty
   Clock::time_point stop_seen{};
   bool stopping = false;
   while (!done_) {

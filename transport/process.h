@@ -93,7 +93,10 @@ inline constexpr const char* kParentPidVariable = "WINGMAN_PARENT_PID";
 inline constexpr int kOrphanExitStatus = 3;
 class ParentWatch {
  public:
-  ParentWatch(std::atomic<bool>& stop, double grace_s, bool any_stop, const char* role);
+  // `cpus`: where the watching thread runs (empty: the caller's CPUs); a learner keeps it off
+  // the CPUs of its training thread (launch.learner_cpus).
+  ParentWatch(std::atomic<bool>& stop, double grace_s, bool any_stop, const char* role,
+              std::vector<int> cpus = {});
   ~ParentWatch();
   ParentWatch(const ParentWatch&) = delete;
   ParentWatch& operator=(const ParentWatch&) = delete;
@@ -105,6 +108,7 @@ class ParentWatch {
   const double grace_s_;
   const bool any_stop_;
   const std::string role_;
+  const std::vector<int> cpus_;
   pid_t parent_ = 0;  // 0: no parent to watch
   std::atomic<bool> parent_gone_{false};
   std::atomic<bool> done_{false};
