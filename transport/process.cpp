@@ -51,15 +51,19 @@ pid_t SpawnProcess(const std::vector<std::string>& argv, const std::string& log_
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed for " + argv[0]);
   if (pid == 0) {
-    // Child: the parent-death signal first (the parent may die any time from now on), default
-    // signal dispositions, a member of the parent's process group unless it asked for its own
-    // session.
+    // Child: default signal dispositions and no signal blocked (a mask is inherited across fork
+    // and exec), so that the parent-death signal, set next, ends the child until the exec
+    // instead of running a copy of the parent's handler; a member of the parent's process group
+    // unless it asked for its own session.
+    ::signal(SIGINT, SIG_DFL);
+    ::signal(SIGTERM, SIG_DFL);
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
     if (options.parent_death_signal != 0) {
       ::prctl(PR_SET_PDEATHSIG, options.parent_death_signal);
       if (::getppid() != parent) std::_Exit(127);  // the parent died before prctl
     }
-    ::signal(SIGINT, SIG_DFL);
-    ::signal(SIGTERM, SIG_DFL);
     if (options.own_session) ::setsid();
     if (options.nice > 0) {
       // Raw system calls only: the parent may have threads, so nothing that allocates or locks.

@@ -25,8 +25,9 @@ struct SpawnOptions {
   // prctl(PR_SET_PDEATHSIG): the signal the child gets when the parent dies (0: none), so that a
   // child outside the parent's process group does not outlive it. The kernel sends it when the
   // *thread* that forked exits, so SpawnProcess must be called from a thread that lives as long
-  // as the parent (the launcher's main thread). It survives the exec of a program without
-  // set-user-id or capabilities, and a child exits at once if the parent died before prctl.
+  // as the parent (the launcher's main thread). It is set once the child's signal dispositions
+  // are the defaults and its mask empty, survives the exec of a program without set-user-id or
+  // capabilities, and a child exits at once if the parent died before prctl.
   // The child also gets WINGMAN_PARENT_PID (ParentWatch: the second line of defence).
   int parent_death_signal = 0;
   // Environment entries (NAME=VALUE) added to, or replacing, the parent's for the child.
