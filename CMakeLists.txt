@@ -50,7 +50,19 @@ add_subdirectory(learner)    # wingman_learner   Eigen networks, algorithms, rep
 add_subdirectory(transport)  # wingman_transport in-process transport; wingman_dds: the *_dds.* edge
 add_subdirectory(dashboard)  # wingman_dashboard live dashboard: HTTP + SSE + /metrics (DDS at the edge)
 add_subdirectory(report)     # wingman_report    evaluation sets, run-folder reading, figures, the comparison report (no DDS)
+add_subdirectory(export)     # wingman_export    a checkpoint as an ONNX model or a PyTorch module (no DDS)
 add_subdirectory(app)        # build/wingman
+
+# The Python package (build/python/wingman), for Debian's python3, where pybind11 is installed.
+find_program(WINGMAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(WINGMAN_PYTHON3)
+  set(PYBIND11_FINDPYTHON ON)
+  set(Python_EXECUTABLE ${WINGMAN_PYTHON3})
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(pybind11_FOUND)
+  add_subdirectory(python)   # build/python/wingman: the environment, planner, policies, tiers
+endif()
 
 if(WINGMAN_BUILD_TESTS)
   enable_testing()

@@ -14,11 +14,14 @@ WINGMAN_BUILD_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libyaml-cpp-dev libcpp-httplib-dev
   libjs-chart.js libjs-three
+  # the Python package (python/) and its unit tests (tests/python/)
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 # Extra packages for the full test suite (benchmark peers, browser test, report figures, the
-# TensorBoard event file reader).
+# TensorBoard event file reader, the ONNX checker of the export test).
 WINGMAN_TEST_PACKAGES=(
   python3 python3-scikit-fmm python3-numpy python3-torch python3-protobuf protobuf-compiler
+  python3-onnx
   chromium nodejs gnuplot-nox prometheus openssl iproute2 clang libclang-rt-14-dev
 )
 
