@@ -9,8 +9,8 @@ with eps <- eps (1 - beta) per finished episode (eq. 6.8). The defaults are Wing
 DQN defaults and its learning test's scenario set (tests/learner/uav_learning_test.cpp), so the
 two can be compared on the same set and budget:
 
-    PYTHONPATH=build/python /usr/bin/python3 examples/dqn_torch.py --total-steps 600000
-    build/wingman train --set train.budget=600000 ...   (docs/python.md has the full command)
+    PYTHONPATH=build/python /usr/bin/python3 examples/dqn_torch.py --total-steps 300000 --seed 1
+    build/wingman train --algo ddqn --budget 300000 --set seed=1 ...   (docs/python.md has the full command)
 
 The last line printed is a JSON object with the held-out evaluation (wingman.evaluate, the same
 code as `wingman eval --json`).
@@ -30,7 +30,7 @@ import wingman
 @dataclasses.dataclass
 class Config:
     seed: int = 1                 # seeds the environments (env e: seed + e), torch and numpy
-    total_steps: int = 600_000    # environment steps, summed over the environments
+    total_steps: int = 300_000    # environment steps, summed over the environments
     num_envs: int = 16            # environments stepped at once (E)
     gamma: float = 0.95           # discount factor (table 4.1)
     reward_scale: float = 0.01    # rewards are scaled by this in the TD target
@@ -137,19 +137,22 @@ class NStepReplay:
 def update(q_network, target_network, optimizer, batch, cfg):
     """One Double DQN step (eq. 4.2) on a mini-batch; returns the loss and the mean Q."""
     obs, actions, returns, next_obs, terminal, nsteps = batch
+    B = obs.shape[0]
+    q_both = q_network(torch.cat([obs, next_obs]))                             # Q([s | s'], .) [2B, A]
     with torch.no_grad():
-        next_action = q_network(next_obs).argmax(dim=1, keepdim=True)          # [B, 1]
-        next_q = target_network(next_obs).gather(1, next_action).squeeze(1)    # [B]
+        next_action = q_both[B:].argmax(dim=1, keepdim=True)                   # argmax_a Q(s', a) [B, 1]
+        next_q = target_network(next_obs).gather(1, next_action).squeeze(1)    # Q'(s', a*)       [B]
         td_target = cfg.reward_scale * returns + cfg.gamma ** nsteps * (1.0 - terminal) * next_q
-    q = q_network(obs).gather(1, actions.unsqueeze(1)).squeeze(1)              # [B]
+    q = q_both[:B].gather(1, actions.unsqueeze(1)).squeeze(1)                  # Q(s, a)          [B]
     loss = nn.functional.huber_loss(q, td_target, delta=1.0)
     optimizer.zero_grad()
     loss.backward()
     nn.utils.clip_grad_norm_(q_network.parameters(), cfg.max_grad_norm)
     optimizer.step()
     with torch.no_grad():  # theta' <- tau theta + (1 - tau) theta'
-        for p_target, p in zip(target_network.parameters(), q_network.parameters()):
-            p_target.mul_(1.0 - cfg.tau).add_(p, alpha=cfg.tau)
+        target_params = list(target_network.parameters())
+        torch._foreach_mul_(target_params, 1.0 - cfg.tau)
+        torch._foreach_add_(target_params, list(q_network.parameters()), alpha=cfg.tau)
     return loss.item(), q.mean().item()
 
 
@@ -169,7 +172,7 @@ def train(cfg, env_config=LEARNING_SET, log=print):
     q_network = QNetwork(obs_dim, num_actions, cfg.hidden)
     target_network = QNetwork(obs_dim, num_actions, cfg.hidden)
     target_network.load_state_dict(q_network.state_dict())
-    optimizer = torch.optim.Adam(q_network.parameters(), lr=cfg.learning_rate)
+    optimizer = torch.optim.Adam(q_network.parameters(), lr=cfg.learning_rate, foreach=True)
     replay = NStepReplay(min(cfg.buffer_size, cfg.total_steps), obs_dim, cfg.num_envs, cfg.n_step, cfg.gamma)
 
     epsilon, update_credit, updates, episodes, goals = cfg.epsilon_start, 0.0, 0, 0, []

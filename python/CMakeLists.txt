@@ -1,7 +1,7 @@
 # The `wingman` Python package: build/python/wingman/ holds the pure-Python part (copied from
 # python/wingman/) and the extension module _core (pybind11), which links the same libraries as
 # build/wingman. Use it with PYTHONPATH=build/python and Debian's python3 (the one pybind11 found).
-pybind11_add_module(wingman_python MODULE
+pybind11_add_module(wingman_python MODULE NO_EXTRAS
   module.cpp bind_env.cpp bind_planner.cpp bind_policy.cpp bind_eval.cpp)
 target_link_libraries(wingman_python PRIVATE wingman_report wingman_worker wingman_planner
                                              wingman_learner wingman_export wingman_common)

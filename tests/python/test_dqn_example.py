@@ -17,25 +17,40 @@ sys.modules["dqn_torch"] = dqn
 spec.loader.exec_module(dqn)
 
 
-def test_update_moves_q_towards_the_double_dqn_target():
+def test_update_computes_the_double_dqn_loss_and_fits_terminal_targets():
     torch.manual_seed(0)
     cfg = dqn.Config(hidden=(16,), learning_rate=1e-2, tau=0.5)
     q, target = dqn.QNetwork(4, 3, cfg.hidden), dqn.QNetwork(4, 3, cfg.hidden)
-    target.load_state_dict(q.state_dict())
+    with torch.no_grad():  # a target network different from the online one
+        for p in target.parameters():
+            p.add_(0.3)
     opt = torch.optim.Adam(q.parameters(), lr=cfg.learning_rate)
     g = torch.Generator().manual_seed(1)
     batch = (torch.rand(32, 4, generator=g), torch.randint(0, 3, (32,), generator=g),
              100 * torch.rand(32, generator=g), torch.rand(32, 4, generator=g),
              (torch.rand(32, generator=g) < 0.3).float(), torch.full((32,), 3.0))
     obs, actions, returns, next_obs, terminal, nsteps = batch
-    # Terminal transitions have td_target = r_scale * R exactly (no bootstrap).
-    losses = [dqn.update(q, target, opt, batch, cfg)[0] for _ in range(300)]
-    assert losses[-1] < 0.05 * losses[0]
+    # eq. 4.2 by hand: the online network picks a*, the target network values it.
     with torch.no_grad():
-        done = terminal == 1
-        got = q(obs).gather(1, actions[:, None])[:, 0][done]
-        np.testing.assert_allclose(got.numpy(), (cfg.reward_scale * returns[done]).numpy(), atol=0.05)
-    # The target network followed the online one (soft update, tau = 0.5).
+        a_star = q(next_obs).argmax(dim=1)
+        bootstrap = target(next_obs)[torch.arange(32), a_star]
+        td_target = cfg.reward_scale * returns + cfg.gamma ** 3 * (1 - terminal) * bootstrap
+        err = (q(obs)[torch.arange(32), actions] - td_target).abs()
+        huber = torch.where(err < 1, 0.5 * err ** 2, err - 0.5).mean().item()
+    loss, _ = dqn.update(q, target, opt, batch, cfg)
+    assert loss == pytest.approx(huber, rel=1e-5)
+    # All terminal: the targets are r_scale * R, and repeated updates move Q(s, a) towards them.
+    terminal_batch = (obs, actions, returns, next_obs, torch.ones(32), nsteps)
+
+    def error():
+        with torch.no_grad():
+            return (q(obs)[torch.arange(32), actions] - cfg.reward_scale * returns).abs().mean().item()
+
+    before = error()
+    for _ in range(400):
+        dqn.update(q, target, opt, terminal_batch, cfg)
+    assert error() < 0.3 * before
+    # The target network followed the online one (soft update, tau = 0.5, every update).
     for p, t in zip(q.parameters(), target.parameters()):
         assert torch.allclose(p, t, atol=1e-2)
 
