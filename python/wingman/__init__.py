@@ -99,6 +99,9 @@ class EnvBatch:
     section says: "validation", "held_out" ("held-out"), "held_out_maps" ("unseen-maps").
     order: "random" (each env draws scenarios with its own RNG) or "cycle" (env e flies scenarios
     e, e + E, ...: each scenario in turn).
+
+    Spaces as Gymnasium's vector environments: single_observation_space [obs_dim] and
+    single_action_space Discrete(5) for one environment, observation_space [E, obs_dim].
     """
 
     def __init__(self, num_envs=1024, seed=1, config=None, set="train", order="random",
@@ -140,6 +143,7 @@ class Env:
     """
 
     metadata = {"render_modes": []}
+    render_mode = None
 
     def __init__(self, seed=1, config=None, set="train", order="random", config_file=""):
         self._batch = EnvBatch(1, seed, config, set, order, config_file)

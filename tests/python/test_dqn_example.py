@@ -80,8 +80,10 @@ def test_a_short_run_trains_and_evaluates(small_config):
     assert result["episodes"] == 6
 
 
-# The learning statistic: k of n seeds reach the threshold on the learning test's held-out starts.
-LEARNING_STEPS = int(os.environ.get("WINGMAN_DQN_TORCH_STEPS", "300000"))
+# The learning statistic: 2 of 3 seeds reach 0.85 on the learning test's 200 held-out starts at
+# 300k steps. Seeds 1, 2, 3 reached 0.980, 0.850, 0.960 (the C++ learner 0.955, 0.910, 0.990);
+# each run takes several minutes of PyTorch updates.
+LEARNING_STEPS = int(os.environ.get("WINGMAN_DQN_TORCH_STEPS", "300000"))  # the comparison's budget
 
 
 @pytest.mark.slow
