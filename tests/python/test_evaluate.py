@@ -75,3 +75,16 @@ def test_evaluate_rejects_bad_arguments(checkpoint, small_config, tmp_path):
         wingman.evaluate(checkpoint, set="moon", config=small_config)
     with pytest.raises(ValueError, match="3 integer actions|6 integer actions|integer actions"):
         wingman.evaluate(lambda obs: np.zeros(1), set="held-out", config=small_config)
+
+
+def test_the_scenario_stream_feeds_batches_and_gives_its_cities():
+    # The default scenarios: fresh cities planned by the feed's background thread.
+    batch = wingman.EnvBatch(num_envs=8, seed=1, config={"scenarios.stream_setups_per_place": 2})
+    batch.reset()
+    for _ in range(100):
+        batch.step(np.full(8, 2))
+    assert batch.counts()["episodes"] > 0
+    assert batch.scenario(0)["map"].startswith("city:")
+    city = wingman.stream_city(0, config={"scenarios.stream_setups_per_place": 2})
+    assert city and all(s["path"].shape[1] == 3 for s in city)
+    assert city[0]["map"] == wingman.stream_city(0, config={"scenarios.stream_setups_per_place": 2})[0]["map"]
