@@ -35,7 +35,8 @@ int RunPolicyExport(const std::string& checkpoint, bool onnx, const std::string&
   if (!onnx && fs::path(out).extension() != ".py") {
     throw ConfigError("--out '" + out + "': --torch writes a Python module, name it FILE.py");
   }
-  if (!fs::is_regular_file(checkpoint)) throw ConfigError(std::string(flag) + " '" + checkpoint + "': no such file");
+  if (!fs::is_regular_file(checkpoint))
+    throw ConfigError(std::string(flag) + " '" + checkpoint + "': no such file");
   exporter::ExportedNet net;
   try {
     net = exporter::ReadExportedNet(learner::nn::ReadCheckpoint(checkpoint));
@@ -53,14 +54,15 @@ int RunPolicyExport(const std::string& checkpoint, bool onnx, const std::string&
   const fs::path weights = fs::path(out).replace_extension(".bin");
   WriteFileAtomic(weights, exporter::TorchWeights(net));
   WriteFileAtomic(out, exporter::TorchModuleSource(net, source, weights.filename().string()));
-  std::cerr << "wingman export: " << net.architecture << " as a PyTorch module to " << out << " (weights "
-            << weights.string() << ")\n";
+  std::cerr << "wingman export: " << net.architecture << " as a PyTorch module to " << out
+            << " (weights " << weights.string() << ")\n";
   return kExitOk;
 }
 
 int RunExport(const ExportArgs& args) {
   const int given = !args.csv.empty() + !args.onnx.empty() + !args.torch.empty();
-  if (given != 1) throw ConfigError("wingman export: give exactly one of --csv RUN, --onnx CKPT, --torch CKPT");
+  if (given != 1)
+    throw ConfigError("wingman export: give exactly one of --csv RUN, --onnx CKPT, --torch CKPT");
   if (!args.onnx.empty()) return RunPolicyExport(args.onnx, true, args.out);
   if (!args.torch.empty()) return RunPolicyExport(args.torch, false, args.out);
   MetricsCsvSummary summary;
@@ -105,15 +107,18 @@ int RunExport(const ExportArgs& args) {
 CommandRun Setup(CLI::App& cmd) {
   auto args = std::make_shared<ExportArgs>();
   cmd.add_option("--csv", args->csv, "run folder whose metrics.jsonl to write as CSV");
-  cmd.add_option("--onnx", args->onnx, "checkpoint (.wnet) to write as an ONNX model (--out FILE.onnx)");
-  cmd.add_option("--torch", args->torch,
-                 "checkpoint (.wnet) to write as a PyTorch module (--out FILE.py, weights in FILE.bin)");
+  cmd.add_option("--onnx", args->onnx,
+                 "checkpoint (.wnet) to write as an ONNX model (--out FILE.onnx)");
+  cmd.add_option(
+      "--torch", args->torch,
+      "checkpoint (.wnet) to write as a PyTorch module (--out FILE.py, weights in FILE.bin)");
   cmd.add_option("--out", args->out, "output file (CSV default: stdout)");
   return [args] { return RunExport(*args); };
 }
 
 }  // namespace
 
-WINGMAN_COMMAND(export_csv, "export", "write a run's metrics as CSV, or a checkpoint as ONNX or PyTorch", 95, Setup);
+WINGMAN_COMMAND(export_csv, "export",
+                "write a run's metrics as CSV, or a checkpoint as ONNX or PyTorch", 95, Setup);
 
 }  // namespace wingman::app

@@ -6,14 +6,40 @@ namespace wingman::exporter {
 namespace {
 
 // Field numbers of onnx.proto (IR version 7).
-namespace model { enum { kIrVersion = 1, kProducerName = 2, kProducerVersion = 3, kDocString = 6, kGraph = 7,
-                         kOpsetImport = 8, kMetadataProps = 14 }; }
-namespace graph { enum { kNode = 1, kName = 2, kInitializer = 5, kDocString = 10, kInput = 11, kOutput = 12 }; }
-namespace node { enum { kInput = 1, kOutput = 2, kName = 3, kOpType = 4, kAttribute = 5 }; }
-namespace attr { enum { kName = 1, kF = 2, kI = 3, kInts = 8, kType = 20 }; }
-namespace tensor { enum { kDims = 1, kDataType = 2, kName = 8, kRawData = 9 }; }
-namespace value { enum { kName = 1, kType = 2, kDocString = 3 }; }
-enum { kTypeTensor = 1, kTensorElemType = 1, kTensorShape = 2, kShapeDim = 1, kDimValue = 1, kDimParam = 2 };
+namespace model {
+enum {
+  kIrVersion = 1,
+  kProducerName = 2,
+  kProducerVersion = 3,
+  kDocString = 6,
+  kGraph = 7,
+  kOpsetImport = 8,
+  kMetadataProps = 14
+};
+}
+namespace graph {
+enum { kNode = 1, kName = 2, kInitializer = 5, kDocString = 10, kInput = 11, kOutput = 12 };
+}
+namespace node {
+enum { kInput = 1, kOutput = 2, kName = 3, kOpType = 4, kAttribute = 5 };
+}
+namespace attr {
+enum { kName = 1, kF = 2, kI = 3, kInts = 8, kType = 20 };
+}
+namespace tensor {
+enum { kDims = 1, kDataType = 2, kName = 8, kRawData = 9 };
+}
+namespace value {
+enum { kName = 1, kType = 2, kDocString = 3 };
+}
+enum {
+  kTypeTensor = 1,
+  kTensorElemType = 1,
+  kTensorShape = 2,
+  kShapeDim = 1,
+  kDimValue = 1,
+  kDimParam = 2
+};
 enum { kOpsetDomain = 1, kOpsetVersion = 2 };
 enum { kEntryKey = 1, kEntryValue = 2 };
 enum { kFloatType = 1, kInt64Type = 7 };
@@ -22,8 +48,12 @@ ProtoWriter Attribute(const OnnxAttribute& a) {
   ProtoWriter w;
   w.Bytes(attr::kName, a.name);
   switch (a.type) {
-    case OnnxAttribute::kFloat: w.Float(attr::kF, a.f); break;
-    case OnnxAttribute::kInt: w.Varint(attr::kI, static_cast<uint64_t>(a.i)); break;
+    case OnnxAttribute::kFloat:
+      w.Float(attr::kF, a.f);
+      break;
+    case OnnxAttribute::kInt:
+      w.Varint(attr::kI, static_cast<uint64_t>(a.i));
+      break;
     case OnnxAttribute::kInts:
       for (int64_t v : a.ints) w.Varint(attr::kInts, static_cast<uint64_t>(v));
       break;
@@ -50,8 +80,10 @@ ProtoWriter Tensor(const OnnxTensor& t) {
   w.Bytes(tensor::kName, t.name);
   // raw_data: little-endian values (this build's byte order on x86-64 and AArch64).
   std::string raw(f ? t.floats.size() * 4 : t.ints.size() * 8, '\0');
-  if (f) std::memcpy(raw.data(), t.floats.data(), raw.size());
-  else std::memcpy(raw.data(), t.ints.data(), raw.size());
+  if (f)
+    std::memcpy(raw.data(), t.floats.data(), raw.size());
+  else
+    std::memcpy(raw.data(), t.ints.data(), raw.size());
   w.Bytes(tensor::kRawData, raw);
   return w;
 }
@@ -60,8 +92,10 @@ ProtoWriter Value(const OnnxValue& v) {
   ProtoWriter shape;
   for (int64_t d : v.shape) {
     ProtoWriter dim;
-    if (d < 0) dim.Bytes(kDimParam, "batch");
-    else dim.Varint(kDimValue, static_cast<uint64_t>(d));
+    if (d < 0)
+      dim.Bytes(kDimParam, "batch");
+    else
+      dim.Varint(kDimValue, static_cast<uint64_t>(d));
     shape.Message(kShapeDim, dim);
   }
   ProtoWriter tensor_type;

@@ -17,8 +17,8 @@ namespace wingman::exporter {
 // Appends protobuf fields to a byte string.
 class ProtoWriter {
  public:
-  void Varint(int field, uint64_t value);          // wire type 0 (int32, int64, enum)
-  void Float(int field, float value);              // wire type 5
+  void Varint(int field, uint64_t value);           // wire type 0 (int32, int64, enum)
+  void Float(int field, float value);               // wire type 5
   void Bytes(int field, const std::string& bytes);  // wire type 2 (string, bytes)
   void Message(int field, const ProtoWriter& m) { Bytes(field, m.bytes()); }
   const std::string& bytes() const { return bytes_; }

@@ -19,7 +19,8 @@ Dense TakeDense(const std::vector<float>& params, size_t* p, int in, int out) {
   Dense d{in, out, std::vector<float>(static_cast<size_t>(in) * out), std::vector<float>(out)};
   const float* w = params.data() + *p;
   for (int r = 0; r < out; ++r) {
-    for (int c = 0; c < in; ++c) d.w[static_cast<size_t>(r) * in + c] = w[static_cast<size_t>(c) * out + r];
+    for (int c = 0; c < in; ++c)
+      d.w[static_cast<size_t>(r) * in + c] = w[static_cast<size_t>(c) * out + r];
   }
   *p += static_cast<size_t>(in) * out;
   std::memcpy(d.b.data(), params.data() + *p, sizeof(float) * out);
@@ -27,7 +28,8 @@ Dense TakeDense(const std::vector<float>& params, size_t* p, int in, int out) {
   return d;
 }
 
-std::vector<Dense> TakeTrunk(const std::vector<float>& params, size_t* p, int in, const std::vector<int>& hidden) {
+std::vector<Dense> TakeTrunk(const std::vector<float>& params, size_t* p, int in,
+                             const std::vector<int>& hidden) {
   std::vector<Dense> layers;
   for (int h : hidden) {
     layers.push_back(TakeDense(params, p, in, h));
@@ -36,16 +38,22 @@ std::vector<Dense> TakeTrunk(const std::vector<float>& params, size_t* p, int in
   return layers;
 }
 
-int Width(const std::vector<Dense>& trunk, int obs_dim) { return trunk.empty() ? obs_dim : trunk.back().out; }
+int Width(const std::vector<Dense>& trunk, int obs_dim) {
+  return trunk.empty() ? obs_dim : trunk.back().out;
+}
 
 // ONNX nodes of a tower: Gemm (Y = X B + C with B = W^T [in, out]) and the activation per layer.
 class GraphBuilder {
  public:
   explicit GraphBuilder(OnnxGraph* g) : g_(g) {}
   std::string Dense(const std::string& x, const exporter::Dense& d, const std::string& name) {
-    OnnxTensor b{name + ".weight_t", {d.in, d.out}, std::vector<float>(static_cast<size_t>(d.in) * d.out), {}};
+    OnnxTensor b{name + ".weight_t",
+                 {d.in, d.out},
+                 std::vector<float>(static_cast<size_t>(d.in) * d.out),
+                 {}};
     for (int r = 0; r < d.out; ++r) {
-      for (int c = 0; c < d.in; ++c) b.floats[static_cast<size_t>(c) * d.out + r] = d.w[static_cast<size_t>(r) * d.in + c];
+      for (int c = 0; c < d.in; ++c)
+        b.floats[static_cast<size_t>(c) * d.out + r] = d.w[static_cast<size_t>(r) * d.in + c];
     }
     OnnxTensor c{name + ".bias", {d.out}, d.b, {}};
     g_->initializers.push_back(std::move(b));
@@ -58,20 +66,26 @@ class GraphBuilder {
     return out;
   }
   std::string Ints(const std::string& name, std::vector<int64_t> values) {
-    g_->initializers.push_back({name, {static_cast<int64_t>(values.size())}, {}, std::move(values)});
+    g_->initializers.push_back(
+        {name, {static_cast<int64_t>(values.size())}, {}, std::move(values)});
     return name;
   }
   // Columns [begin, end) of x [batch, n].
   std::string Columns(const std::string& x, int64_t begin, int64_t end, const std::string& out) {
-    return Op("Slice", {x, Ints(out + ".starts", {begin}), Ints(out + ".ends", {end}), Ints(out + ".axes", {1})}, out);
+    return Op(
+        "Slice",
+        {x, Ints(out + ".starts", {begin}), Ints(out + ".ends", {end}), Ints(out + ".axes", {1})},
+        out);
   }
-  std::string Tower(const std::string& x, const std::vector<exporter::Dense>& trunk, const exporter::Dense& head,
-                    const std::string& activation, const std::string& prefix) {
+  std::string Tower(const std::string& x, const std::vector<exporter::Dense>& trunk,
+                    const exporter::Dense& head, const std::string& activation,
+                    const std::string& prefix) {
     std::string h = x;
     const std::string act = activation == "tanh" ? "Tanh" : "Relu";
     for (size_t i = 0; i < trunk.size(); ++i) {
       const std::string name = prefix + "trunk." + std::to_string(i);
-      h = Op(act, {Dense(h, trunk[i], name)}, name + "." + (activation == "tanh" ? "tanh" : "relu"));
+      h = Op(act, {Dense(h, trunk[i], name)},
+             name + "." + (activation == "tanh" ? "tanh" : "relu"));
     }
     return Dense(h, head, prefix + "head");
   }
@@ -98,8 +112,9 @@ ExportedNet ReadExportedNet(const learner::nn::Checkpoint& ckpt) {
   } else if (ckpt.architecture.rfind("ac-", 0) == 0) {
     const auto spec = learner::nn::ActorCriticSpec::Parse(ckpt.architecture);
     if (spec.lstm > 0) {
-      throw std::invalid_argument("architecture '" + ckpt.architecture +
-                                  "': recurrent (LSTM) actor-critics are not exported, feed-forward ones are");
+      throw std::invalid_argument(
+          "architecture '" + ckpt.architecture +
+          "': recurrent (LSTM) actor-critics are not exported, feed-forward ones are");
     }
     net.kind = ExportedNet::kActorCritic;
     net.obs_dim = spec.obs_dim;
@@ -118,11 +133,13 @@ ExportedNet ReadExportedNet(const learner::nn::Checkpoint& ckpt) {
     throw std::invalid_argument("unknown network architecture '" + ckpt.architecture + "'");
   }
   if (p != ckpt.params.size()) {
-    throw std::invalid_argument("architecture '" + ckpt.architecture + "' reads " + std::to_string(p) +
-                                " parameters, the checkpoint has " + std::to_string(ckpt.params.size()));
+    throw std::invalid_argument("architecture '" + ckpt.architecture + "' reads " +
+                                std::to_string(p) + " parameters, the checkpoint has " +
+                                std::to_string(ckpt.params.size()));
   }
   if (net.activation != "relu" && net.activation != "tanh") {
-    throw std::invalid_argument("activation '" + net.activation + "': only relu and tanh are exported");
+    throw std::invalid_argument("activation '" + net.activation +
+                                "': only relu and tanh are exported");
   }
   return net;
 }
@@ -139,7 +156,8 @@ std::string EncodeOnnx(const ExportedNet& net, const std::string& source) {
   const OnnxAttribute nokeep{"keepdims", OnnxAttribute::kInt, 0, 0, {}};
   std::string scores;
   if (net.kind == ExportedNet::kActorCritic) {
-    const std::string u = b.Tower("obs", net.trunk, net.head, net.activation, net.separate ? "policy." : "");
+    const std::string u =
+        b.Tower("obs", net.trunk, net.head, net.activation, net.separate ? "policy." : "");
     std::string v;
     if (net.separate) {
       scores = b.Op("Identity", {u}, "logits");
@@ -156,8 +174,9 @@ std::string EncodeOnnx(const ExportedNet& net, const std::string& source) {
     const std::string u = b.Tower("obs", net.trunk, net.head, net.activation, "");
     const std::string v = b.Columns(u, 0, 1, "state_value");
     const std::string adv = b.Columns(u, 1, a + 1, "advantage");
-    const std::string mean = b.Op("ReduceMean", {adv}, "advantage_mean",
-                                  {{"axes", OnnxAttribute::kInts, 0, 0, {1}}, {"keepdims", OnnxAttribute::kInt, 0, 1, {}}});
+    const std::string mean = b.Op(
+        "ReduceMean", {adv}, "advantage_mean",
+        {{"axes", OnnxAttribute::kInts, 0, 0, {1}}, {"keepdims", OnnxAttribute::kInt, 0, 1, {}}});
     const std::string shift = b.Op("Sub", {v, mean}, "shift");
     scores = b.Op("Add", {adv, shift}, "q_values");
     g.outputs.push_back({"q_values", 1, {-1, a}, "Q(s, .) [batch, actions]"});
@@ -178,10 +197,12 @@ namespace {
 std::vector<std::pair<std::string, const Dense*>> StateLayers(const ExportedNet& net) {
   std::vector<std::pair<std::string, const Dense*>> out;
   const std::string p = net.separate ? "policy_" : "";
-  for (size_t i = 0; i < net.trunk.size(); ++i) out.push_back({p + "trunk." + std::to_string(2 * i), &net.trunk[i]});
+  for (size_t i = 0; i < net.trunk.size(); ++i)
+    out.push_back({p + "trunk." + std::to_string(2 * i), &net.trunk[i]});
   out.push_back({p + "head", &net.head});
   if (net.separate) {
-    for (size_t i = 0; i < net.trunk2.size(); ++i) out.push_back({"value_trunk." + std::to_string(2 * i), &net.trunk2[i]});
+    for (size_t i = 0; i < net.trunk2.size(); ++i)
+      out.push_back({"value_trunk." + std::to_string(2 * i), &net.trunk2[i]});
     out.push_back({"value_head", &net.head2});
   }
   return out;
@@ -209,17 +230,21 @@ std::string TorchWeights(const ExportedNet& net) {
   return bytes;
 }
 
-std::string TorchModuleSource(const ExportedNet& net, const std::string& source, const std::string& weights_file) {
+std::string TorchModuleSource(const ExportedNet& net, const std::string& source,
+                              const std::string& weights_file) {
   const bool ac = net.kind == ExportedNet::kActorCritic;
   std::ostringstream s;
-  s << "\"\"\"Wingman policy " << net.architecture << " (from " << source << "), as a PyTorch module.\n\n"
+  s << "\"\"\"Wingman policy " << net.architecture << " (from " << source
+    << "), as a PyTorch module.\n\n"
     << "    import importlib.util, torch\n"
     << "    spec = importlib.util.spec_from_file_location(\"policy\", \"THIS_FILE.py\")\n"
     << "    policy = importlib.util.module_from_spec(spec); spec.loader.exec_module(policy)\n"
     << "    model = policy.load()          # weights from " << weights_file << " beside this file\n"
     << "    torch.save(model.state_dict(), \"policy.pt\")\n\n"
-    << "forward(obs [batch, " << net.obs_dim << "] float32, the observation as the environment writes it) returns "
-    << (ac ? "(logits [batch, A], value [batch])" : "Q(s, .) [batch, A]") << "; act(obs) the greedy action.\n"
+    << "forward(obs [batch, " << net.obs_dim
+    << "] float32, the observation as the environment writes it) returns "
+    << (ac ? "(logits [batch, A], value [batch])" : "Q(s, .) [batch, A]")
+    << "; act(obs) the greedy action.\n"
     << "\"\"\"\n"
     << "import os\n\nimport numpy as np\nimport torch\nfrom torch import nn\n\n"
     << "ARCHITECTURE = \"" << net.architecture << "\"\n"
@@ -265,7 +290,8 @@ std::string TorchModuleSource(const ExportedNet& net, const std::string& source,
     << "        n = tensor.numel()\n"
     << "        if offset + n > flat.size:\n"
     << "            raise ValueError(f\"{path}: {flat.size} floats, {name} needs more\")\n"
-    << "        state[name] = torch.from_numpy(flat[offset:offset + n].copy()).reshape(tensor.shape)\n"
+    << "        state[name] = torch.from_numpy(flat[offset:offset + "
+       "n].copy()).reshape(tensor.shape)\n"
     << "        offset += n\n"
     << "    if offset != flat.size:\n"
     << "        raise ValueError(f\"{path}: {flat.size} floats, the module has {offset}\")\n"

@@ -51,18 +51,22 @@ worker::ScenarioOrder ParseOrder(const std::string& order) {
 // What a batch's arrays show: the batch and the per-step episode results. Views share it, so a
 // view outlives a reset(seed) (which makes a new one) or the Python object without dangling.
 struct BatchState {
-  BatchState(std::shared_ptr<worker::ScenarioFeed> feed, int num_envs, uint64_t seed, worker::ScenarioOrder order)
-      : batch(std::move(feed), num_envs, seed, order), outcome(num_envs, 0), episode_return(num_envs, 0.0f),
+  BatchState(std::shared_ptr<worker::ScenarioFeed> feed, int num_envs, uint64_t seed,
+             worker::ScenarioOrder order)
+      : batch(std::move(feed), num_envs, seed, order),
+        outcome(num_envs, 0),
+        episode_return(num_envs, 0.0f),
         episode_length(num_envs, 0) {}
   worker::EnvBatch batch;
-  std::vector<uint8_t> outcome;        // [E] worker::Outcome of the episode that ended, 0 if none
-  std::vector<float> episode_return;   // [E]
-  std::vector<int32_t> episode_length; // [E]
+  std::vector<uint8_t> outcome;         // [E] worker::Outcome of the episode that ended, 0 if none
+  std::vector<float> episode_return;    // [E]
+  std::vector<int32_t> episode_length;  // [E]
 };
 
 // A read-only array over `data` that keeps `state` alive.
 template <class T>
-py::array View(const T* data, std::vector<py::ssize_t> shape, const std::shared_ptr<BatchState>& state) {
+py::array View(const T* data, std::vector<py::ssize_t> shape,
+               const std::shared_ptr<BatchState>& state) {
   py::capsule owner(new std::shared_ptr<BatchState>(state),
                     [](void* p) { delete static_cast<std::shared_ptr<BatchState>*>(p); });
   py::array a(py::dtype::of<T>(), std::move(shape), {}, data, owner);
@@ -78,10 +82,11 @@ std::string ShapeText(const py::array& a) {
 
 class PyEnvBatch {
  public:
-  PyEnvBatch(int num_envs, uint64_t seed, const std::vector<std::string>& sets, const std::string& file,
-             const std::string& set, const std::string& order)
+  PyEnvBatch(int num_envs, uint64_t seed, const std::vector<std::string>& sets,
+             const std::string& file, const std::string& set, const std::string& order)
       : config_(ResolveAppConfig(file, sets)), order_(ParseOrder(order)) {
-    if (num_envs < 1) throw std::invalid_argument("num_envs = " + std::to_string(num_envs) + ": must be >= 1");
+    if (num_envs < 1)
+      throw std::invalid_argument("num_envs = " + std::to_string(num_envs) + ": must be >= 1");
     feed_ = MakeScenarios(config_, set).feed;
     num_envs_ = num_envs;
     Seed(seed);
@@ -92,7 +97,9 @@ class PyEnvBatch {
   const AppConfig& config() const { return config_; }
 
   // A new batch on the same scenarios, env e seeded from seed + e.
-  void Seed(uint64_t seed) { state_ = std::make_shared<BatchState>(feed_, num_envs_, seed, order_); }
+  void Seed(uint64_t seed) {
+    state_ = std::make_shared<BatchState>(feed_, num_envs_, seed, order_);
+  }
 
   py::tuple Reset(py::object seed) {
     if (!seed.is_none()) Seed(seed.cast<uint64_t>());
@@ -102,10 +109,12 @@ class PyEnvBatch {
   }
 
   py::tuple Step(const py::array& actions_in) {
-    auto actions = py::array_t<int32_t, py::array::c_style | py::array::forcecast>::ensure(actions_in);
+    auto actions =
+        py::array_t<int32_t, py::array::c_style | py::array::forcecast>::ensure(actions_in);
     if (!actions || actions.ndim() != 1 || actions.shape(0) != num_envs_) {
-      throw std::invalid_argument("actions: expected an integer array of shape (" + std::to_string(num_envs_) +
-                                  ",), got " + (actions ? "shape (" + ShapeText(actions) + ")" : "no array"));
+      throw std::invalid_argument("actions: expected an integer array of shape (" +
+                                  std::to_string(num_envs_) + ",), got " +
+                                  (actions ? "shape (" + ShapeText(actions) + ")" : "no array"));
     }
     BatchState& st = *state_;
     st.batch.Step(std::span<const int32_t>(actions.data(), num_envs_));
@@ -119,7 +128,8 @@ class PyEnvBatch {
         st.outcome[e] = 0;
         continue;
       }
-      if (k >= records.size()) throw std::logic_error("EnvBatch: fewer finished episodes than ended envs");
+      if (k >= records.size())
+        throw std::logic_error("EnvBatch: fewer finished episodes than ended envs");
       const worker::EpisodeRecord& r = records[k++];
       st.outcome[e] = static_cast<uint8_t>(r.outcome);
       st.episode_return[e] = r.episode_return;
@@ -131,9 +141,10 @@ class PyEnvBatch {
     info["outcome"] = View(st.outcome.data(), {n}, state_);
     info["episode_return"] = View(st.episode_return.data(), {n}, state_);
     info["episode_length"] = View(st.episode_length.data(), {n}, state_);
-    return py::make_tuple(View(st.batch.obs(), {n, d}, state_), View(st.batch.reward(), {n}, state_),
-                          View(reinterpret_cast<const bool*>(st.batch.terminal()), {n}, state_),
-                          View(reinterpret_cast<const bool*>(st.batch.truncated()), {n}, state_), info);
+    return py::make_tuple(
+        View(st.batch.obs(), {n, d}, state_), View(st.batch.reward(), {n}, state_),
+        View(reinterpret_cast<const bool*>(st.batch.terminal()), {n}, state_),
+        View(reinterpret_cast<const bool*>(st.batch.truncated()), {n}, state_), info);
   }
 
   py::dict Counts() const {
@@ -150,7 +161,8 @@ class PyEnvBatch {
   // The scenario env e flies now: {index, name, map, place, start, goal}.
   py::dict Scenario(int e) const {
     if (e < 0 || e >= num_envs_) {
-      throw std::out_of_range("env " + std::to_string(e) + ": the batch has " + std::to_string(num_envs_));
+      throw std::out_of_range("env " + std::to_string(e) + ": the batch has " +
+                              std::to_string(num_envs_));
     }
     const worker::UavEnv& env = state_->batch.env(e);
     if (env.step() == 0 && env.done()) throw std::logic_error("scenario(): call reset() first");
@@ -177,10 +189,10 @@ class PyEnvBatch {
 
 void BindEnv(py::module_& m) {
   py::class_<PyEnvBatch>(m, "EnvBatch")
-      .def(py::init<int, uint64_t, const std::vector<std::string>&, const std::string&, const std::string&,
-                    const std::string&>(),
-           py::arg("num_envs"), py::arg("seed"), py::arg("sets"), py::arg("config_file"), py::arg("set"),
-           py::arg("order"))
+      .def(py::init<int, uint64_t, const std::vector<std::string>&, const std::string&,
+                    const std::string&, const std::string&>(),
+           py::arg("num_envs"), py::arg("seed"), py::arg("sets"), py::arg("config_file"),
+           py::arg("set"), py::arg("order"))
       .def_property_readonly("num_envs", &PyEnvBatch::num_envs)
       .def_property_readonly("obs_dim", &PyEnvBatch::obs_dim)
       .def_property_readonly("num_actions", [](const PyEnvBatch&) { return worker::kNumActions; })
@@ -188,9 +200,11 @@ void BindEnv(py::module_& m) {
       .def("step", &PyEnvBatch::Step, py::arg("actions"))
       .def("counts", &PyEnvBatch::Counts)
       .def("scenario", &PyEnvBatch::Scenario, py::arg("env"))
-      .def_property_readonly("observation", [](const PyEnvBatch& b) { return b.config().env.observation; });
+      .def_property_readonly("observation",
+                             [](const PyEnvBatch& b) { return b.config().env.observation; });
   py::list outcomes;
-  for (int o = 0; o < worker::kNumOutcomes; ++o) outcomes.append(worker::ToString(static_cast<worker::Outcome>(o)));
+  for (int o = 0; o < worker::kNumOutcomes; ++o)
+    outcomes.append(worker::ToString(static_cast<worker::Outcome>(o)));
   m.attr("OUTCOMES") = py::tuple(outcomes);
   py::list pitch;
   for (float p : worker::kPitchDegrees) pitch.append(p);

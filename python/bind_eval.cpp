@@ -19,14 +19,16 @@ class CallablePolicy final : public report::EvalPolicy {
       : fn_(std::move(fn)), obs_dim_(obs_dim), name_(std::move(name)) {}
   int obs_dim() const override { return obs_dim_; }
   void Act(const float* obs, int num_envs, int32_t* actions) override {
-    py::array_t<float> view({static_cast<py::ssize_t>(num_envs), static_cast<py::ssize_t>(obs_dim_)}, obs);
+    py::array_t<float> view(
+        {static_cast<py::ssize_t>(num_envs), static_cast<py::ssize_t>(obs_dim_)}, obs);
     py::object result = fn_(view);
     auto a = py::array_t<int32_t, py::array::c_style | py::array::forcecast>::ensure(result);
     if (!a || a.size() != num_envs) {
-      throw std::invalid_argument("policy(obs): expected " + std::to_string(num_envs) +
-                                  " integer actions for obs of shape (" + std::to_string(num_envs) + ", " +
-                                  std::to_string(obs_dim_) + "), got " +
-                                  (a ? std::to_string(a.size()) + " values" : std::string("no array")));
+      throw std::invalid_argument(
+          "policy(obs): expected " + std::to_string(num_envs) +
+          " integer actions for obs of shape (" + std::to_string(num_envs) + ", " +
+          std::to_string(obs_dim_) + "), got " +
+          (a ? std::to_string(a.size()) + " values" : std::string("no array")));
     }
     std::copy(a.data(), a.data() + num_envs, actions);
   }
@@ -50,8 +52,9 @@ report::PolicyFactory Factory(const py::object& policy, const AppConfig& config)
     return [path](int envs) { return report::LoadPolicy(path, envs); };
   }
   if (!PyCallable_Check(policy.ptr())) {
-    throw std::invalid_argument("policy: expected a checkpoint path or a callable obs -> actions, got " +
-                                py::repr(policy).cast<std::string>());
+    throw std::invalid_argument(
+        "policy: expected a checkpoint path or a callable obs -> actions, got " +
+        py::repr(policy).cast<std::string>());
   }
   py::function fn = policy.cast<py::function>();
   const int obs_dim = ObsDimOf(config);
@@ -64,7 +67,8 @@ std::string EvaluateSet(const py::object& policy, std::string set, int64_t episo
   const AppConfig config = ResolveAppConfig(file, sets);
   if (set.empty()) {  // the config's eval.set, named as `wingman eval` names it
     if (config.eval.set == "train") {
-      throw ConfigError("eval.set = 'train': evaluations fly held-out scenarios only; give set=...");
+      throw ConfigError(
+          "eval.set = 'train': evaluations fly held-out scenarios only; give set=...");
     }
     set = config.eval.set == "held_out_maps" ? "unseen-maps"
           : config.eval.set == "validation"  ? "validation"
@@ -89,8 +93,8 @@ std::string EvaluateSet(const py::object& policy, std::string set, int64_t episo
   return j.dump();
 }
 
-std::string EvaluateTiers(const py::object& policy, const std::string& tier, int64_t episodes, int envs,
-                          const std::vector<std::string>& sets, const std::string& file,
+std::string EvaluateTiers(const py::object& policy, const std::string& tier, int64_t episodes,
+                          int envs, const std::vector<std::string>& sets, const std::string& file,
                           const std::vector<std::string>& maps) {
   const AppConfig config = ResolveAppConfig(file, sets);
   if (episodes <= 0) episodes = config.eval.episodes;
@@ -115,8 +119,8 @@ std::string EvaluateTiers(const py::object& policy, const std::string& tier, int
 }  // namespace
 
 void BindEval(py::module_& m) {
-  m.def("evaluate_set", &EvaluateSet, py::arg("policy"), py::arg("set"), py::arg("episodes"), py::arg("envs"),
-        py::arg("sets"), py::arg("config_file"));
+  m.def("evaluate_set", &EvaluateSet, py::arg("policy"), py::arg("set"), py::arg("episodes"),
+        py::arg("envs"), py::arg("sets"), py::arg("config_file"));
   m.def("evaluate_tiers", &EvaluateTiers, py::arg("policy"), py::arg("tier"), py::arg("episodes"),
         py::arg("envs"), py::arg("sets"), py::arg("config_file"), py::arg("maps"));
   m.def("tier_names", [] { return report::TierNames(); });

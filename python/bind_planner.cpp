@@ -60,8 +60,9 @@ py::list ScenarioList(const std::vector<planner::Scenario>& scenarios) {
 
 // {status, message, path [N, 3] (smoothed, or the raw path resampled without smoothing),
 //  raw_path [M, 3], length, smoothing}
-py::dict Plan(const std::string& spec, const std::vector<double>& start_in, const std::vector<double>& goal_in,
-              const std::vector<std::string>& sets_in, bool smooth) {
+py::dict Plan(const std::string& spec, const std::vector<double>& start_in,
+              const std::vector<double>& goal_in, const std::vector<std::string>& sets_in,
+              bool smooth) {
   std::vector<std::string> sets = sets_in;
   sets.push_back("map.spec=" + spec);
   if (!smooth) sets.push_back("planner.smoothing=false");
@@ -133,7 +134,8 @@ py::list Scenarios(const std::string& set, const std::vector<std::string>& sets,
   return ScenarioList(report::ScenariosOfSet(library, set));
 }
 
-py::list StreamCity(uint64_t index, uint64_t stream, const std::vector<std::string>& sets, uint64_t seed) {
+py::list StreamCity(uint64_t index, uint64_t stream, const std::vector<std::string>& sets,
+                    uint64_t seed) {
   const AppConfig config = ResolveAppConfig("", sets);
   std::vector<planner::Scenario> city;
   {
@@ -150,7 +152,8 @@ void BindPlanner(py::module_& m) {
         py::arg("smooth") = true);
   m.def("load_map", &LoadMap, py::arg("map_spec"), py::arg("sets"));
   m.def("scenarios", &Scenarios, py::arg("set"), py::arg("sets"), py::arg("seed"));
-  m.def("stream_city", &StreamCity, py::arg("index"), py::arg("stream"), py::arg("sets"), py::arg("seed"));
+  m.def("stream_city", &StreamCity, py::arg("index"), py::arg("stream"), py::arg("sets"),
+        py::arg("seed"));
 }
 
 }  // namespace wingman::python

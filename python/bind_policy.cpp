@@ -3,9 +3,8 @@
 //   actor-critic ("ac-v1 ...", feed-forward): logits(obs) -> [B, A], value(obs) -> [B];
 //   act(obs) -> argmax_a pi (the Python side samples from the logits when asked)
 // obs: float32 [B, obs_dim] (or [obs_dim]), as the environment writes it; no further scaling.
-#include <nlohmann/json.hpp>
-
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "learner/nn/checkpoint.h"
 #include "python/bindings.h"
@@ -40,7 +39,8 @@ class PyPolicy {
       obs_dim_ = spec.obs_dim;
       num_actions_ = spec.num_actions;
     } else {
-      throw std::invalid_argument(path + ": unknown network architecture '" + ckpt.architecture + "'");
+      throw std::invalid_argument(path + ": unknown network architecture '" + ckpt.architecture +
+                                  "'");
     }
   }
 

@@ -21,7 +21,8 @@ AppConfig ResolveAppConfig(const std::string& file, const std::vector<std::strin
 
 // obs as a float32 [B, obs_dim] array (a [obs_dim] vector is one row); throws std::invalid_argument
 // naming the shape when the last axis is not obs_dim.
-py::array_t<float, py::array::c_style | py::array::forcecast> ObsBatch(const py::array& obs, int obs_dim);
+py::array_t<float, py::array::c_style | py::array::forcecast> ObsBatch(const py::array& obs,
+                                                                       int obs_dim);
 
 void BindEnv(py::module_& m);
 void BindPlanner(py::module_& m);
