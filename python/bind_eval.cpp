@@ -107,10 +107,10 @@ std::string EvaluateTiers(const py::object& policy, const std::string& tier, int
   }
   const report::PolicyFactory make = Factory(policy, config);
   nlohmann::json out = nlohmann::json::array();
-  std::vector<planner::Scenario> test_cities;
+  report::TestCities test_cities;  // planned and checked once for T3, T6, T7, T8
   for (const std::string& name : names) {
     const report::Tier t = report::BuildTier(name, request, &test_cities);
-    out.push_back(report::EvaluateTier(t, make, envs, request.episodes, request.seed + 7777));
+    out.push_back(report::EvaluateTier(t, make, envs, request.episodes, request.seed + 7777, request.baselines));
     if (py::isinstance<py::str>(policy)) out.back()["checkpoint"] = policy.cast<std::string>();
   }
   return out.dump();

@@ -95,5 +95,8 @@ def test_double_dqn_in_torch_learns_the_learning_set():
         q, _ = dqn.train(cfg, log=lambda *_: None)
         rates.append(wingman.evaluate(dqn.greedy(q), set="held-out", episodes=200, config=dqn.LEARNING_SET)
                      ["success_rate"])
+        passed = sum(r >= 0.85 for r in rates)
+        if passed >= 2 or len(rates) - passed >= 2:  # 2 of 3 decided: the third seed changes nothing
+            break
     print("held-out success per seed:", rates)
     assert sum(r >= 0.85 for r in rates) >= 2, rates

@@ -155,7 +155,7 @@ void ExpectCleanTransport(const json& s, int eval_episodes = 30) {
   EXPECT_GT(s["updates"].get<uint64_t>(), 0u);
 }
 
-// Issue 7: at least 90% goal on the held-out starts, over DDS, with the defaults, on the learning
+// The goal: at least 90% goal on the held-out starts, over DDS, with the defaults, on the learning
 // set and budget of the in-process DDQN learning test (600k steps: 0.975, 0.990, 1.000 there for
 // seeds 1-3). The default replay.n_step (3) runs: the workers compute the n-step returns (Ape-X)
 // and send m with each transition; the learner holds the replay ratio by back-pressure.
@@ -231,7 +231,7 @@ TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
 // PPO: each worker acts one 128-step segment of 8 envs per version; the learner's batch is the
 // two segments of the current version (16 envs x 128 steps, as the in-process PPO test), on the
 // learning set and budget of the in-process PPO learning test (3M steps: 0.930, 0.940, 0.945 there
-// for seeds 1-3). Issue 7: at least 90% goal on the held-out starts.
+// for seeds 1-3). The goal: at least 90% goal on the held-out starts.
 TEST(Launch, PpoWithTwoWorkerProcessesReachesNinetyPercent) {
   const double untrained = UntrainedPolicySuccess();
   const fs::path dir = TempRunDir("ppo");
