@@ -14,7 +14,7 @@ struct DashboardOptions {
   bool port_fallback = true;       // the port is taken: serve on a free one instead (and say so)
   bool launch = true;              // `wingman launch` starts a dashboard (--no-dashboard: off)
   bool open_browser = false;       // `wingman launch` opens the page with xdg-open (display only)
-  double lost_after_s = 3.0;       // a worker with no heartbeat for this long is shown lost
+  double lost_after_s = 3.0;       // a worker with no heartbeat and no episode for this long is shown lost
   int64_t window = 100;            // episodes in the rolling return mean / outcome rates
   int64_t recent_episodes = 12;    // flown paths kept for the world view
   int64_t max_points = 20000;      // per series; older points are thinned 2:1 beyond this
@@ -33,7 +33,7 @@ struct DashboardOptions {
     v.Field("launch", launch, "`wingman launch` starts a dashboard for its run");
     v.Field("open_browser", open_browser,
             "`wingman launch` opens the page with xdg-open when a display exists");
-    v.Field("lost_after_s", lost_after_s, "seconds without a heartbeat before a worker is lost",
+    v.Field("lost_after_s", lost_after_s, "seconds without a heartbeat or an episode before a worker is lost",
             0.1, 3600);
     v.Field("window", window, "episodes in the rolling return mean and outcome rates", 1, 100000);
     v.Field("recent_episodes", recent_episodes, "flown paths kept for the world view", 0, 1000);

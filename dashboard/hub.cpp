@@ -96,6 +96,9 @@ void Hub::OnEpisode(const EpisodeSummaryMessage& e, std::optional<double> wall, 
   std::lock_guard lock(mutex_);
   if (!Accept(e.run_id, kEpisodeKind, source)) return;
   PublishPoints(e.run_id, Run(e.run_id).OnEpisode(e, t));
+  // Episodes arrive as long as the worker's transitions do: a busy worker whose heartbeat is late
+  // is not lost.
+  if (source == Source::kLive) Run(e.run_id).Heard(e.worker_id, clock_());
 }
 
 void Hub::OnWorkerStatus(const WorkerStatusMessage& s, Source source) {

@@ -189,6 +189,12 @@ std::vector<PointUpdate> RunModel::OnWorkerStatus(const WorkerStatusMessage& s, 
 
 void RunModel::SetWorld(World world) { world_ = std::move(world); }
 
+void RunModel::Heard(uint32_t worker_id, double now) {
+  const auto it = workers_.find(worker_id);
+  if (it == workers_.end() || it->second.last_seen == 0) return;
+  it->second.last_seen = std::max(it->second.last_seen, now);
+}
+
 bool RunModel::UpdateLiveness(double now) {
   if (!live_) return false;
   bool changed = false;

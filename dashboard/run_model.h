@@ -95,6 +95,10 @@ class RunModel {
 
   // Re-evaluates alive/lost at `now`; returns true if any worker changed state.
   bool UpdateLiveness(double now);
+  // A live sample of worker `id` other than a heartbeat (an episode): the worker is heard of now.
+  // Only a worker already known from its heartbeats counts, so that a folder replay or an episode
+  // alone never creates a live row.
+  void Heard(uint32_t worker_id, double now);
   // A replayed (finished) run has no liveness: its workers show "ended".
   void set_live(bool live) { live_ = live; }
   bool live() const { return live_; }

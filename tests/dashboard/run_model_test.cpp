@@ -136,6 +136,30 @@ TEST(RunModel, WorkerTurnsLostAfterSilenceAndBackOnAHeartbeat) {
   EXPECT_EQ(m.WorkersJson(1000.0)[0]["state"], "ended");
 }
 
+TEST(RunModel, LiveEpisodesKeepABusyWorkerAliveWhenItsHeartbeatIsLate) {
+  double now = 100.0;
+  Hub hub(ModelOptions{}, [&] { return now; }, [] { return 0.0; });
+  hub.OnWorkerStatus(Status(3, 0, 0));
+  std::map<std::string, uint64_t> sent;
+  now = 102.5;
+  hub.OnEpisode(Episode(3, "goal", 1.0f, 4));  // live (DDS) by default
+  now = 105.0;  // 5 s since the heartbeat, 2.5 s since the episode
+  auto tick = hub.Tick(&sent);
+  EXPECT_EQ(tick["r"]["workers"][0]["state"], "alive");
+  EXPECT_NEAR(tick["r"]["workers"][0]["heartbeat_age_s"].get<double>(), 2.5, 1e-9);
+  // A replayed episode (from the run folder) says nothing about now.
+  hub.OnEpisode(Episode(3, "goal", 1.0f, 4), 105.0, Source::kFolder);
+  now = 106.0;
+  tick = hub.Tick(&sent);
+  EXPECT_EQ(tick["r"]["workers"][0]["state"], "lost");
+  // An episode of a worker never heard of by heartbeat makes no live row.
+  hub.OnEpisode(Episode(7, "goal", 1.0f, 4));
+  tick = hub.Tick(&sent);
+  for (const auto& w : tick["r"]["workers"]) {
+    if (w["worker"] == 7) EXPECT_EQ(w["state"], "unknown");
+  }
+}
+
 TEST(RunModel, HubUsesItsInjectedClockForLiveness) {
   double now = 100.0;
   Hub hub(ModelOptions{}, [&] { return now; }, [] { return 0.0; });
