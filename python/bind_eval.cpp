@@ -105,13 +105,9 @@ std::string EvaluateTiers(const py::object& policy, const std::string& tier, int
     request.maps = report::DefaultT4Maps();
     request.maps.insert(request.maps.end(), maps.begin(), maps.end());
   }
-  const report::PolicyFactory make = Factory(policy, config);
-  nlohmann::json out = nlohmann::json::array();
-  report::TestCities test_cities;  // planned and checked once for T3, T6, T7, T8
-  for (const std::string& name : names) {
-    const report::Tier t = report::BuildTier(name, request, &test_cities);
-    out.push_back(report::EvaluateTier(t, make, envs, request.episodes, request.seed + 7777, request.baselines));
-    if (py::isinstance<py::str>(policy)) out.back()["checkpoint"] = policy.cast<std::string>();
+  nlohmann::json out = report::EvaluateTiers(request, names, Factory(policy, config), envs);
+  if (py::isinstance<py::str>(policy)) {
+    for (auto& t : out) t["checkpoint"] = policy.cast<std::string>();
   }
   return out.dump();
 }

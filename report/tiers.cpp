@@ -314,20 +314,24 @@ std::vector<std::string> ResolveTiers(const std::vector<std::string>& names,
   return out;
 }
 
-nlohmann::json EvaluateCheckpointTiers(const std::filesystem::path& checkpoint, const TierRequest& request,
-                                       const std::vector<std::string>& tiers, int num_envs) {
+nlohmann::json EvaluateTiers(const TierRequest& request, const std::vector<std::string>& tiers,
+                             const PolicyFactory& make_policy, int num_envs) {
   nlohmann::json out = nlohmann::json::array();
-  const PolicyFactory make = [&](int envs) { return LoadPolicy(checkpoint, envs); };
   TestCities test_cities;  // planned and checked once for T3, T6, T7, T8
   for (const std::string& name : tiers) {
     const Tier tier = BuildTier(name, request, &test_cities);
-    out.push_back(EvaluateTier(tier, make, num_envs, request.episodes, request.seed + 7777, request.baselines));
+    out.push_back(EvaluateTier(tier, make_policy, num_envs, request.episodes, request.seed + 7777, request.baselines));
     const nlohmann::json& j = out.back();
     spdlog::info("tier {} ({}): success {:.3f} over {} episodes (straight {:.3f}, avoider {:.3f})", name,
                  tier.description, j.value("success_rate", 0.0), j["episodes"].get<int64_t>(),
                  j["baselines"].value("straight", 0.0), j["baselines"].value("avoider", 0.0));
   }
   return out;
+}
+
+nlohmann::json EvaluateCheckpointTiers(const std::filesystem::path& checkpoint, const TierRequest& request,
+                                       const std::vector<std::string>& tiers, int num_envs) {
+  return EvaluateTiers(request, tiers, [&](int envs) { return LoadPolicy(checkpoint, envs); }, num_envs);
 }
 
 }  // namespace wingman::report

@@ -97,7 +97,11 @@ nlohmann::json EvaluateTier(const Tier& tier, const PolicyFactory& make_policy, 
 std::vector<std::string> ResolveTiers(const std::vector<std::string>& names,
                                       const planner::ScenarioOptions& options);
 
-// Builds and flies `tiers` with the greedy policy of `checkpoint`: one object per tier.
+// Builds and flies `tiers` (sharing the test cities) with the policy `make_policy` makes: one
+// object per tier (EvaluateTier).
+nlohmann::json EvaluateTiers(const TierRequest& request, const std::vector<std::string>& tiers,
+                             const PolicyFactory& make_policy, int num_envs);
+// The same with the greedy policy of `checkpoint`.
 nlohmann::json EvaluateCheckpointTiers(const std::filesystem::path& checkpoint, const TierRequest& request,
                                        const std::vector<std::string>& tiers, int num_envs);
 
