@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <functional>
 #include <stdexcept>
 
 #include "learner/nn/actor_critic.h"
@@ -61,20 +62,22 @@ class ActorCriticPolicy : public EvalPolicy {
   learner::GreedyPolicy greedy_;
 };
 
+// A scripted baseline or the oracle: actions from the batch's state, not from the observation.
 class BaselinePolicy : public EvalPolicy {
  public:
-  BaselinePolicy(worker::Baseline baseline, std::string name, int obs_dim)
-      : baseline_(baseline), name_(std::move(name)), obs_dim_(obs_dim) {}
+  using Actor = std::function<void(worker::EnvBatch&, std::span<int32_t>)>;
+  BaselinePolicy(Actor act, std::string name, int obs_dim)
+      : act_(std::move(act)), name_(std::move(name)), obs_dim_(obs_dim) {}
   int obs_dim() const override { return obs_dim_; }
   void Bind(worker::EnvBatch& batch) override { batch_ = &batch; }
   void Act(const float*, int num_envs, int32_t* actions) override {
     if (!batch_) throw std::logic_error("BaselinePolicy: Act before Bind");
-    worker::BaselineActions(baseline_, *batch_, std::span<int32_t>(actions, num_envs));
+    act_(*batch_, std::span<int32_t>(actions, num_envs));
   }
   std::string architecture() const override { return "baseline " + name_; }
 
  private:
-  worker::Baseline baseline_;
+  Actor act_;
   std::string name_;
   int obs_dim_;
   worker::EnvBatch* batch_ = nullptr;
@@ -101,31 +104,20 @@ nlohmann::json PathJson(const planner::Path& path) {
 
 }  // namespace
 
-// The oracle (worker/oracle.h): a search per episode with the masters' motion known.
-class OraclePolicy : public EvalPolicy {
- public:
-  explicit OraclePolicy(int obs_dim) : obs_dim_(obs_dim), actor_(worker::kAvoidableCheck) {}
-  int obs_dim() const override { return obs_dim_; }
-  void Bind(worker::EnvBatch& batch) override { batch_ = &batch; }
-  void Act(const float*, int num_envs, int32_t* actions) override {
-    if (!batch_) throw std::logic_error("OraclePolicy: Act before Bind");
-    actor_.Act(*batch_, std::span<int32_t>(actions, num_envs));
-  }
-  std::string architecture() const override { return "baseline oracle"; }
-
- private:
-  int obs_dim_;
-  worker::EnvBatch* batch_ = nullptr;
-  worker::OracleActor actor_;
-};
-
 std::unique_ptr<EvalPolicy> MakeBaselinePolicy(const std::string& name, int obs_dim) {
-  if (name == "oracle") return std::make_unique<OraclePolicy>(obs_dim);
+  if (name == "oracle") {  // worker/oracle.h: a search per episode with the masters' motion known
+    auto oracle = std::make_shared<worker::OracleActor>(worker::kAvoidableCheck);
+    return std::make_unique<BaselinePolicy>(
+        [oracle](worker::EnvBatch& batch, std::span<int32_t> actions) { oracle->Act(batch, actions); }, name,
+        obs_dim);
+  }
   worker::Baseline b;
   if (!worker::ParseBaseline(name, &b)) {
     throw std::invalid_argument("unknown baseline '" + name + "' (use straight, avoider, oracle or random)");
   }
-  return std::make_unique<BaselinePolicy>(b, name, obs_dim);
+  return std::make_unique<BaselinePolicy>(
+      [b](worker::EnvBatch& batch, std::span<int32_t> actions) { worker::BaselineActions(b, batch, actions); }, name,
+      obs_dim);
 }
 
 std::unique_ptr<EvalPolicy> LoadPolicy(const fs::path& checkpoint, int num_envs) {

@@ -519,6 +519,30 @@ bool NetworkShape(const fs::path& run, std::string* obs_dim, std::string* action
   return true;
 }
 
+// The run the rogue attacks: a 2-worker Double DQN launch (with `extra` launch arguments, e.g.
+// --secure) on `domain` that trains until it is stopped. Its folder is dir/run.
+pid_t LaunchRogueTarget(const fs::path& dir, uint32_t domain, const std::vector<std::string>& extra) {
+  const std::string config = WriteConfig(
+      dir, domain,
+      "train: {algo: ddqn, budget: 1000000000, learning_starts: 2000}\n"
+      "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
+      "max_seconds: 0}\n");
+  std::vector<std::string> argv = {WINGMAN_BINARY, "launch", "--config", config};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return transport::SpawnProcess(argv, (dir / "launch.out").string());
+}
+
+// What the rogue needs to forge the run's samples, read once the run has trained 1000 updates;
+// false if it did not within 180 s.
+struct RogueTarget {
+  std::string run_id, obs_dim, actions;
+};
+bool AwaitRogueTarget(const fs::path& run, RogueTarget* t) {
+  if (!WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > 1000; }, 180s)) return false;
+  std::getline(std::ifstream(run / "run_id"), t->run_id);
+  return NetworkShape(run, &t->obs_dim, &t->actions);
+}
+
 // A rogue participant on the run's domain, in the run's partition, with the run's topics and QoS
 // (tests/reliability/rogue_dds.cpp), against a DDQN run on one host without DDS-Security:
 //   - a flood of kFlood samples of another run (in that run's partition, as a second run on the
@@ -535,19 +559,12 @@ bool NetworkShape(const fs::path& run, std::string* obs_dim, std::string* action
 TEST(Faults, EveryRogueAttackIsRefusedAndTrainingGoesOn) {
   constexpr uint32_t kDomain = 185;
   const fs::path dir = TempDir("rogue");
-  const std::string config = WriteConfig(
-      dir, kDomain,
-      "train: {algo: ddqn, budget: 1000000000, learning_starts: 2000}\n"
-      "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
-      "max_seconds: 0}\n");
   const fs::path run = dir / "run";
-  const pid_t launch = transport::SpawnProcess({WINGMAN_BINARY, "launch", "--config", config},
-                                               (dir / "launch.out").string());
+  const pid_t launch = LaunchRogueTarget(dir, kDomain, {});
   const transport::testing::KillOnExit stop_launch(launch);
-  ASSERT_TRUE(WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > 1000; }, 180s));
-  std::string run_id, obs_dim, actions;
-  std::getline(std::ifstream(run / "run_id"), run_id);
-  ASSERT_TRUE(NetworkShape(run, &obs_dim, &actions));
+  RogueTarget target;
+  ASSERT_TRUE(AwaitRogueTarget(run, &target));
+  const std::string &run_id = target.run_id, &obs_dim = target.obs_dim, &actions = target.actions;
   const pid_t learner = Children(launch, "learner").at(0);
   std::vector<pid_t> worker_pids = Children(launch, "worker");
   ASSERT_EQ(worker_pids.size(), 2u);
@@ -659,19 +676,12 @@ TEST(Faults, EveryRogueAttackIsRefusedAndTrainingGoesOn) {
 TEST(Faults, UnderSecureEveryRogueSampleIsRefusedByDdsSecurity) {
   constexpr uint32_t kDomain = 191;
   const fs::path dir = TempDir("rogue-secure");
-  const std::string config = WriteConfig(
-      dir, kDomain,
-      "train: {algo: ddqn, budget: 1000000000, learning_starts: 2000}\n"
-      "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
-      "max_seconds: 0}\n");
   const fs::path run = dir / "run";
-  const pid_t launch = transport::SpawnProcess(
-      {WINGMAN_BINARY, "launch", "--config", config, "--secure"}, (dir / "launch.out").string());
+  const pid_t launch = LaunchRogueTarget(dir, kDomain, {"--secure"});
   const transport::testing::KillOnExit stop_launch(launch);
-  ASSERT_TRUE(WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > 1000; }, 180s));
-  std::string run_id, obs_dim, actions;
-  std::getline(std::ifstream(run / "run_id"), run_id);
-  ASSERT_TRUE(NetworkShape(run, &obs_dim, &actions));
+  RogueTarget target;
+  ASSERT_TRUE(AwaitRogueTarget(run, &target));
+  const std::string &run_id = target.run_id, &obs_dim = target.obs_dim, &actions = target.actions;
   const RogueRun attack =
       RunRogue(dir, kDomain, run_id, obs_dim, actions,
                {"--count", "20", "--flood", "2000", "--wait-s", "15"}, "rogue-secure.out");
