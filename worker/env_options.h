@@ -45,8 +45,9 @@ struct EnvOptions {
     v.Choice("observation", observation,
              "observation: thesis = slave position relative to the goal (eq. 6.1, 3 values), "
              "sensing = goal, nearest master, vertical clearance, altitude, progress, scaled by "
-             "the map's size (14 values), local = the same in fixed units, the two nearest "
-             "masters and the clearance ahead (26 values, worker/observation.h)",
+             "the map's size (14 values), local = the same in fixed units, the three nearest "
+             "masters with their closest approach, and the clearance ahead (49 values, "
+             "worker/observation.h)",
              {"thesis", "sensing", "local"});
     v.Field("masters", masters,
             "master UAVs flown from each scenario: its first tracks (0: all of them)", 0,

@@ -23,8 +23,9 @@
 //          projection of the global path
 //   13     offset h above the global path's height / nz, clipped           [-1, 1]
 //
-// `local` (default), 30 values in fixed units: nothing depends on the map's size, so a policy
-// carries over to maps of other sizes, and it sees two masters and the space ahead:
+// `local` (default), 49 values in fixed units: nothing depends on the map's size, so a policy
+// carries over to maps of other sizes, and it sees three masters, when and how close each would
+// pass, and the space ahead:
 //   index  value                                   normalisation           range
 //   0..2   g - p, goal relative to the slave       / 64, then scaled down  [-1, 1] (norm <= 1)
 //                                                  to norm 1 if longer
@@ -44,6 +45,17 @@
 //          building, the collision field)
 //   27..29 clearance at the point ahead (as 20),    / 5, clipped            [0, 1]
 //          and 2 cells above and below it
+//   30..36 third-nearest observed master, as 4..10
+//   37..48 per master (nearest first, 4 values     seen = 0: 1, 1, 1, 0
+//          each), from its observed r = q - p and   (far, late, wide miss)
+//          w = v_m - v_s, both held constant:
+//            distance |r|                          / 32, clipped           [0, 1]
+//            time of closest approach              / 16, clipped           [0, 1]
+//            t* = max(0, -r.w / |w|^2), steps
+//            miss distance |r + w t*|              / sensing_range, clip   [0, 1]
+//            its vertical part (r + w t*).z        / sensing_range, clip   [-1, 1]
+//          The masters' positions beyond sensing_range keep only their direction in 4..10;
+//          these values say how far they are and whether they would pass above or below.
 // The masters are observed through env.sensing_noise / sensing_delay / sensing_miss; v_m is the
 // difference of the last two observations (0 when the previous one was missed).
 //
@@ -60,8 +72,11 @@ namespace wingman::worker {
 
 inline constexpr int kThesisObsDim = 3;
 inline constexpr int kSensingObsDim = 14;
-inline constexpr int kLocalObsDim = 30;
-inline constexpr int kLocalMasters = 2;       // masters in the local observation
+inline constexpr int kLocalObsDim = 49;
+inline constexpr int kLocalMasters = 3;       // masters in the local observation
+inline constexpr int kLocalEncounter = 37;    // first index of the per-master closest approach
+inline constexpr float kDistanceScale = 32.0f;  // cells: distance to a master
+inline constexpr float kEncounterSteps = 16.0f; // steps: time of closest approach
 inline constexpr float kAheadCells = 4.0f;    // look-ahead of the clearance ahead, cells
 inline constexpr float kGoalScale = 64.0f;    // cells
 inline constexpr float kHeightScale = 8.0f;   // cells: goal height difference, offset h
@@ -119,7 +134,7 @@ struct SeenMaster {
 };
 
 // The local layout; `masters` are the observed masters, nearest first (at most kLocalMasters
-// are written; missing ones are zeros).
+// are written; missing ones are zeros, and their closest approach reads "far").
 inline void WriteLocalObs(const PreparedScenario& sc, const ObsScales& k, const ObsInputs& in,
                           const SeenMaster* masters, int num_masters, float* out) {
   Eigen::Vector3f goal = (sc.goal - in.pos) * (1.0f / kGoalScale);
@@ -130,11 +145,23 @@ inline void WriteLocalObs(const PreparedScenario& sc, const ObsScales& k, const 
   out[2] = goal.z();
   out[3] = std::clamp((sc.goal.z() - in.pos.z()) * (1.0f / kHeightScale), -1.0f, 1.0f);
   for (int m = 0; m < kLocalMasters; ++m) {
-    float* o = out + 4 + 7 * m;
+    float* o = out + (m < 2 ? 4 + 7 * m : 30);
+    float* e = out + kLocalEncounter + 4 * m;
     if (m >= num_masters || !masters[m].seen) {
       std::fill(o, o + 7, 0.0f);
+      e[0] = e[1] = e[2] = 1.0f;
+      e[3] = 0.0f;
       continue;
     }
+    const Eigen::Vector3f r = masters[m].point - in.pos;
+    const Eigen::Vector3f w = masters[m].vel - in.vel;
+    const float w2 = w.squaredNorm();
+    const float t_star = w2 > 1e-6f ? std::max(0.0f, -r.dot(w) / w2) : 0.0f;
+    const Eigen::Vector3f miss = r + w * std::min(t_star, 1e4f);
+    e[0] = std::min(r.norm() * (1.0f / kDistanceScale), 1.0f);
+    e[1] = std::min(t_star * (1.0f / kEncounterSteps), 1.0f);
+    e[2] = std::min(miss.norm() * k.inv_range, 1.0f);
+    e[3] = std::clamp(miss.z() * k.inv_range, -1.0f, 1.0f);
     Eigen::Vector3f rel = (masters[m].point - in.pos) * k.inv_range;
     const float n2 = rel.squaredNorm();
     if (n2 > 1.0f) rel /= std::sqrt(n2);

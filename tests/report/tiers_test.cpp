@@ -31,7 +31,7 @@ TEST(Tiers, KeptScenariosAreAvoidableAndTheOracleFliesThemAll) {
   EXPECT_EQ(worker::KeepAvoidable(part.scenarios, part.env, &again).size(), part.scenarios.size());
   EXPECT_EQ(again.rejected, 0);
 
-  const PolicyFactory straight = [](int) { return MakeBaselinePolicy("straight", 30); };
+  const PolicyFactory straight = [](int) { return MakeBaselinePolicy("straight", worker::kLocalObsDim); };
   const nlohmann::json j = EvaluateTier(t3, straight, 16, r.episodes, 5, r.baselines);
   EXPECT_EQ(j["tier"], "T3");
   EXPECT_EQ(j["episodes"], r.episodes);

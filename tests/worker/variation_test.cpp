@@ -65,6 +65,19 @@ TEST(LocalObservation, ValuesAtResetAndAfterThreeSteps) {
   EXPECT_NEAR(obs[23], 0, kTol);
   EXPECT_NEAR(obs[24], 15 / 64.0, kTol);
   EXPECT_NEAR(obs[25], 0, kTol);
+  for (int i = 30; i < 37; ++i) EXPECT_EQ(obs[i], 0.0f) << i;  // no third master
+  // Closest approach, r = (8, -6, 0), w = v_m - v_s = (-1, 0, 0): t* = -r.w / |w|^2 = 8 steps,
+  // miss r + 8 w = (0, -6, 0).
+  EXPECT_NEAR(obs[37], 10 / 32.0, kTol);
+  EXPECT_NEAR(obs[38], 8 / 16.0, kTol);
+  EXPECT_NEAR(obs[39], 6 / 10.0, kTol);
+  EXPECT_NEAR(obs[40], 0, kTol);
+  for (int m = 1; m < 3; ++m) {  // unseen masters read far, late, wide
+    EXPECT_EQ(obs[37 + 4 * m], 1.0f);
+    EXPECT_EQ(obs[38 + 4 * m], 1.0f);
+    EXPECT_EQ(obs[39 + 4 * m], 1.0f);
+    EXPECT_EQ(obs[40 + 4 * m], 0.0f);
+  }
   // Three level steps: slave (5, 6, 3); master at arc length 1 -> (10, 1, 3), moving +y.
   for (int i = 0; i < 3; ++i) env.Step(kActionLevel, obs.data());
   EXPECT_NEAR(obs[4], 0.5, 1e-4);
@@ -73,6 +86,11 @@ TEST(LocalObservation, ValuesAtResetAndAfterThreeSteps) {
   EXPECT_NEAR(obs[8], 0.5, kTol);
   EXPECT_NEAR(obs[23], 3 / 15.0, kTol);
   EXPECT_NEAR(obs[24], 12 / 64.0, kTol);
+  // r = (5, -5, 0), w = (-1, 1, 0): t* = 10 / 2 = 5 steps, miss 0 (a collision course).
+  EXPECT_NEAR(obs[37], std::sqrt(50.0) / 32, kTol);
+  EXPECT_NEAR(obs[38], 5 / 16.0, kTol);
+  EXPECT_NEAR(obs[39], 0, 1e-4);
+  EXPECT_NEAR(obs[40], 0, 1e-4);
   env.Step(4, obs.data());  // climb 45 degrees: h = sin(45)
   EXPECT_NEAR(obs[25], std::sin(M_PI / 4) / 8, kTol);
   for (float v : obs) {
