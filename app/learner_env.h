@@ -24,6 +24,7 @@
 #include "learner/vec_env.h"
 #include "planner/scenario_generator.h"
 #include "planner/scenario_stream.h"
+#include "report/set_cache.h"
 #include "report/tiers.h"
 #include "worker/env_batch.h"
 #include "worker/oracle.h"
@@ -144,6 +145,7 @@ inline report::TierRequest TierRequestOf(const AppConfig& config, int64_t episod
   r.env = config.env;
   r.seed = config.seed;
   r.episodes = episodes;
+  if (config.eval.set_cache) r.set_cache = report::SetCache::DefaultDir();
   return r;
 }
 
@@ -187,12 +189,24 @@ inline void WriteTestTiers(const AppConfig& config, const RunDir& dir, const std
 // The validation set keeps its avoidable scenarios only (worker::KeepAvoidable), as the test tiers do.
 inline std::shared_ptr<const worker::EnvScenarios> MakeEvalScenarioSet(planner::ScenarioLibrary& library,
                                                                        const AppConfig& config) {
-  std::vector<planner::Scenario> set = NonEmptySet(library, config.eval.set);
+  std::vector<planner::Scenario> set;
   if (config.eval.set == "validation") {
-    worker::AvoidableSummary check;
-    set = worker::KeepAvoidable(std::move(set), config.env, &check);
-    spdlog::info("validation set: {} of {} scenarios avoidable ({:.1f} s to check)", check.checked - check.rejected,
-                 check.checked, check.seconds);
+    report::SetCache cache(config.eval.set_cache ? report::SetCache::DefaultDir() : std::filesystem::path{});
+    const std::string key = "wingman validation set\nbuild " + report::BuildIdentity() + "\nseed " +
+                            std::to_string(config.seed) + "\nscenarios " +
+                            report::OptionsText(library.options()) + "\nenv " + report::OptionsText(config.env);
+    set = cache.Get(key, [&] {
+                 worker::AvoidableSummary check;
+                 report::CachedSet c;
+                 c.scenarios = worker::KeepAvoidable(NonEmptySet(library, config.eval.set), config.env, &check);
+                 c.checked = check.checked;
+                 c.unavoidable = check.rejected;
+                 spdlog::info("validation set: {} of {} scenarios avoidable ({:.1f} s to check)",
+                              check.checked - check.rejected, check.checked, check.seconds);
+                 return c;
+               }).scenarios;
+  } else {
+    set = NonEmptySet(library, config.eval.set);
   }
   return worker::MakeEnvScenarios(planner::EvenlySpread(set, config.eval.episodes), config.env);
 }

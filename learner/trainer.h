@@ -69,6 +69,7 @@ struct EvalOptions {
   int envs = 50;                     // environments stepped at once
   std::string set = "validation";    // validation | held_out | held_out_maps | train
   std::vector<std::string> tiers = {"all"};  // test tiers flown at the end of a run
+  bool set_cache = true;             // keep planned evaluation sets on disk (report/set_cache.h)
   template <class V>
   void Visit(V& v) {
     v.Field("episodes", episodes, "greedy episodes (the thesis: 1000 held-out starts)", 1, 1e9);
@@ -80,6 +81,10 @@ struct EvalOptions {
     v.Field("tiers", tiers,
             "test tiers flown once at the end of a run (report/tiers.h): T1 .. T8, all (T1 only "
             "with scenarios.mode = library), or [] for none");
+    v.Field("set_cache", set_cache,
+            "keep the planned validation and test sets in $WINGMAN_CACHE_DIR (default "
+            "~/.cache/wingman/sets), keyed by their options and the build, so that the next run "
+            "reads them instead of planning them again (report/set_cache.h)");
   }
 };
 

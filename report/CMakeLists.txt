@@ -6,6 +6,7 @@ add_library(wingman_report STATIC
   run_data.cpp
   evaluation.cpp
   tiers.cpp
+  set_cache.cpp
   figures.cpp
   report.cpp
   report_render.cpp

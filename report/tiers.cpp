@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <stdexcept>
 
 #include "planner/random.h"
 #include "planner/scenario_stream.h"
+#include "report/set_cache.h"
 #include "report/stats.h"
 #include "worker/oracle.h"
 
@@ -57,6 +59,15 @@ std::vector<std::string> TestCityMaps(const planner::ScenarioOptions& o) {
 std::vector<Scenario> Avoidable(std::vector<Scenario> scenarios, const worker::EnvOptions& env, int64_t episodes,
                                 worker::AvoidableSummary* check) {
   return planner::EvenlySpread(worker::KeepAvoidable(std::move(scenarios), env, check), episodes);
+}
+
+// What every cached set of a request is made from (report/set_cache.h); the seed and T4's maps
+// are part of it because T4 depends on them (the seed is added for T1 and T2, which depend on it).
+std::string SetKeyBase(const TierRequest& r) {
+  std::string key = "wingman evaluation set\nbuild " + BuildIdentity() + "\nepisodes " + std::to_string(r.episodes) +
+                    "\nmaps";
+  for (const std::string& m : r.maps.empty() ? DefaultT4Maps() : r.maps) key += " " + MapKey(m);
+  return key + "\nscenarios " + OptionsText(r.scenarios) + "\n";
 }
 
 // Planned a little beyond `episodes` so that the avoidable ones still fill the set.
@@ -142,35 +153,53 @@ Tier BuildTier(const std::string& name, const TierRequest& r, TestCities* cache)
   const size_t places = o.places.size();
   Tier t;
   t.name = name;
-  worker::AvoidableSummary check;
-  // One part; its scenarios are the avoidable ones under the part's environment.
-  const auto part = [&](std::string part_name, std::vector<Scenario> scenarios, const worker::EnvOptions& env) {
-    check = {};
-    TierPart p{std::move(part_name), Avoidable(std::move(scenarios), env, r.episodes, &check), env};
-    p.checked = check.checked;
-    p.unavoidable = check.rejected;
-    spdlog::info("tier {} part {}: {} of {} planned scenarios avoidable ({:.1f} s to check)", name, p.name,
-                 check.checked - check.rejected, check.checked, check.seconds);
+  SetCache disk(r.set_cache);
+  const std::string base = SetKeyBase(r);
+  // One part; its scenarios are the avoidable ones under the part's environment, planned by
+  // `plan` unless the set cache holds them.
+  const auto part = [&](std::string part_name, const std::function<std::vector<Scenario>()>& plan,
+                        const worker::EnvOptions& env) {
+    const std::string seed = name == "T1" || name == "T2" ? "seed " + std::to_string(r.seed) + "\n" : "";
+    const CachedSet s = disk.Get(base + seed + "part " + name + "/" + part_name + "\nenv " + OptionsText(env), [&] {
+      worker::AvoidableSummary check;
+      CachedSet c;
+      c.scenarios = Avoidable(plan(), env, r.episodes, &check);
+      c.checked = check.checked;
+      c.unavoidable = check.rejected;
+      spdlog::info("tier {} part {}: {} of {} planned scenarios avoidable ({:.1f} s to check)", name, part_name,
+                   check.checked - check.rejected, check.checked, check.seconds);
+      return c;
+    });
+    TierPart p{std::move(part_name), s.scenarios, env};
+    p.checked = s.checked;
+    p.unavoidable = s.unavoidable;
     t.parts.push_back(std::move(p));
   };
-  const auto one = [&](std::string description, std::vector<Scenario> scenarios) {
+  const auto one = [&](std::string description, const std::function<std::vector<Scenario>()>& plan) {
     t.description = std::move(description);
-    part(name, std::move(scenarios), r.env);
+    part(name, plan, r.env);
   };
   // The avoidable scenarios of the test cities under the nominal environment, with spares.
   const auto test_cities = [&] {
     TestCities local;
     TestCities& c = cache ? *cache : local;
     if (c.checked == 0) {
-      const auto maps = TestCityMaps(o);
-      worker::AvoidableSummary s;
-      c.scenarios = worker::KeepAvoidable(OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain,
-                                                 PerPlace(WithSpare(r.episodes), maps.size(), places)),
-                                          r.env, &s);
-      c.checked = s.checked;
-      c.unavoidable = s.rejected;
-      spdlog::info("test cities: {} of {} planned scenarios avoidable ({:.1f} s to check)", s.checked - s.rejected,
-                   s.checked, s.seconds);
+      const CachedSet planned = disk.Get(base + "test cities\nenv " + OptionsText(r.env), [&] {
+        const auto maps = TestCityMaps(o);
+        worker::AvoidableSummary s;
+        CachedSet set;
+        set.scenarios = worker::KeepAvoidable(OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain,
+                                                     PerPlace(WithSpare(r.episodes), maps.size(), places)),
+                                              r.env, &s);
+        set.checked = s.checked;
+        set.unavoidable = s.rejected;
+        spdlog::info("test cities: {} of {} planned scenarios avoidable ({:.1f} s to check)",
+                     s.checked - s.rejected, s.checked, s.seconds);
+        return set;
+      });
+      c.scenarios = planned.scenarios;
+      c.checked = planned.checked;
+      c.unavoidable = planned.unavoidable;
     }
     return c;
   };
@@ -186,29 +215,33 @@ Tier BuildTier(const std::string& name, const TierRequest& r, TestCities* cache)
     if (o.mode != "library") {
       throw std::invalid_argument("tier T1 (new starts on the training setups) needs scenarios.mode = library");
     }
-    planner::ScenarioLibrary library(o, r.seed);
-    one("the thesis' test: new starts on the training setups", planner::EvenlySpread(library.HeldOut(), r.episodes));
+    one("the thesis' test: new starts on the training setups", [&] {
+      planner::ScenarioLibrary library(o, r.seed);
+      return planner::EvenlySpread(library.HeldOut(), r.episodes);
+    });
   } else if (name == "T2") {
     std::vector<std::string> maps = o.train_maps;
     if (o.mode == "stream") {
       maps.clear();
       for (uint64_t k = 0; k < 10; ++k) maps.push_back(planner::StreamCitySpec(r.seed, 0, k));
     }
-    one("new setups on training cities",
-        OnMaps(maps, o, planner::DeriveSeed(r.seed, 0x72), planner::ScenarioSet::kHeldOut,
-               PerPlace(WithSpare(r.episodes), maps.size(), places)));
+    one("new setups on training cities", [&] {
+      return OnMaps(maps, o, planner::DeriveSeed(r.seed, 0x72), planner::ScenarioSet::kHeldOut,
+                    PerPlace(WithSpare(r.episodes), maps.size(), places));
+    });
   } else if (name == "T3") {
     t.description = std::to_string(o.test_cities) + " unseen cities of the training styles";
     on_test_cities(name, r.env);
   } else if (name == "T4") {
     const std::vector<std::string> maps = r.maps.empty() ? DefaultT4Maps() : r.maps;
     if (maps.empty()) throw std::invalid_argument("tier T4: no map files (tests/data/maps/ or --map)");
-    one("maps of other origins: " + std::to_string(maps.size()) + " files",
-        OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain, PerPlace(WithSpare(r.episodes), maps.size(), places)));
+    one("maps of other origins: " + std::to_string(maps.size()) + " files", [&] {
+      return OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain, PerPlace(WithSpare(r.episodes), maps.size(), places));
+    });
   } else if (name == "T5") {
     t.description = "two and three masters on the unseen cities";
-    part("2-masters", WithMasters(r, 2, r.episodes), r.env);
-    part("3-masters", WithMasters(r, 3, r.episodes), r.env);
+    part("2-masters", [&] { return WithMasters(r, 2, r.episodes); }, r.env);
+    part("3-masters", [&] { return WithMasters(r, 3, r.episodes); }, r.env);
   } else if (name == "T6") {
     t.description = "masters at 0.5x and 2x speed, and arriving up to 8 steps early or late";
     worker::EnvOptions slow = r.env, fast = r.env, timing = r.env;
@@ -234,7 +267,7 @@ Tier BuildTier(const std::string& name, const TierRequest& r, TestCities* cache)
     worker::EnvOptions tube = r.env;
     tube.collision = "path";
     t.description = "the thesis' static tube (env.collision = path) on the unseen cities";
-    part(name, test_cities().scenarios, tube);
+    part(name, [&] { return test_cities().scenarios; }, tube);
   } else {
     throw std::invalid_argument("unknown tier '" + name + "' (use T1 .. T8 or all)");
   }

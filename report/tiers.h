@@ -61,6 +61,8 @@ struct TierRequest {
   // Flown on the same episodes as the policy: straight, avoider, and optionally oracle (the
   // avoidable fraction: worker/oracle.h; its search costs about as much as the rest of a tier).
   std::vector<std::string> baselines = {"straight", "avoider"};
+  // Folder of the planned-set cache (report/set_cache.h); empty: plan every set.
+  std::filesystem::path set_cache;
 };
 
 const std::vector<std::string>& TierNames();  // T1 .. T8

@@ -4,6 +4,11 @@
 // flown on the same episodes.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "report/set_cache.h"
 #include "report/tiers.h"
 #include "worker/oracle.h"
 
@@ -55,6 +60,81 @@ TEST(Tiers, ThreeMastersPartHasThreeMastersAndIsAvoidable) {
     worker::KeepAvoidable(part.scenarios, part.env, &again);
     EXPECT_EQ(again.rejected, 0) << part.name;
   }
+}
+
+// A fresh folder under the system's temporary directory, removed at the end of the test.
+struct TempDir {
+  std::filesystem::path path = std::filesystem::temp_directory_path() /
+                               ("wingman-set-cache-" + std::to_string(::getpid()) + "-" +
+                                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  TempDir() { std::filesystem::remove_all(path); }
+  ~TempDir() { std::filesystem::remove_all(path); }
+};
+
+bool SameScenarios(const std::vector<planner::Scenario>& a, const std::vector<planner::Scenario>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i].map_id != b[i].map_id || a[i].start != b[i].start || a[i].goal != b[i].goal ||
+        a[i].masters.size() != b[i].masters.size() || a[i].slave_path.size() != b[i].slave_path.size() ||
+        a[i].conflict_arclength != b[i].conflict_arclength) {
+      return false;
+    }
+  }
+  return true;
+}
+
+TEST(SetCache, ASecondBuildReadsTheSameSetAndAnotherKeyOrADamagedFilePlansAgain) {
+  TempDir dir;
+  TierRequest r = SmallRequest();
+  r.episodes = 30;
+  r.set_cache = dir.path;
+  const Tier planned = BuildTier("T3", r);
+  const Tier read = BuildTier("T3", r);
+  ASSERT_EQ(planned.parts.size(), 1u);
+  ASSERT_EQ(read.parts.size(), 1u);
+  EXPECT_TRUE(SameScenarios(planned.parts[0].scenarios, read.parts[0].scenarios));
+  EXPECT_EQ(planned.parts[0].checked, read.parts[0].checked);
+  EXPECT_EQ(planned.parts[0].unavoidable, read.parts[0].unavoidable);
+  // The same episodes: a policy reads the same rate on both.
+  const PolicyFactory avoider = [](int) { return MakeBaselinePolicy("avoider", worker::kLocalObsDim); };
+  EXPECT_EQ(EvaluateTier(planned, avoider, 8, r.episodes, 5, {})["success_rate"],
+            EvaluateTier(read, avoider, 8, r.episodes, 5, {})["success_rate"]);
+
+  SetCache cache(dir.path);
+  int made = 0;
+  const auto make = [&] {
+    ++made;
+    CachedSet c;
+    c.scenarios = planned.parts[0].scenarios;
+    c.checked = 7;
+    return c;
+  };
+  EXPECT_EQ(cache.Get("key a", make).checked, 7);
+  EXPECT_EQ(cache.Get("key a", make).checked, 7);
+  EXPECT_EQ(made, 1);
+  cache.Get("key b", make);  // another key: planned
+  EXPECT_EQ(made, 2);
+  // Damage every stored scenario file: the next read fails its checks and plans again.
+  for (const auto& e : std::filesystem::directory_iterator(dir.path)) {
+    if (e.path().extension() != ".wsc") continue;
+    std::filesystem::resize_file(e.path(), std::filesystem::file_size(e.path()) / 2);
+  }
+  const CachedSet again = cache.Get("key a", make);
+  EXPECT_EQ(made, 3);
+  EXPECT_EQ(cache.stats().read_errors, 1);
+  EXPECT_TRUE(SameScenarios(again.scenarios, planned.parts[0].scenarios));
+  EXPECT_EQ(cache.stats().hits, 1);
+}
+
+TEST(SetCache, AnEditedMapFileChangesItsKey) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path);
+  const std::filesystem::path file = dir.path / "map.yaml";
+  std::ofstream(file) << "a";
+  const std::string before = MapKey("boxes:" + file.string());
+  std::ofstream(file, std::ios::app) << "bc";
+  EXPECT_NE(MapKey("boxes:" + file.string()), before);
+  EXPECT_EQ(MapKey("city:seed=3"), "city:seed=3");
 }
 
 }  // namespace
