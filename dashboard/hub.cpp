@@ -123,6 +123,15 @@ void Hub::SetLive(const std::string& run_id, bool live) {
   Publish("run", json{{"run", run_id}, {"live", live}}.dump());
 }
 
+void Hub::SetTestTiers(const std::string& run_id, const json& tiers) {
+  std::lock_guard lock(mutex_);
+  RunModel& run = Run(run_id);
+  const json before = run.test_tiers();
+  run.SetTestTiers(tiers);
+  if (run.test_tiers() == before) return;
+  Publish("tiers", json{{"run", run_id}, {"tiers", run.test_tiers()}}.dump());
+}
+
 std::vector<HubEvent> Hub::WaitEvents(uint64_t after, std::chrono::milliseconds timeout,
                                       bool* stale) {
   std::unique_lock lock(mutex_);

@@ -30,7 +30,7 @@ enum class Source { kLive, kFolder };
 
 struct HubEvent {
   uint64_t id = 0;
-  std::string type;  // points | run | world
+  std::string type;  // points | run | world | tiers
   std::string data;  // JSON
   // "points" only: the run and the elements of its "p" array (JSON text without the brackets),
   // so that the server can send a burst of them as one event (see MergePoints in server.cpp).
@@ -53,6 +53,8 @@ class Hub {
   uint64_t dropped_duplicates() const;
   void SetWorld(const std::string& run_id, World world);
   void SetLive(const std::string& run_id, bool live);
+  // A finished run's test tiers (summary.json "test_tiers"); announced when they change.
+  void SetTestTiers(const std::string& run_id, const nlohmann::json& tiers);
 
   // Events after `after`, waiting up to `timeout` for one. *stale is set when `after` has already
   // left the bounded log (the caller should resend a snapshot).

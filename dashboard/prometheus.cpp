@@ -168,7 +168,7 @@ std::string RenderRuns(const Runs& runs, double now) {
   WorkerFamily(w, runs, "wingman_worker_env_steps_per_second", "gauge", "Env steps per second",
                [](Run, Row row) -> std::optional<double> {
                  if (!Heard(row)) return std::nullopt;
-                 return row.status.env_steps_per_s;
+                 return row.env_steps_per_s;
                });
   WorkerFamily(w, runs, "wingman_worker_policy_version", "gauge", "Weights version it acts with",
                [](Run, Row row) -> std::optional<double> {

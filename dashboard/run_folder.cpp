@@ -322,6 +322,26 @@ size_t RunFolderTail::PollFile(File& file, Hub& hub) {
   return applied;
 }
 
+// summary.json is written whole (atomically), first without the test tiers, then again with them.
+void RunFolderTail::PollSummary(Hub& hub) {
+  std::error_code ec;
+  const fs::path file = dir_ / "summary.json";
+  const auto mtime = fs::last_write_time(file, ec);
+  if (ec || (summary_mtime_ && *summary_mtime_ == mtime)) return;
+  summary_mtime_ = mtime;
+  try {
+    std::ifstream in(file);
+    const json summary = json::parse(in);
+    if (summary.is_object() && summary.contains("test_tiers")) {
+      hub.SetTestTiers(run_id_, summary["test_tiers"]);
+    }
+  } catch (const std::exception& e) {
+    ++bad_lines_;
+    last_error_ = std::string("summary.json: ") + e.what();
+    spdlog::warn("dashboard: run '{}': {}", run_id_, last_error_);
+  }
+}
+
 size_t RunFolderTail::Poll(Hub& hub) {
   std::error_code ec;
   if (!start_time_) {
@@ -354,6 +374,7 @@ size_t RunFolderTail::Poll(Hub& hub) {
   if (!live && live_ != false) hub.SetLive(run_id_, false), live_ = false;
   for (auto& file : files_) applied += PollFile(file, hub);
   if (live && live_ != true) hub.SetLive(run_id_, true), live_ = true;
+  if (!live) PollSummary(hub);
   return applied;
 }
 

@@ -3,6 +3,8 @@
 // summary.json exists). Every line becomes a plain message fed to the Hub, exactly as if it had
 // come over DDS, so a replay draws the same page as the live run did.
 //
+// A finished run's summary.json gives its test tiers ("test_tiers", written after the rest).
+//
 // Lines are JSON objects; "kind" (or "type") says what a line is:
 //   episode        worker_id, policy_version, env_steps, scenario, outcome, return, length,
 //                  min_separation, path ([n,3] flat or [[x,y,z],...]), wall_time
@@ -82,7 +84,9 @@ class RunFolderTail {
   std::filesystem::path dir_;
   std::string run_id_;
   std::vector<File> files_;
-  std::optional<std::filesystem::file_time_type> world_mtime_;
+  void PollSummary(Hub& hub);
+
+  std::optional<std::filesystem::file_time_type> world_mtime_, summary_mtime_;
   double start_time_ = 0;
   uint64_t bad_lines_ = 0;
   std::string last_error_;

@@ -163,10 +163,33 @@ std::vector<PointUpdate> RunModel::OnEpisode(const EpisodeSummaryMessage& e, dou
   return out;
 }
 
+namespace {
+
+// Env steps per second over the heartbeats of the last `window_s` (at least the last two).
+// A new incarnation or a counter that went back (a restarted worker) starts the window anew.
+double HeartbeatRate(WorkerRow& row, const WorkerStatusMessage& s, double time, double window_s) {
+  auto& beats = row.beats;
+  if (!beats.empty() &&
+      (row.status.incarnation != s.incarnation || s.env_steps < beats.back().second ||
+       time < beats.back().first)) {
+    beats.clear();
+  }
+  beats.emplace_back(time, s.env_steps);
+  while (beats.size() > 2 && time - beats[1].first >= window_s) beats.pop_front();
+  const double span = beats.back().first - beats.front().first;
+  if (beats.size() < 2 || span <= 0) return s.env_steps_per_s;  // one heartbeat: its own figure
+  return static_cast<double>(beats.back().second - beats.front().second) / span;
+}
+
+}  // namespace
+
 std::vector<PointUpdate> RunModel::OnWorkerStatus(const WorkerStatusMessage& s, double now) {
   std::vector<PointUpdate> out;
   auto& row = workers_[s.worker_id];
   row.worker_id = s.worker_id;
+  // The worker's own clock when it sends one (a replay has no dashboard clock of its time).
+  row.env_steps_per_s = HeartbeatRate(row, s, s.wall_time > 0 ? s.wall_time : now,
+                                      options_.rate_window_s);
   row.status = s;
   row.last_seen = now;
   row.lost = false;
@@ -174,12 +197,12 @@ std::vector<PointUpdate> RunModel::OnWorkerStatus(const WorkerStatusMessage& s, 
   double total_steps = 0, total_rate = 0;
   for (const auto& [id, w] : workers_) {
     total_steps += static_cast<double>(w.status.env_steps);
-    if (!w.lost) total_rate += w.status.env_steps_per_s;
+    if (!w.lost) total_rate += w.env_steps_per_s;
   }
   env_steps_ = std::max(env_steps_, total_steps);
   const int64_t w = s.worker_id;
   const double x = total_steps;
-  Append({"env_steps_per_s", w}, {x, s.wall_time, s.env_steps_per_s}, &out);
+  Append({"env_steps_per_s", w}, {x, s.wall_time, row.env_steps_per_s}, &out);
   Append({"policy_lag", w}, {x, s.wall_time, static_cast<double>(row.policy_lag)}, &out);
   // The run's total rate is the learner's "env_steps_per_s" (what it received); a sum of the
   // heartbeats is kept for the summary only.
@@ -188,6 +211,30 @@ std::vector<PointUpdate> RunModel::OnWorkerStatus(const WorkerStatusMessage& s, 
 }
 
 void RunModel::SetWorld(World world) { world_ = std::move(world); }
+
+void RunModel::SetTestTiers(const json& tiers) { test_tiers_ = CompactTestTiers(tiers); }
+
+json CompactTestTiers(const json& tiers) {
+  json out = json::array();
+  if (!tiers.is_array()) return out;
+  for (const json& t : tiers) {
+    if (!t.is_object() || !t.contains("tier") || !t["tier"].is_string()) continue;
+    const auto rate = t.find("success_rate");
+    json c = {{"tier", t["tier"]},
+              {"description", t.value("description", "")},
+              {"episodes", t.value("episodes", 0)},
+              {"success_rate", rate != t.end() && rate->is_number() ? *rate : json(nullptr)},
+              {"ci95", t.contains("ci95") && t["ci95"].is_array() ? t["ci95"] : json(nullptr)},
+              {"baselines", json::object()}};
+    if (const auto b = t.find("baselines"); b != t.end() && b->is_object()) {
+      for (auto it = b->begin(); it != b->end(); ++it) {
+        if (it->is_number()) c["baselines"][it.key()] = *it;
+      }
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
 
 void RunModel::Heard(uint32_t worker_id, double now) {
   const auto it = workers_.find(worker_id);
@@ -249,7 +296,7 @@ json RunModel::WorkersJson(double now) const {
               {"incarnation", row.status.incarnation},
               {"env_steps", row.status.env_steps},
               {"episodes", row.status.episodes},
-              {"env_steps_per_s", row.status.env_steps_per_s},
+              {"env_steps_per_s", row.env_steps_per_s},
               {"policy_version", row.status.policy_version},
               {"policy_lag", row.policy_lag},
               {"samples_sent", row.status.samples_sent},
@@ -301,6 +348,7 @@ json RunModel::Snapshot(double now) const {
           {"series", std::move(series)},
           {"workers", WorkersJson(now)},
           {"recent", RecentJson()},
+          {"test_tiers", test_tiers_},
           {"world", world_ ? ToJson(*world_) : json(nullptr)}};
 }
 

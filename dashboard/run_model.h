@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "common/messages.h"
@@ -45,6 +46,12 @@ struct WorkerRow {
   uint64_t times_lost = 0;
   double last_seen = 0;  // dashboard clock (seconds) at the last heartbeat
   WorkerStatusMessage status;
+  // Env steps per second from the heartbeats' counters over the last ModelOptions::rate_window_s:
+  // (steps_last - steps_first) / (time_last - time_first). The rate a heartbeat itself carries
+  // covers only the time since the worker's previous heartbeat, and is 0 for those it sends while
+  // a write is held back by the learner, which under back-pressure are most of them.
+  double env_steps_per_s = 0;
+  std::deque<std::pair<double, uint64_t>> beats;  // (heartbeat time, env steps), oldest first
   uint64_t policy_lag = 0;  // learner version - worker's policy version
   // From the learner's per-worker metrics (names "worker.<id>.<name>"), when it sends them.
   std::optional<double> samples_lost, samples_rejected;
@@ -72,6 +79,7 @@ struct ModelOptions {
   size_t recent_episodes = 12;  // flown paths kept
   size_t max_points = 20000;    // per series
   double lost_after_s = 3.0;
+  double rate_window_s = 5.0;  // heartbeats the workers' env steps/s is measured over
   // Episode curves get at most one point per this many seconds of wall time (0: one per
   // episode): each point holds the mean return, length and the smallest separation of the
   // episodes since the previous one, and the rolling statistics as they stand. Hundreds of
@@ -92,6 +100,9 @@ class RunModel {
   std::vector<PointUpdate> OnEpisode(const EpisodeSummaryMessage& e, double wall);
   std::vector<PointUpdate> OnWorkerStatus(const WorkerStatusMessage& s, double now);
   void SetWorld(World world);
+  // The test tiers of a finished run (summary.json "test_tiers"); kept in the compact form the
+  // page draws: tier, description, episodes, success_rate, ci95, baselines.
+  void SetTestTiers(const nlohmann::json& tiers);
 
   // Re-evaluates alive/lost at `now`; returns true if any worker changed state.
   bool UpdateLiveness(double now);
@@ -108,6 +119,7 @@ class RunModel {
   const std::map<uint32_t, WorkerRow>& workers() const { return workers_; }
   const std::deque<EpisodeRecord>& recent() const { return recent_; }
   const std::optional<World>& world() const { return world_; }
+  const nlohmann::json& test_tiers() const { return test_tiers_; }
   uint64_t episodes() const { return episodes_; }
   const std::map<std::string, uint64_t>& outcome_counts() const { return outcome_counts_; }
   // Rolling statistics over the last `window` episodes.
@@ -141,6 +153,7 @@ class RunModel {
   std::deque<EpisodeRecord> recent_;
   uint64_t recent_version_ = 0;
   std::optional<World> world_;
+  nlohmann::json test_tiers_ = nlohmann::json::array();
   // Rolling window: returns and outcome classes of the last `window` episodes.
   std::deque<std::pair<double, std::string>> window_;
   double window_sum_ = 0, window_sum_sq_ = 0;
@@ -163,6 +176,8 @@ class RunModel {
 };
 
 nlohmann::json ToJson(const World& world);
+// The page's form of summary.json's "test_tiers" (entries that are not tier objects are skipped).
+nlohmann::json CompactTestTiers(const nlohmann::json& tiers);
 World WorldFromJson(const nlohmann::json& j);  // throws std::invalid_argument on a bad shape
 
 }  // namespace wingman::dashboard

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -110,6 +111,37 @@ TEST(RunFolder, LiveTailWaitsForWholeLinesAndSeesTheRunFinish) {
   EXPECT_EQ(tail.Poll(hub), 1u);
   run = hub.Snapshot(nullptr)["runs"][0];
   EXPECT_EQ(run["live"], false);
+}
+
+// The test tiers are written into summary.json after the run ends: the tail picks them up when
+// the file changes, and announces them once.
+TEST(RunFolder, FinishedRunShowsTheTestTiersOfItsSummary) {
+  TempDir dir;
+  Append(dir.path() / "config.yaml", "seed: 1\n");
+  Append(dir.path() / "summary.json", R"({"stop_reason": "budget"})");
+  Hub hub = MakeHub();
+  RunFolderTail tail(dir.path(), "t");
+  tail.Poll(hub);
+  EXPECT_TRUE(hub.Snapshot(nullptr)["runs"][0]["test_tiers"].empty());
+  const uint64_t before = hub.last_event_id();
+  const fs::path tmp = dir.path() / "summary.json.tmp";
+  Append(tmp, R"({"stop_reason": "budget", "test_tiers": [)"
+              R"({"tier": "T3", "episodes": 20, "success_rate": 0.5, "ci95": [0.3, 0.7],)"
+              R"( "baselines": {"straight": 0.05}}]})");
+  fs::last_write_time(tmp, fs::last_write_time(dir.path() / "summary.json") + std::chrono::seconds(1));
+  fs::rename(tmp, dir.path() / "summary.json");
+  tail.Poll(hub);
+  tail.Poll(hub);
+  EXPECT_EQ(tail.bad_lines(), 0u) << tail.last_error();
+  const json tiers = hub.Snapshot(nullptr)["runs"][0]["test_tiers"];
+  ASSERT_EQ(tiers.size(), 1u);
+  EXPECT_EQ(tiers[0]["tier"], "T3");
+  EXPECT_DOUBLE_EQ(tiers[0]["baselines"]["straight"].get<double>(), 0.05);
+  bool stale = false;
+  const auto events = hub.WaitEvents(before, std::chrono::milliseconds(0), &stale);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].type, "tiers");
+  EXPECT_EQ(json::parse(events[0].data)["tiers"][0]["success_rate"], 0.5);
 }
 
 TEST(RunFolder, BadLinesAreCountedAndSkipped) {

@@ -136,6 +136,68 @@ TEST(RunModel, WorkerTurnsLostAfterSilenceAndBackOnAHeartbeat) {
   EXPECT_EQ(m.WorkersJson(1000.0)[0]["state"], "ended");
 }
 
+// A heartbeat sent while a write is held back by the learner carries a rate of 0 (no env step
+// since the previous heartbeat). The table's rate comes from the counters: 1000 steps a second.
+TEST(RunModel, WorkerRateComesFromTheHeartbeatCountersNotTheirOwnFigure) {
+  ModelOptions o;
+  o.rate_window_s = 2.0;
+  RunModel m("r", o);
+  auto beat = [&](uint32_t worker, double wall, uint64_t steps, double own_rate) {
+    WorkerStatusMessage s = Status(worker, 1, steps);
+    s.wall_time = wall;
+    s.env_steps_per_s = own_rate;
+    m.OnWorkerStatus(s, /*now=*/wall - 1000.0);  // the worker's clock, not the dashboard's
+  };
+  beat(0, 1000.0, 0, 250.0);
+  EXPECT_DOUBLE_EQ(m.workers().at(0).env_steps_per_s, 250.0);  // one heartbeat: its own figure
+  beat(0, 1000.5, 500, 0.0);
+  beat(0, 1000.6, 500, 0.0);
+  beat(0, 1001.0, 1000, 0.0);
+  EXPECT_DOUBLE_EQ(m.workers().at(0).env_steps_per_s, 1000.0);  // 1000 steps in 1 s
+  EXPECT_DOUBLE_EQ(m.WorkersJson(1.0)[0]["env_steps_per_s"].get<double>(), 1000.0);
+  EXPECT_DOUBLE_EQ(m.series().at({"env_steps_per_s", 0}).back().value, 1000.0);
+  // From t = 1001 on 3000 steps a second: after the 2 s window only the new speed is left.
+  for (int k = 1; k <= 6; ++k) beat(0, 1001.0 + 0.5 * k, 1000 + 1500 * k, 0.0);
+  EXPECT_DOUBLE_EQ(m.workers().at(0).env_steps_per_s, 3000.0);
+  // A second worker adds its rate to the run's sum of heartbeats.
+  beat(1, 1003.0, 0, 0.0);
+  beat(1, 1004.0, 400, 0.0);
+  EXPECT_DOUBLE_EQ(m.workers().at(1).env_steps_per_s, 400.0);
+  EXPECT_DOUBLE_EQ(m.workers_env_steps_per_s(), 3400.0);
+  // Restarted (new incarnation, counters from 0): the old window does not give a negative rate.
+  WorkerStatusMessage restarted = Status(0, 1, 50);
+  restarted.incarnation = 2;
+  restarted.wall_time = 1005.0;
+  restarted.env_steps_per_s = 0.0;
+  m.OnWorkerStatus(restarted, 5.0);
+  EXPECT_DOUBLE_EQ(m.workers().at(0).env_steps_per_s, 0.0);
+  restarted.wall_time = 1006.0;
+  restarted.env_steps = 850;
+  m.OnWorkerStatus(restarted, 6.0);
+  EXPECT_DOUBLE_EQ(m.workers().at(0).env_steps_per_s, 800.0);
+}
+
+// summary.json's test tiers, in the page's compact form; entries without a tier name are skipped.
+TEST(RunModel, TestTiersKeepWhatThePageDraws) {
+  const nlohmann::json tiers = nlohmann::json::parse(R"([
+    {"tier": "T2", "description": "new setups", "episodes": 40, "success_rate": 0.625,
+     "ci95": [0.47, 0.76], "goal": 25, "by_place": {"crossing": {"episodes": 40}},
+     "baselines": {"straight": 0.1, "avoider": 0.3}, "parts": [{"name": "x"}]},
+    {"description": "no name"},
+    {"tier": "T3", "episodes": 0}])");
+  RunModel m("r", ModelOptions{});
+  EXPECT_TRUE(m.Snapshot(0)["test_tiers"].empty());
+  m.SetTestTiers(tiers);
+  const nlohmann::json snap = m.Snapshot(0)["test_tiers"];
+  ASSERT_EQ(snap.size(), 2u);
+  EXPECT_EQ(snap[0]["tier"], "T2");
+  EXPECT_DOUBLE_EQ(snap[0]["success_rate"].get<double>(), 0.625);
+  EXPECT_DOUBLE_EQ(snap[0]["ci95"][1].get<double>(), 0.76);
+  EXPECT_DOUBLE_EQ(snap[0]["baselines"]["avoider"].get<double>(), 0.3);
+  EXPECT_FALSE(snap[0].contains("parts"));
+  EXPECT_TRUE(snap[1]["success_rate"].is_null());  // no episodes: no rate
+}
+
 TEST(RunModel, LiveEpisodesKeepABusyWorkerAliveWhenItsHeartbeatIsLate) {
   double now = 100.0;
   Hub hub(ModelOptions{}, [&] { return now; }, [] { return 0.0; });
