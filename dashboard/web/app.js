@@ -1,6 +1,7 @@
 // The page: one EventSource on /events. A "snapshot" (re)builds the state of every run; "points"
 // append to curves; "run" announces a run or its live flag; "world" sets a run's map; "tick"
-// carries the workers tables and the recent flown paths. Curves redraw at most twice a second.
+// carries the workers tables and the recent flown paths; "tiers" gives a finished run's test
+// tiers. Curves redraw at most twice a second.
 'use strict';
 
 const state = {
@@ -9,7 +10,11 @@ const state = {
   userChoice: new Set(),  // runs the user deselected (not re-selected automatically)
   dirty: true,
 };
-const charts = new Charts(document.getElementById('charts'));
+const charts = new Charts(document.getElementById('overview-charts'), document.getElementById('sections'));
+charts.onUnfold = () => {  // an opened section shows its curves at once, not at the next tick
+  state.dirty = false;
+  charts.redraw(state.runs, state.selected);
+};
 const worldView = new WorldView(document.getElementById('world'), document.getElementById('world-note'));
 const MAX_AUTO_SELECTED = 4;
 // Points kept per series on the page; beyond it every other older point is dropped (2:1, like
@@ -32,7 +37,7 @@ function ensureRun(id) {
   let run = state.runs.get(id);
   if (!run) {
     run = {id, live: true, series: new Map(), t0: Infinity, workers: [], recent: [], world: null,
-           episodes: 0, env_steps: 0, outcomes: {}};
+           episodes: 0, env_steps: 0, outcomes: {}, tiers: []};
     state.runs.set(id, run);
     if (!state.userChoice.has(id) && state.selected.size < MAX_AUTO_SELECTED) state.selected.add(id);
     renderRunPicker();
@@ -51,6 +56,7 @@ function loadSnapshot(snap) {
     run.workers = r.workers;
     run.recent = r.recent;
     run.world = r.world;
+    run.tiers = r.test_tiers || [];
     for (const s of r.series) {
       run.series.set(seriesKey(s.name, s.worker), {name: s.name, worker: s.worker, x: s.x, t: s.t, v: s.v});
       if (s.t.length) run.t0 = Math.min(run.t0, s.t[0]);
@@ -130,6 +136,11 @@ function renderRunPicker() {
 const fmt = (v, digits = 0) => (v === null || v === undefined ? '–' :
     Number(v).toLocaleString('en-US', {maximumFractionDigits: digits, minimumFractionDigits: digits}));
 
+// The workers table's columns (index.html's header), named on each cell.
+const WORKER_FIELDS = ['run', 'worker', 'state', 'heartbeat_age_s', 'env_steps', 'episodes',
+  'env_steps_per_s', 'policy_version', 'policy_lag', 'samples_sent', 'samples_lost',
+  'samples_rejected', 'publish_failures'];
+
 function renderWorkers() {
   const body = document.querySelector('#workers tbody');
   const rows = [];
@@ -146,6 +157,7 @@ function renderWorkers() {
         fmt(w.samples_lost), fmt(w.samples_rejected), fmt(w.publish_failures)];
       cells.forEach((c, i) => {
         const td = document.createElement('td');
+        td.dataset.field = WORKER_FIELDS[i];
         if (i === 2) {
           td.className = 'state';
           const badge = document.createElement('span');
@@ -170,11 +182,13 @@ function renderSummary() {
     if (!state.selected.has(run.id)) continue;
     const mean = run.series.get(seriesKey('return_mean', -1));
     const goal = run.series.get(seriesKey('rate_goal', -1));
+    const validation = run.series.get(seriesKey('eval.success_rate', -1));
     const last = (s) => (s && s.v.length ? s.v[s.v.length - 1] : null);
     const alive = run.workers.filter((w) => w.state === 'alive').length;
     const stats = [
       ['env steps', fmt(run.env_steps)], ['episodes', fmt(run.episodes)],
       ['return (mean)', fmt(last(mean), 2)], ['goal rate', goal ? fmt(100 * last(goal), 1) + '%' : '–'],
+      ['validation success', validation ? fmt(100 * last(validation), 1) + '%' : '–'],
       ['workers alive', run.live ? alive + ' / ' + run.workers.length : 'finished'],
     ];
     for (const [label, value] of stats) {
@@ -231,6 +245,11 @@ function connect() {
       run.live = msg.live;
       renderRunPicker();
     }
+  });
+  source.addEventListener('tiers', (e) => {
+    const msg = JSON.parse(e.data);
+    ensureRun(msg.run).tiers = msg.tiers;
+    state.dirty = true;
   });
   source.addEventListener('world', (e) => {
     const msg = JSON.parse(e.data);

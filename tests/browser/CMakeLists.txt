@@ -1,5 +1,6 @@
 # The dashboard's browser test (label browser): a short real `wingman launch` run (2 workers, a DDS
-# domain of its own, 100..159) with the dashboard it starts, Debian's chromium driven headless by
+# domain of its own, 100..159) with the dashboard it starts, then a short `wingman train` run with a
+# test tier replayed by `wingman dashboard`, Debian's chromium driven headless by
 # playwright-core (deploy/lib.sh: chromium, nodejs; ensure_node_modules installs playwright-core).
 # Output (screenshot, logs): build/tests/browser/dashboard_browser/.
 find_program(WINGMAN_NODE node)
@@ -11,4 +12,4 @@ add_test(NAME dashboard_browser
           --wingman ${WINGMAN_BINARY} --out ${CMAKE_CURRENT_BINARY_DIR}/dashboard_browser
   WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 # A training run with several processes: not alongside other heavy tests on a small machine.
-set_tests_properties(dashboard_browser PROPERTIES LABELS "browser" TIMEOUT 420 RUN_SERIAL TRUE)
+set_tests_properties(dashboard_browser PROPERTIES LABELS "browser" TIMEOUT 600 RUN_SERIAL TRUE)

@@ -2,8 +2,13 @@
 // (`wingman launch`: one learner and two worker processes over DDS on a DDS domain of the test's
 // own, and the dashboard `wingman launch` starts for it), and Debian's chromium driven headless by
 // playwright-core. Checks that the page loads without
-// console errors, that the return curve gains points while training runs, that a killed worker
-// turns to "lost" in the workers table, and saves a screenshot in the output folder.
+// console errors, that the return curve gains points while training runs, the layout (a first row
+// of validation success, return, env steps/s, updates/s and the workers; every other metric in
+// sections that fold on a click and stay folded through live updates; no chart with both a count
+// series and a 0-1 rate series), that the workers table shows a live worker's env steps/s, that a
+// killed worker turns to "lost" in the workers table, and saves a screenshot in the output folder.
+// Then a short `wingman train` run that flies a test tier, replayed by `wingman dashboard`: the
+// first row shows its test tiers.
 //
 // Bounded: every wait has a timeout and the run's wall budget is launch.max_seconds.
 //
@@ -67,7 +72,8 @@ async function main() {
     '--set', 'run.name=browser-run', '--set', 'dashboard.port=0',
     '--set', 'launch.restart_workers=false', '--set', 'launch.max_seconds=100',
     '--set', 'train.budget=100000000', '--set', 'launch.target_success=0',
-    '--set', 'launch.eval_period_s=1000', '--set', 'eval.episodes=20', '--set', 'eval.tiers=[]',
+    // Periodic evaluations of 20 episodes every 8 s: the validation curve gets points.
+    '--set', 'launch.eval_period_s=8', '--set', 'eval.episodes=20', '--set', 'eval.tiers=[]',
     // Workers send one-step transitions over DDS: the learner refuses n-step returns there.
     '--set', 'replay.n_step=1']);
   const launchLog = path.join(runDir, 'logs', 'launch.log');
@@ -122,6 +128,11 @@ async function main() {
         async () => { const n = await points(); return n > first ? n : 0; }, 60000, 500);
     check(later > first, `the return curve gains points while training runs (${first} -> ${later})`);
 
+    await checkFirstRow(page);
+    await checkSections(page);
+    await checkScales(page);
+    await checkWorkerRates(page);
+
     // Two workers alive; kill one; its row turns to "lost".
     const alive = () => page.locator('#workers tbody tr[data-state="alive"]').count();
     await waitFor('two alive workers', async () => (await alive()) >= 2, 60000);
@@ -144,6 +155,9 @@ async function main() {
     check(await alive() >= 1, 'the other worker stays alive');
 
     await sleep(1500);  // one more redraw of the curves and the world
+    await page.locator('#sections .group[data-folded="false"]').first().scrollIntoViewIfNeeded();
+    await page.screenshot({path: path.join(out, 'dashboard-sections.png'), timeout: 120000});
+    await page.evaluate(() => window.scrollTo(0, 0));
     const shot = path.join(out, 'dashboard.png');
     // The viewport only, with time to spare: with software GL on a loaded 2-core machine the live
     // page can take longer than Playwright's default 30 s to give a frame (seen once in CI).
@@ -162,6 +176,215 @@ async function main() {
   check(fs.existsSync(path.join(runDir, 'summary.json')), 'the run wrote summary.json');
   const dashLog = fs.readFileSync(path.join(runDir, 'logs', 'launch.log'), 'utf8');
   check(!/dashboard.*(did not stop|exited)/.test(dashLog), 'the dashboard ran until the launcher stopped it');
+
+  await testTiersOfAFinishedRun();
+}
+
+// The chart's datasets as the page drew them: label and y values (a floating bar gives both ends).
+function chartsOnPage(page, selector) {
+  return page.evaluate((sel) => [...document.querySelectorAll(sel)].map((el) => {
+    const chart = Chart.getChart(el.querySelector('canvas'));
+    return {
+      id: el.id,
+      section: el.closest('.group') ? el.closest('.group').dataset.group : null,
+      datasets: chart ? chart.data.datasets.map((d) => ({
+        label: d.label,
+        values: d.data.flatMap((p) => (p === null ? [] : Array.isArray(p) ? p :
+            typeof p === 'object' ? [p.y] : [p])).filter((v) => Number.isFinite(v)),
+      })) : [],
+    };
+  }), selector);
+}
+
+// The first row: validation success (with a validation series once an evaluation has run), the
+// return, env steps/s and updates/s, each with points, and the workers table.
+async function checkFirstRow(page) {
+  const ids = ['chart-validation', 'chart-return', 'chart-env_steps_per_s', 'chart-updates_per_s'];
+  const ready = async () => {
+    const charts = await chartsOnPage(page, '#overview .chart');
+    const byId = new Map(charts.map((c) => [c.id, c]));
+    const missing = ids.filter((id) => !byId.has(id) ||
+        !byId.get(id).datasets.some((d) => d.values.length > 0));
+    const validation = byId.get('chart-validation');
+    if (!validation || !validation.datasets.some((d) => /validation/.test(d.label) && d.values.length)) {
+      missing.push('chart-validation (validation series)');
+    }
+    return missing.length ? null : charts;
+  };
+  // The first periodic evaluation comes launch.eval_period_s after the start.
+  const charts = await waitFor('the first-row charts with data', ready, 60000, 500).catch(async (e) => {
+    const have = (await chartsOnPage(page, '.chart')).map((c) => c.id + '(' + c.datasets.length + ')');
+    throw new Error(e.message + '; charts on the page: ' + have.join(' '));
+  });
+  check(true, 'first row: ' + charts.map((c) => c.id.slice(6)).join(', '));
+  const first = await page.evaluate(() => {
+    const row = document.getElementById('overview');
+    return row.contains(document.getElementById('workers')) &&
+        [...row.querySelectorAll('.chart')].every((c) => !c.closest('.group'));
+  });
+  check(first, 'the workers table is in the first row, with the charts and outside the sections');
+}
+
+// Sections by name prefix: they exist, hold every chart not in the first row, and fold and unfold
+// on a click; a folded section stays folded while the page takes live updates.
+async function checkSections(page) {
+  const groups = () => page.evaluate(() => [...document.querySelectorAll('#sections .group')].map((g) => ({
+    name: g.dataset.group, folded: g.dataset.folded === 'true',
+    // Folded means not shown: the body takes no space on the page.
+    bodyHidden: !g.querySelector('.group-body').checkVisibility(),
+    charts: g.querySelectorAll('.chart').length,
+  })));
+  const expected = ['episodes', 'learner', 'eval', 'inbox', 'workers'];
+  const have = await waitFor('the sections ' + expected.join(', '), async () => {
+    const g = await groups();
+    return expected.every((n) => g.some((x) => x.name === n && x.charts > 0)) ? g : null;
+  }, 30000, 500).catch(async (e) => {
+    throw new Error(e.message + '; sections: ' + JSON.stringify(await groups()));
+  });
+  check(true, 'sections: ' + have.map((g) => `${g.name} (${g.charts}${g.folded ? ', folded' : ''})`).join(', '));
+  const loose = await page.evaluate(() => [...document.querySelectorAll('.chart')]
+      .filter((c) => !c.closest('#overview') && !c.closest('#sections .group')).map((c) => c.id));
+  check(loose.length === 0, 'every chart is in the first row or in a section' + (loose.length ? ': ' + loose : ''));
+
+  const toggle = (name) => page.locator(`#sections .group[data-group="${name}"] .group-toggle`).click();
+  const state = async (name) => (await groups()).find((g) => g.name === name);
+  const open = have.find((g) => !g.folded);
+  if (!check(open !== undefined, 'a section is open')) return;
+  await toggle(open.name);
+  let s = await state(open.name);
+  check(s.folded && s.bodyHidden, `a click folds section "${open.name}"`);
+  // Live updates: points, ticks, redraws (every 0.5 s) go on; the section stays folded.
+  const pointsBefore = await page.evaluate(() => Number(document.getElementById('chart-return').dataset.points));
+  await waitFor('new points while the section is folded', async () =>
+    (await page.evaluate(() => Number(document.getElementById('chart-return').dataset.points))) !== pointsBefore,
+  30000, 500);
+  s = await state(open.name);
+  check(s.folded && s.bodyHidden, `section "${open.name}" stays folded through live updates`);
+  await toggle(open.name);
+  s = await state(open.name);
+  check(!s.folded && !s.bodyHidden, `a second click unfolds section "${open.name}"`);
+  const drawn = await waitFor(`the charts of "${open.name}" drawn after unfolding`, async () => {
+    const charts = await chartsOnPage(page, `#sections .group[data-group="${open.name}"] .chart`);
+    return charts.length && charts.every((c) => c.datasets.some((d) => d.values.length)) ? charts.length : 0;
+  }, 10000, 250);
+  check(drawn > 0, `section "${open.name}" shows its ${drawn} charts with data again`);
+  const folded = have.find((g) => g.folded);
+  if (folded) {
+    await toggle(folded.name);
+    s = await state(folded.name);
+    check(!s.folded && !s.bodyHidden, `a click unfolds section "${folded.name}", folded at first`);
+  }
+}
+
+// The units, judged here from the names and the values, not from the page's own rules: a series
+// is a rate when its values lie in [0, 1] and its name says rate or success, or when they lie in
+// [0, 1] and are not all whole; a count when its values are whole numbers, some above 1.
+function unitOfSeries(d) {
+  const v = d.values;
+  if (!v.length) return null;
+  const inUnit = v.every((x) => x >= 0 && x <= 1);
+  const whole = v.every((x) => Number.isInteger(x));
+  if (inUnit && (/rate|success/i.test(d.label) || !whole)) return 'rate';
+  if (whole && v.some((x) => x > 1)) return 'count';
+  return null;
+}
+
+async function checkScales(page) {
+  const charts = await chartsOnPage(page, '.chart');
+  let counts = 0, rates = 0;
+  const mixed = [];
+  for (const c of charts) {
+    const units = new Set(c.datasets.map(unitOfSeries).filter((u) => u));
+    counts += units.has('count');
+    rates += units.has('rate');
+    if (units.has('count') && units.has('rate')) mixed.push(c.id);
+  }
+  // Not vacuous: the page has charts of counts (the validation outcomes, the inbox) and of rates.
+  check(counts > 0 && rates > 0, `charts of counts (${counts}) and of rates (${rates}) are on the page`);
+  check(mixed.length === 0, `no chart has both a count and a rate series (${charts.length} charts)` +
+      (mixed.length ? ': ' + mixed.join(', ') : ''));
+}
+
+// The workers table's env steps/s of every live worker whose counter advances: above 0 in every
+// one of several readings a tick apart, and of the order of the rate its env steps counter gives
+// over the readings (within a factor of 4).
+async function checkWorkerRates(page) {
+  const read = () => page.evaluate(() => {
+    const heads = [...document.querySelectorAll('#workers thead th')].map((th) => th.textContent.trim());
+    const col = (name) => heads.indexOf(name);
+    const num = (td) => Number(td.textContent.replace(/,/g, ''));
+    return [...document.querySelectorAll('#workers tbody tr[data-state="alive"]')].map((tr) => ({
+      worker: tr.dataset.worker, rate: num(tr.children[col('steps/s')]),
+      steps: num(tr.children[col('env steps')]), at: performance.now() / 1000,
+    }));
+  });
+  const readings = [];
+  for (let i = 0; i < 10; ++i) {
+    readings.push(await read());
+    await sleep(600);
+  }
+  const workers = [...new Set(readings.flat().map((r) => r.worker))];
+  let checked = 0;
+  for (const w of workers) {
+    const rows = readings.map((rs) => rs.find((r) => r.worker === w)).filter((r) => r);
+    if (rows.length < 2 || rows[rows.length - 1].steps <= rows[0].steps) continue;
+    ++checked;
+    const counter = (rows[rows.length - 1].steps - rows[0].steps) / (rows[rows.length - 1].at - rows[0].at);
+    const shown = rows.map((r) => r.rate).sort((a, b) => a - b);
+    const median = shown[Math.floor(shown.length / 2)];
+    check(shown[0] > 0, `worker ${w}: steps/s above 0 in all ${rows.length} readings (lowest ${shown[0]})`);
+    check(median > counter / 4 && median < counter * 4,
+        `worker ${w}: steps/s ${median} (median) is of the order of its counter's ${counter.toFixed(0)}/s`);
+  }
+  check(checked > 0, `live workers with an advancing env steps counter: ${checked}`);
+}
+
+// A short in-process run (`wingman train`) that flies one test tier at its end, replayed by
+// `wingman dashboard`: the first row shows the tier with the baselines.
+async function testTiersOfAFinishedRun() {
+  const train = start('train', ['train', '--budget', '20000', '--set', `run.dir=${work}`,
+    '--set', 'run.name=tier-run', '--set', 'eval.episodes=20', '--set', 'eval.tiers=[T2]']);
+  await waitFor('wingman train to finish', () => train.exitCode !== null || train.signalCode !== null,
+      240000, 500);
+  if (!check(train.exitCode === 0, `wingman train with a test tier exits 0 (${train.exitCode})`)) return;
+  const tierDir = path.join(work, 'tier-run');
+  const summary = JSON.parse(fs.readFileSync(path.join(tierDir, 'summary.json'), 'utf8'));
+  if (!check(Array.isArray(summary.test_tiers) && summary.test_tiers.length === 1,
+      'the run wrote its test tier to summary.json')) return;
+  const urlFile = path.join(work, 'replay.url');
+  const dash = start('replay-dashboard', ['dashboard', '--run-dir', tierDir, '--no-dds', '--port', '0',
+    '--url-file', urlFile]);
+  const url = await waitFor('the replay dashboard URL', () =>
+    (fs.existsSync(urlFile) ? fs.readFileSync(urlFile, 'utf8').trim() : null), 30000);
+  const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'wingman-chromium-'));
+  const browser = await chromium.launchPersistentContext(userDataDir, {
+    headless: true, executablePath: '/usr/bin/chromium', viewport: {width: 1600, height: 1200},
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run'],
+  });
+  try {
+    const page = await browser.newPage();
+    const errors = [];
+    page.on('pageerror', (e) => errors.push(String(e)));
+    await page.goto(url, {waitUntil: 'load'});
+    const tiers = await waitFor('the test tiers chart with its bar', async () => {
+      const c = (await chartsOnPage(page, '#chart-tiers'))[0];
+      return c && c.datasets.some((d) => d.label === 'policy' && d.values.length === 1) ? c : null;
+    }, 30000, 500);
+    const policy = tiers.datasets.find((d) => d.label === 'policy').values[0];
+    check(Math.abs(policy - summary.test_tiers[0].success_rate) < 1e-9,
+        `the tiers chart shows T2's success ${policy.toFixed(3)} (summary.json)`);
+    check(tiers.datasets.some((d) => d.label === 'straight') && tiers.datasets.some((d) => d.label === 'avoider'),
+        'the tiers chart shows the baselines');
+    check(await page.evaluate(() => document.querySelector('#overview-charts #chart-tiers') !== null),
+        'the tiers chart is in the first row');
+    await checkScales(page);
+    await page.screenshot({path: path.join(out, 'dashboard-tiers.png'), timeout: 120000});
+    check(errors.length === 0, 'no page errors on the replay' + (errors.length ? ': ' + errors.join(' | ') : ''));
+  } finally {
+    await browser.close();
+    fs.rmSync(userDataDir, {recursive: true, force: true});
+    dash.kill('SIGTERM');
+  }
 }
 
 try {
