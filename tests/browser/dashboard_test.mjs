@@ -70,7 +70,7 @@ async function main() {
   const launch = start('launch', ['launch', '--workers', '2', '--envs-per-worker', '4',
     '--set', `transport.domain_id=${domain}`, '--set', `run.dir=${work}`,
     '--set', 'run.name=browser-run', '--set', 'dashboard.port=0',
-    '--set', 'launch.restart_workers=false', '--set', 'launch.max_seconds=100',
+    '--set', 'launch.restart_workers=false', '--set', 'launch.max_seconds=150',
     '--set', 'train.budget=100000000', '--set', 'launch.target_success=0',
     // Periodic evaluations of 20 episodes every 8 s: the validation curve gets points.
     '--set', 'launch.eval_period_s=8', '--set', 'eval.episodes=20', '--set', 'eval.tiers=[]',
@@ -128,10 +128,11 @@ async function main() {
         async () => { const n = await points(); return n > first ? n : 0; }, 60000, 500);
     check(later > first, `the return curve gains points while training runs (${first} -> ${later})`);
 
-    await checkFirstRow(page);
-    await checkSections(page);
-    await checkScales(page);
-    await checkWorkerRates(page);
+    // Each layout check reports its own failure; the run goes on to the next ones.
+    await each('first row', () => checkFirstRow(page));
+    await each('sections', () => checkSections(page));
+    await each('scales', () => checkScales(page));
+    await each('worker rates', () => checkWorkerRates(page));
 
     // Two workers alive; kill one; its row turns to "lost".
     const alive = () => page.locator('#workers tbody tr[data-state="alive"]').count();
@@ -178,6 +179,14 @@ async function main() {
   check(!/dashboard.*(did not stop|exited)/.test(dashLog), 'the dashboard ran until the launcher stopped it');
 
   await testTiersOfAFinishedRun();
+}
+
+async function each(what, fn) {
+  try {
+    await fn();
+  } catch (e) {
+    check(false, what + ': ' + e.message);
+  }
 }
 
 // The chart's datasets as the page drew them: label and y values (a floating bar gives both ends).
