@@ -32,6 +32,7 @@ struct EnvOptions {
   double timing_jitter = 0.0;  // steps: each master arrives up to this early or late (uniform)
   // Imperfect sensing of the masters (the observation only; collisions use the true positions):
   double sensing_noise = 0.0;  // standard deviation of the observed master positions, cells
+  bool sensing_noise_draw = false;  // each episode draws its standard deviation from U[0, sensing_noise]
   int sensing_delay = 0;       // steps: the observation shows the masters as they were then
   double sensing_miss = 0.0;   // probability per step and master that it is not observed
 
@@ -86,6 +87,9 @@ struct EnvOptions {
     v.Field("sensing_noise", sensing_noise,
             "standard deviation of the observed master positions, cells (observation only)", 0.0,
             100.0);
+    v.Field("sensing_noise_draw", sensing_noise_draw,
+            "draw each episode's standard deviation uniformly from [0, sensing_noise] at its reset "
+            "(false: every episode has sensing_noise)");
     v.Field("sensing_delay", sensing_delay,
             "steps by which the observed master positions lag the true ones", 0, 16);
     v.Field("sensing_miss", sensing_miss,
@@ -100,7 +104,7 @@ struct EnvOptions {
 struct TrainingVariation {
   std::vector<double> master_speed_scale = {0.5, 2.0};
   double timing_jitter = 6.0;
-  double sensing_noise = 0.5;
+  double sensing_noise = 2.0;
   double sensing_miss = 0.05;
   template <class V>
   void Visit(V& v) {
@@ -109,7 +113,9 @@ struct TrainingVariation {
     v.Field("timing_jitter", timing_jitter,
             "training: masters arrive up to this many steps early or late", 0.0, 1000.0);
     v.Field("sensing_noise", sensing_noise,
-            "training: standard deviation of the observed master positions, cells", 0.0, 100.0);
+            "training: largest standard deviation of the observed master positions, cells; each "
+            "episode draws its own uniformly from [0, this]",
+            0.0, 100.0);
     v.Field("sensing_miss", sensing_miss, "training: probability a master is not observed in a step",
             0.0, 1.0);
   }
@@ -119,6 +125,7 @@ struct TrainingVariation {
     env.master_speed_scale = master_speed_scale;
     env.timing_jitter = timing_jitter;
     env.sensing_noise = sensing_noise;
+    env.sensing_noise_draw = sensing_noise > 0.0;
     env.sensing_miss = sensing_miss;
     return env;
   }

@@ -99,7 +99,8 @@ UavEnv::UavEnv(std::shared_ptr<const EnvScenarios> scenarios, uint64_t seed, int
   speed_lo_ = static_cast<float>(o.master_speed_scale[0]);
   speed_hi_ = static_cast<float>(o.master_speed_scale[1]);
   jitter_ = static_cast<float>(o.timing_jitter);
-  noise_ = static_cast<float>(o.sensing_noise);
+  noise_ = noise_max_ = static_cast<float>(o.sensing_noise);
+  noise_draw_ = o.sensing_noise_draw && o.sensing_noise > 0.0;
   miss_ = static_cast<float>(o.sensing_miss);
   delay_ = o.sensing_delay;
   const size_t masters = static_cast<size_t>(std::max(1, set_->max_masters()));
@@ -168,6 +169,7 @@ void UavEnv::Begin(size_t index, float* obs) {
   done_ = false;
 
   DrawMasterVariation();
+  if (noise_draw_) noise_ = static_cast<float>(rng_.Uniform(0.0, noise_max_));
   Eigen::Vector3f master_point = Eigen::Vector3f::Zero(), master_vel = Eigen::Vector3f::Zero();
   for (size_t m = 0; m < sc.masters.size(); ++m) master_pos_[m] = MasterAt(m, 0);
   min_sep_ = Separation(pos_, 0, &master_point);

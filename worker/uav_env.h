@@ -132,6 +132,8 @@ class UavEnv {
   Observation observation_;
   ObsScales scales_{};
   float speed_lo_, speed_hi_, jitter_, noise_, miss_;
+  float noise_max_;   // sensing_noise; noise_ is drawn from [0, noise_max_] per episode when noise_draw_
+  bool noise_draw_;
   int delay_;
 
   // Episode state.

@@ -177,6 +177,30 @@ TEST(ImperfectSensing, PositionNoiseHasItsStandardDeviation) {
   EXPECT_NEAR(sd, 1.0, 0.05);
 }
 
+// Drawn noise: sigma ~ U[0, s] per episode, so the error e has E[e^2] = E[sigma^2] = s^2 / 3
+// and E[e^4] = 3 E[sigma^4] = 3 s^4 / 5 (a fixed sigma = s would give s^2 and 3 s^4).
+TEST(ImperfectSensing, DrawnNoiseHasTheMomentsOfAUniformStandardDeviation) {
+  EnvOptions o;
+  o.sensing_noise = 2.0;
+  o.sensing_noise_draw = true;
+  o.sensing_range = 100.0;
+  UavEnv env(Set({Crossing()}, o), 3, 0);
+  std::vector<float> obs(env.obs_dim());
+  const int n = 20000;
+  double m2 = 0, m4 = 0;
+  for (int i = 0; i < n; ++i) {
+    env.ResetTo(0, obs.data());
+    const double dx = obs[4] * 100.0 - 8.0;
+    m2 += dx * dx;
+    m4 += dx * dx * dx * dx;
+  }
+  m2 /= n;
+  m4 /= n;
+  // sd of the mean of e^2: sqrt((E e^4 - (E e^2)^2) / n) = sqrt((9.6 - 1.78) / n), about 0.02.
+  EXPECT_NEAR(m2, 4.0 / 3.0, 0.1);
+  EXPECT_NEAR(m4 / (m2 * m2), (3.0 * 16.0 / 5.0) / (16.0 / 9.0), 0.6);  // kurtosis 5.4, not 3
+}
+
 TEST(ImperfectSensing, MissedMastersAreZerosAtTheirRate) {
   EnvOptions o;
   o.sensing_miss = 0.1;
