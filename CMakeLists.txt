@@ -48,6 +48,7 @@ add_subdirectory(planner)    # wingman_planner   maps, FMM, FM2, Ceres smoothing
 add_subdirectory(worker)     # wingman_worker    UAV environment, EnvBatch, acting (no DDS)
 add_subdirectory(learner)    # wingman_learner   Eigen networks, algorithms, replay (no DDS)
 add_subdirectory(transport)  # wingman_transport in-process transport; wingman_dds: the *_dds.* edge
+add_subdirectory(launch)     # wingman_launch    the supervisor of `wingman launch` (no DDS)
 add_subdirectory(dashboard)  # wingman_dashboard live dashboard: HTTP + SSE + /metrics (DDS at the edge)
 add_subdirectory(report)     # wingman_report    evaluation sets, run-folder reading, figures, the comparison report (no DDS)
 add_subdirectory(export)     # wingman_export    a checkpoint as an ONNX model or a PyTorch module (no DDS)

@@ -15,7 +15,7 @@
 #include "learner/ppo.h"
 #include "learner/trainer.h"
 #include "dashboard/dashboard_options.h"
-#include "app/launch_options.h"
+#include "launch/launch_options.h"
 #include "report/report_options.h"
 #include "transport/transport.h"
 
@@ -55,7 +55,7 @@ struct AppConfig {
   learner::PpoOptions ppo;                  // learner: PPO (eq. 4.8)
   dashboard::DashboardOptions dashboard;    // `wingman dashboard`: HTTP server, liveness, curves
   transport::TransportOptions transport;  // transport: DDS (or in-process) between the processes
-  LaunchOptions launch;                   // `wingman launch`: learner + N worker processes
+  launch::LaunchOptions launch;           // `wingman launch`: learner + N worker processes
   report::ReportConfig report;            // `wingman report`: output folder, title
   report::CompareOptions compare;         // `wingman compare`: algorithms x seeds x sweep
 

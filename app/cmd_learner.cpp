@@ -22,6 +22,7 @@
 #include "learner/best_checkpoint.h"
 #include "app/learner_resume.h"
 #include "common/run_dir.h"
+#include "launch/learner_cpus_dds.h"
 #include "learner/learner_state.h"
 #include "learner/nn/checkpoint.h"
 #include "transport/learner_service.h"
@@ -243,8 +244,8 @@ int RunLearner(const LearnerArgs& args) {
     return j;
   };
 
-  auto transport = MakeLearnerTransportOffTrainingCpus(
-      config, run_id,
+  auto transport = launch::MakeLearnerTransportOffTrainingCpus(
+      config.transport, config.launch.learner_cpus, run_id,
       transport::TransitionSpec{static_cast<uint32_t>(spec.obs_dim),
                                 static_cast<uint32_t>(spec.num_actions), 4096});
   spdlog::info("learner {} (run {}): {} on {}, {} {} scenarios for evaluation, replay {} MB",

@@ -23,7 +23,7 @@
 #include "app/app_config.h"
 #include "app/learner_env.h"
 #include "learner/best_checkpoint.h"
-#include "app/learner_cpus.h"
+#include "launch/learner_cpus_dds.h"
 #include "app/learner_resume.h"
 #include "app/train_on_policy.h"
 #include "learner/a3c.h"
@@ -387,7 +387,8 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
   };
   transport::TransitionSpec tspec{static_cast<uint32_t>(spec.obs_dim),
                                   static_cast<uint32_t>(spec.num_actions), 4096};
-  auto transport = MakeLearnerTransportOffTrainingCpus(config, run_id, tspec);
+  auto transport = launch::MakeLearnerTransportOffTrainingCpus(
+      config.transport, config.launch.learner_cpus, run_id, tspec);
   spdlog::info("learner {} (run {}): {} on {}, {} segments of {} steps per version per worker "
                "(0: no limit), {} {} scenarios for evaluation",
                dir.root().string(), run_id, config.train.algo, spec.ToString(),

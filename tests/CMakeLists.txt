@@ -18,7 +18,7 @@ endfunction()
 set(WINGMAN_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(WINGMAN_BINARY $<TARGET_FILE:wingman>)
 
-foreach(dir common planner worker learner transport app dashboard report reliability browser security fuzz python)
+foreach(dir common planner worker learner transport launch app dashboard report reliability browser security fuzz python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

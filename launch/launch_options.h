@@ -1,12 +1,13 @@
 // The `launch` section: a distributed run (one learner, N worker processes, Ape-X style).
 // The algorithm, budget (env steps), replay ratio, learning_starts and checkpoint period come from
 // the `train` section, the evaluation from `eval`, exploration from `explore` (see exploration).
+// The supervisor (launch/supervisor.h) applies the restart, nice and CPU options.
 #pragma once
 
 #include <cstdint>
 #include <string>
 
-namespace wingman {
+namespace wingman::launch {
 
 struct LaunchOptions {
   uint32_t workers = 3;              // worker processes (2 cores here: a few)
@@ -26,14 +27,13 @@ struct LaunchOptions {
   bool learner_own_session = true;
   // For a machine given to training (both off by default). Workers at this nice, each in a
   // session of its own whose autogroup has the same nice: the learner then gets the CPU it asks
-  // for before the workers, at any N. With an equal share it trained at 44% of a core at N = 32
-  // (66% of the time waiting for a CPU), with the workers at nice 19 at 90% (2026-12-14). But
-  // then any other program on the machine comes before the workers too: next to one busy
-  // process, nice-19 workers get about 1.5% of its CPU (a PPO fault test stalled that way).
+  // for before the workers, at any N (docs/performance.md has the measurements). But then any
+  // other program on the machine comes before the workers too: next to one busy process,
+  // nice-19 workers get about 1.5% of its CPU.
   int32_t worker_nice = 0;
   // CPUs (the last ones of the launcher's affinity set) that only the learner's training thread
   // runs on: the workers, the dashboard and the learner's Fast DDS threads run on the others
-  // (app/learner_cpus.h; ignored when the set has no more CPUs than this). The workers then
+  // (launch/learner_cpus.h; ignored when the set has no more CPUs than this). The workers then
   // cannot move away from other load either.
   uint32_t learner_cpus = 0;
   std::string exploration = "apex";  // apex: eps_i over all N * E actors; config: explore section
@@ -78,4 +78,4 @@ struct LaunchOptions {
   }
 };
 
-}  // namespace wingman
+}  // namespace wingman::launch

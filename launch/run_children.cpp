@@ -1,0 +1,163 @@
+#include "launch/run_children.h"
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <random>
+
+#include "launch/participant_ids.h"
+#include "transport/weights_auth.h"
+
+namespace wingman::launch {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> Concat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// What every start of one role shares; the participant ids are drawn per start.
+struct Roles {
+  RunChildrenOptions options;
+  ParticipantIds ids;
+
+  std::vector<std::string> Profile(const std::string& role) const {
+    const auto it = options.role_profiles.find(role);
+    if (it == options.role_profiles.end()) return {};
+    return {"--set", "transport.qos_file=" + it->second};
+  }
+  std::string Log(const std::string& name) const {
+    return (options.run_dir / "logs" / name).string();
+  }
+
+  ChildSpec Dashboard() {
+    const std::string root = options.run_dir.string();
+    const fs::path url_file = options.run_dir / "dashboard.url";
+    std::error_code ec;
+    fs::remove(url_file, ec);  // ReadDashboardUrl: only this dashboard's
+    transport::SpawnOptions spawn;
+    spawn.parent_death_signal = SIGTERM;
+    spawn.cpus = options.cpus;
+    return {Concat({options.executable, "dashboard", "--config", options.config_file, "--run-dir",
+                    root, "--run-id", options.run_id, "--record", root, "--url-file",
+                    url_file.string()},
+                   ids.NextArgs()),
+            Log("dashboard.log"), spawn};
+  }
+
+  // A resumed learner continues from the run's newest training-state checkpoint.
+  ChildSpec Learner(bool resume) {
+    return {Concat(Concat({options.executable, "learner", resume ? "--resume" : "--run-dir",
+                           options.run_dir.string(), "--run-id", options.run_id, "--config",
+                           options.config_file, "--linger-s", "120"},
+                          Profile("learner")),
+                   ids.NextArgs()),
+            Log("learner.log"),
+            transport::SpawnOptions{.own_session = options.launch.learner_own_session,
+                                    .parent_death_signal = SIGTERM,
+                                    .env = {options.run_key_entry},
+                                    .nice = 0,
+                                    .cpus = {}}};
+  }
+
+  // Below the learner with launch.worker_nice: in a session (and scheduling group) of its own.
+  ChildSpec Worker(uint32_t id) {
+    transport::SpawnOptions spawn;
+    spawn.parent_death_signal = SIGTERM;
+    spawn.env = {options.run_key_entry};
+    if (options.launch.worker_nice > 0) {
+      spawn.own_session = true;
+      spawn.nice = options.launch.worker_nice;
+    }
+    spawn.cpus = options.cpus;
+    return {Concat(Concat({options.executable, "worker", "--id", std::to_string(id), "--run-id",
+                           options.run_id, "--config", options.config_file},
+                          Profile("worker")),
+                   ids.NextArgs()),
+            Log(fmt::format("worker-{}.log", id)), spawn};
+  }
+};
+
+}  // namespace
+
+ChildFactory MakeRunChildren(const RunChildrenOptions& options) {
+  auto roles = std::make_shared<Roles>(
+      Roles{options, ParticipantIds(options.domain_id, options.run_id)});
+  ChildFactory children;
+  children.learner = [roles](bool resume) { return roles->Learner(resume); };
+  children.worker = [roles](uint32_t id) { return roles->Worker(id); };
+  if (options.dashboard) children.dashboard = [roles] { return roles->Dashboard(); };
+  return children;
+}
+
+std::string NewRunKeyEntry() {
+  return std::string(transport::kRunKeyVariable) + "=" +
+         transport::RunKeyHex(transport::NewRunKey());
+}
+
+std::string NewRunId(const std::string& name) {
+  std::random_device rd;
+  return fmt::format("{}-{:08x}", name, rd());
+}
+
+std::function<bool()> LearnerFinished(const fs::path& result_file) {
+  const auto launched = fs::file_time_type::clock::now();
+  return [result_file, launched] {
+    std::error_code ec;
+    const auto t = fs::last_write_time(result_file, ec);
+    return !ec && t >= launched;
+  };
+}
+
+std::string ReadDashboardUrl(const fs::path& url_file) {
+  if (!fs::exists(url_file)) return "";
+  std::ifstream in(url_file);
+  std::string url;
+  if (!std::getline(in, url)) return "";  // being written
+  return url;
+}
+
+std::string AnnounceDashboard(const fs::path& url_file, bool open_browser) {
+  const std::string url = ReadDashboardUrl(url_file);
+  if (url.empty()) return url;
+  std::fprintf(stderr, "\n");  // ends the progress line
+  spdlog::info("dashboard: {} (logs/dashboard.log)", url);
+  const bool display = std::getenv("DISPLAY") || std::getenv("WAYLAND_DISPLAY");
+  if (open_browser && display && ::access("/usr/bin/xdg-open", X_OK) == 0) {
+    transport::SpawnProcess({"/usr/bin/xdg-open", url}, "/dev/null");
+  }
+  return url;
+}
+
+SupervisorOptions SupervisorOptionsOf(const LaunchOptions& launch, bool resume) {
+  SupervisorOptions o;
+  o.workers = launch.workers;
+  o.resume = resume;
+  o.restart_workers = launch.restart_workers;
+  o.max_restarts = launch.max_restarts;
+  o.restart_delay_s = launch.restart_delay_s;
+  o.restart_learner = launch.restart_learner;
+  return o;
+}
+
+bool ReadLearnerResult(const fs::path& file, nlohmann::json* result, std::string* why) {
+  try {
+    std::ifstream in(file);
+    *result = nlohmann::json::parse(in);
+    return true;
+  } catch (const std::exception& e) {
+    if (why) *why = e.what();
+    return false;
+  }
+}
+
+}  // namespace wingman::launch

@@ -1,0 +1,74 @@
+// The child processes of a `wingman launch` run, as the supervisor starts them: sub-commands of
+// the wingman executable, all reading the run's one resolved config.yaml.
+//
+//   wingman dashboard --config C --run-dir RUN --run-id ID --record RUN --url-file RUN/dashboard.url
+//   wingman learner (--run-dir | --resume) RUN --run-id ID --config C --linger-s 120
+//   wingman worker --id I --run-id ID --config C
+//
+// each with `--set transport.qos_file=RUN/security/ROLE.xml` under --secure (learner and workers)
+// and `--set transport.participant_id=P`, a participant id of its own (launch/participant_ids.h).
+// Each gets SIGTERM should the launcher die (PR_SET_PDEATHSIG), even by SIGKILL: nothing of a run
+// outlives its launcher. The learner and the workers get the run key (transport/weights_auth.h) in
+// their environment only, never on a command line or in the run folder: the learner signs its
+// weights with it and the workers load only weights that verify.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "launch/launch_options.h"
+#include "launch/supervisor.h"
+
+namespace wingman::launch {
+
+struct RunChildrenOptions {
+  std::string executable;                // the wingman executable
+  std::filesystem::path run_dir;         // the run folder; logs in its logs/
+  std::string config_file;               // the run's resolved config.yaml (absolute)
+  std::string run_id;
+  uint32_t domain_id = 0;                // transport.domain_id: for the participant ids
+  std::map<std::string, std::string> role_profiles;  // --secure: role -> profile file
+  std::string run_key_entry;             // NAME=HEX: the run key in the children's environment
+  bool dashboard = true;                 // dashboard.launch
+  LaunchOptions launch;                  // worker_nice, learner_own_session, learner_cpus
+  // The CPUs of the workers and the dashboard (empty: the launcher's): with learner_cpus, all but
+  // the last learner_cpus of the launcher's set.
+  std::vector<int> cpus;
+};
+
+// The factories the supervisor calls; they share one ParticipantIds, so every start (restarts
+// too) gets a participant id no earlier start had.
+ChildFactory MakeRunChildren(const RunChildrenOptions& options);
+
+// A fresh run key as an environment entry (NAME=HEX), drawn per launch.
+std::string NewRunKeyEntry();
+
+// A new run id: NAME-<8 hex digits>.
+std::string NewRunId(const std::string& name);
+
+// True once the learner has written `result_file` (learner.json) at or after the moment this
+// was made: a file from an earlier launch of the run (--resume) is older. The learner then waits
+// (--linger-s) for the workers to stop first.
+std::function<bool()> LearnerFinished(const std::filesystem::path& result_file);
+
+// The first line of `url_file` once the dashboard has written it (atomically), else empty.
+std::string ReadDashboardUrl(const std::filesystem::path& url_file);
+
+// Once the dashboard has written its URL: logs it and, with `open_browser` and a display, opens
+// it with xdg-open (a child that the supervisor reaps). Returns the URL, or empty if not yet.
+std::string AnnounceDashboard(const std::filesystem::path& url_file, bool open_browser);
+
+// The supervisor's options from the launch section; `resume`: the first learner resumes the run.
+SupervisorOptions SupervisorOptionsOf(const LaunchOptions& launch, bool resume);
+
+// RUN/learner.json, the learner's result; false with the reason if it is missing or unreadable.
+bool ReadLearnerResult(const std::filesystem::path& file, nlohmann::json* result,
+                       std::string* why);
+
+}  // namespace wingman::launch

@@ -1,0 +1,8 @@
+# The launch library: the supervisor with real child processes (/bin/sh) on a clock the tests
+# step, the participant ids and their RTPS ports, the wingman children's command lines, the
+# progress line, summary.json and the learner's CPU split. No DDS, no wingman executable.
+wingman_add_test(launch_unit_test
+  SOURCES supervisor_test.cpp participant_ids_test.cpp run_children_test.cpp progress_test.cpp
+          learner_cpus_test.cpp
+  LIBS wingman_launch
+  LABELS unit TIMEOUT 60)
