@@ -298,10 +298,27 @@ TEST(Supervisor, InvalidOptionsStartNothing) {
   EXPECT_TRUE(s.starts.empty());
 }
 
+// Polls `done` until it holds; false after about 30 s (a bound against hanging, not a timing test).
+template <class F>
+bool WaitFor(F done) {
+  for (int i = 0; i < 3000; ++i) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return done();
+}
+
 // The supervisor itself SIGKILLed (it can stop nothing then): every child gets its parent-death
-// signal from the kernel and ends. This process is made the orphans' reaper
-// (PR_SET_CHILD_SUBREAPER), so it sees how each of them ended.
+// signal from the kernel and ends. The children are running their script (so their parent-death
+// signal is set: a child whose parent dies before that exits at once, status 127) before the
+// supervisor is killed. This process is made the orphans' reaper (PR_SET_CHILD_SUBREAPER), so
+// it sees how each of them ended.
 TEST(Supervisor, NothingOutlivesAKilledSupervisor) {
+  const fs::path ready_dir =
+      fs::path(::testing::TempDir()) / ("supervisor-killed-" + std::to_string(::getpid()));
+  fs::remove_all(ready_dir);
+  fs::create_directories(ready_dir);
+  const std::string script = "touch '" + ready_dir.string() + "'/$$; exec sleep 1000";
   ASSERT_EQ(::prctl(PR_SET_CHILD_SUBREAPER, 1), 0);
   int pipe_fds[2];
   ASSERT_EQ(::pipe2(pipe_fds, O_CLOEXEC), 0);  // not inherited by the supervisor's children
@@ -310,9 +327,9 @@ TEST(Supervisor, NothingOutlivesAKilledSupervisor) {
   if (supervisor_pid == 0) {  // the supervisor: reports its children's pids, then supervises
     ::close(pipe_fds[0]);
     ChildFactory children;
-    children.learner = [](bool) { return Shell(kSleeper); };
-    children.worker = [](uint32_t) { return Shell(kSleeper); };
-    children.dashboard = [] { return Shell(kSleeper); };
+    children.learner = [&](bool) { return Shell(script); };
+    children.worker = [&](uint32_t) { return Shell(script); };
+    children.dashboard = [&] { return Shell(script); };
     Supervisor supervisor(TestOptions(2), children);
     RunHooks hooks;
     bool reported = false;
@@ -336,20 +353,26 @@ TEST(Supervisor, NothingOutlivesAKilledSupervisor) {
   }
   ::close(pipe_fds[0]);
   ASSERT_EQ(children.size(), 4u);
+  const bool all_ready = WaitFor([&] {
+    for (const pid_t child : children) {
+      if (!fs::exists(ready_dir / std::to_string(child))) return false;
+    }
+    return true;
+  });
   ::kill(supervisor_pid, SIGKILL);
   int status = 0;
   ASSERT_EQ(::waitpid(supervisor_pid, &status, 0), supervisor_pid);
-  // Each orphan comes to this process; a bound against hanging, not a timing test.
+  ASSERT_TRUE(all_ready);
+  // Each orphan comes to this process.
   for (const pid_t child : children) {
     pid_t r = 0;
-    for (int i = 0; i < 3000 && (r = ::waitpid(child, &status, WNOHANG)) == 0; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    WaitFor([&] { return (r = ::waitpid(child, &status, WNOHANG)) != 0; });
     ASSERT_EQ(r, child) << "pid " << child << " outlived its supervisor";
-    ASSERT_TRUE(WIFSIGNALED(status));
+    ASSERT_TRUE(WIFSIGNALED(status)) << "pid " << child << ": " << DescribeStatus(status);
     EXPECT_EQ(WTERMSIG(status), SIGTERM);
   }
   ::prctl(PR_SET_CHILD_SUBREAPER, 0);
+  fs::remove_all(ready_dir);
 }
 
 TEST(Supervisor, DescribesAStatusAsTheLogsShowIt) {
