@@ -2,7 +2,7 @@
 // test leaves its scope before the child was waited for (a failed ASSERT), stops the child so
 // that no launcher, learner or worker outlives the test and loads the machine under the next
 // one. SIGINT first (the launcher stops its children cleanly), SIGKILL after `grace`; the
-// launcher's children get SIGTERM when it dies (PR_SET_PDEATHSIG, app/cmd_launch.cpp).
+// launcher's children get SIGTERM when it dies (PR_SET_PDEATHSIG, launch/run_children.h).
 #pragma once
 
 #include <signal.h>
