@@ -58,7 +58,8 @@ AppConfig ResolveLaunchConfig(const LaunchArgs& args) {
   if (args.no_dashboard) extra.push_back("dashboard.launch=false");
   ConfigArgs config_args = args.config;
   if (!args.resume.empty()) {
-    if (config_args.file.empty()) config_args.file = (fs::path(args.resume) / "config.yaml").string();
+    if (config_args.file.empty())
+      config_args.file = (fs::path(args.resume) / "config.yaml").string();
     if (!fs::exists(config_args.file)) {
       throw ConfigError("--resume " + args.resume + ": no config.yaml (not a run folder)");
     }
@@ -93,16 +94,18 @@ launch::RunChildrenOptions ChildrenOptions(const LaunchArgs& args, const AppConf
   o.dashboard = config.dashboard.launch;
   o.launch = config.launch;
   if (args.secure) {  // (the dashboard is not given an identity yet: it sees nothing then)
-    o.role_profiles = launch::PrepareSecureProfiles(dir, args.credentials, config.transport.qos_file);
+    o.role_profiles =
+        launch::PrepareSecureProfiles(dir, args.credentials, config.transport.qos_file);
   }
   spdlog::info("run {} (id {}): {} with {} workers x {} envs on DDS domain {}; logs in {}",
                dir.root().string(), run_id, config.train.algo, config.launch.workers,
                config.launch.envs_per_worker, config.transport.domain_id, dir.logs_dir().string());
   const transport::CpuSplit split = transport::SplitLastCpus(config.launch.learner_cpus);
   if (!split.empty()) {
-    spdlog::info("workers and dashboard on CPUs {}; CPUs {} kept for the learner's training "
-                 "thread (launch.learner_cpus)",
-                 fmt::join(split.rest, ","), fmt::join(split.last, ","));
+    spdlog::info(
+        "workers and dashboard on CPUs {}; CPUs {} kept for the learner's training "
+        "thread (launch.learner_cpus)",
+        fmt::join(split.rest, ","), fmt::join(split.last, ","));
   }
   o.cpus = split.rest;
   return o;
@@ -116,7 +119,7 @@ int RunLaunch(const LaunchArgs& args) {
                       "': `wingman launch` runs separate processes over DDS; in one process use "
                       "`wingman train --transport inproc`");
   }
-  const std::string name = !args.resume.empty()    ? fs::path(args.resume).filename().string()
+  const std::string name = !args.resume.empty()      ? fs::path(args.resume).filename().string()
                            : config.run.name.empty() ? RunDir::NewRunName("launch")
                                                      : config.run.name;
   RunDir dir(args.resume.empty() ? fs::path(config.run.dir) / name : fs::path(args.resume));
@@ -133,7 +136,9 @@ int RunLaunch(const LaunchArgs& args) {
   launch::RunHooks hooks;
   hooks.stop = &g_stop;
   hooks.done = launch::LearnerFinished(dir.root() / "learner.json");
-  hooks.on_poll = [&] { display.Poll(supervisor.dashboard_running(), supervisor.worker_restarts()); };
+  hooks.on_poll = [&] {
+    display.Poll(supervisor.dashboard_running(), supervisor.worker_restarts());
+  };
   hooks.on_stopping = [](launch::Termination) {
     std::fprintf(stderr, "\n");
     if (g_stop) spdlog::info("stopping (signal): the learner finishes with a final evaluation");
@@ -141,7 +146,8 @@ int RunLaunch(const LaunchArgs& args) {
   const launch::Summary supervised = supervisor.Run(hooks);
 
   nlohmann::json learner_json;
-  if (std::string why; !launch::ReadLearnerResult(dir.root() / "learner.json", &learner_json, &why)) {
+  if (std::string why;
+      !launch::ReadLearnerResult(dir.root() / "learner.json", &learner_json, &why)) {
     spdlog::error("the learner wrote no result ({}); see {}", why,
                   (dir.logs_dir() / "learner.log").string());
     return kExitFailure;

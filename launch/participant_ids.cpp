@@ -10,9 +10,9 @@
 namespace wingman::launch {
 namespace {
 
-constexpr uint32_t kPortBase = 7400;       // PB
-constexpr uint32_t kDomainGain = 250;      // DG
-constexpr uint32_t kParticipantGain = 2;   // PG
+constexpr uint32_t kPortBase = 7400;         // PB
+constexpr uint32_t kDomainGain = 250;        // DG
+constexpr uint32_t kParticipantGain = 2;     // PG
 constexpr uint32_t kMetatrafficOffset = 10;  // d1
 constexpr uint32_t kUserOffset = 11;         // d3
 constexpr uint32_t kMaxPort = 65535;

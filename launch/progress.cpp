@@ -39,8 +39,9 @@ std::string FormatProgress(const Progress& progress, double wall_s, uint32_t wor
       wall_s, l["env_steps"].get<unsigned long>(), l["env_steps_per_s"].get<double>(),
       l["updates"].get<unsigned long>(), l["updates_per_s"].get<double>(),
       l["episodes"].get<unsigned long>(), l["train_success_rate"].get<double>(),
-      eval < 0 ? "  -  " : fmt::format("{:.3f}", eval), l["inbox"]["workers_alive"].get<unsigned long>(),
-      workers, restarts, l["inbox"]["lost_batches"].get<unsigned long>());
+      eval < 0 ? "  -  " : fmt::format("{:.3f}", eval),
+      l["inbox"]["workers_alive"].get<unsigned long>(), workers, restarts,
+      l["inbox"]["lost_batches"].get<unsigned long>());
 }
 
 RunDisplay::RunDisplay(const std::filesystem::path& run_dir, uint32_t workers, bool open_browser)

@@ -2,11 +2,10 @@
 // ("type": "learner") and the newest evaluation ("type": "eval").
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace wingman::launch {

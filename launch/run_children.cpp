@@ -47,11 +47,11 @@ struct Roles {
     transport::SpawnOptions spawn;
     spawn.parent_death_signal = SIGTERM;
     spawn.cpus = options.cpus;
-    return {Concat({options.executable, "dashboard", "--config", options.config_file, "--run-dir",
-                    root, "--run-id", options.run_id, "--record", root, "--url-file",
-                    url_file.string()},
-                   ids.NextArgs()),
-            Log("dashboard.log"), spawn};
+    return {
+        Concat({options.executable, "dashboard", "--config", options.config_file, "--run-dir", root,
+                "--run-id", options.run_id, "--record", root, "--url-file", url_file.string()},
+               ids.NextArgs()),
+        Log("dashboard.log"), spawn};
   }
 
   // A resumed learner continues from the run's newest training-state checkpoint.
@@ -90,8 +90,8 @@ struct Roles {
 }  // namespace
 
 ChildFactory MakeRunChildren(const RunChildrenOptions& options) {
-  auto roles = std::make_shared<Roles>(
-      Roles{options, ParticipantIds(options.domain_id, options.run_id)});
+  auto roles =
+      std::make_shared<Roles>(Roles{options, ParticipantIds(options.domain_id, options.run_id)});
   ChildFactory children;
   children.learner = [roles](bool resume) { return roles->Learner(resume); };
   children.worker = [roles](uint32_t id) { return roles->Worker(id); };

@@ -1,24 +1,24 @@
 // The child processes of a `wingman launch` run, as the supervisor starts them: sub-commands of
 // the wingman executable, all reading the run's one resolved config.yaml.
 //
-//   wingman dashboard --config C --run-dir RUN --run-id ID --record RUN --url-file RUN/dashboard.url
-//   wingman learner (--run-dir | --resume) RUN --run-id ID --config C --linger-s 120
-//   wingman worker --id I --run-id ID --config C
+// - wingman dashboard --config C --run-dir RUN --run-id ID --record RUN --url-file URL_FILE
+// - wingman learner (--run-dir | --resume) RUN --run-id ID --config C --linger-s 120
+// - wingman worker --id I --run-id ID --config C
 //
-// each with `--set transport.qos_file=RUN/security/ROLE.xml` under --secure (learner and workers)
-// and `--set transport.participant_id=P`, a participant id of its own (launch/participant_ids.h).
-// Each gets SIGTERM should the launcher die (PR_SET_PDEATHSIG), even by SIGKILL: nothing of a run
-// outlives its launcher. The learner and the workers get the run key (transport/weights_auth.h) in
-// their environment only, never on a command line or in the run folder: the learner signs its
-// weights with it and the workers load only weights that verify.
+// with URL_FILE = RUN/dashboard.url. Under --secure the learner and the workers also get
+// `--set transport.qos_file=RUN/security/ROLE.xml`, and every child gets
+// `--set transport.participant_id=P`, an id of its own (launch/participant_ids.h). Each gets
+// SIGTERM should the launcher die (PR_SET_PDEATHSIG), even by SIGKILL: nothing of a run outlives
+// its launcher. The learner and the workers get the run key (transport/weights_auth.h) in their
+// environment only, never on a command line or in the run folder: the learner signs its weights
+// with it and the workers load only weights that verify.
 #pragma once
-
-#include <nlohmann/json.hpp>
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -28,15 +28,15 @@
 namespace wingman::launch {
 
 struct RunChildrenOptions {
-  std::string executable;                // the wingman executable
-  std::filesystem::path run_dir;         // the run folder; logs in its logs/
-  std::string config_file;               // the run's resolved config.yaml (absolute)
+  std::string executable;         // the wingman executable
+  std::filesystem::path run_dir;  // the run folder; logs in its logs/
+  std::string config_file;        // the run's resolved config.yaml (absolute)
   std::string run_id;
-  uint32_t domain_id = 0;                // transport.domain_id: for the participant ids
+  uint32_t domain_id = 0;                            // transport.domain_id: for the participant ids
   std::map<std::string, std::string> role_profiles;  // --secure: role -> profile file
-  std::string run_key_entry;             // NAME=HEX: the run key in the children's environment
-  bool dashboard = true;                 // dashboard.launch
-  LaunchOptions launch;                  // worker_nice, learner_own_session, learner_cpus
+  std::string run_key_entry;  // NAME=HEX: the run key in the children's environment
+  bool dashboard = true;      // dashboard.launch
+  LaunchOptions launch;       // worker_nice, learner_own_session, learner_cpus
   // The CPUs of the workers and the dashboard (empty: the launcher's): with learner_cpus, all but
   // the last learner_cpus of the launcher's set.
   std::vector<int> cpus;
@@ -68,7 +68,6 @@ std::string AnnounceDashboard(const std::filesystem::path& url_file, bool open_b
 SupervisorOptions SupervisorOptionsOf(const LaunchOptions& launch, bool resume);
 
 // RUN/learner.json, the learner's result; false with the reason if it is missing or unreadable.
-bool ReadLearnerResult(const std::filesystem::path& file, nlohmann::json* result,
-                       std::string* why);
+bool ReadLearnerResult(const std::filesystem::path& file, nlohmann::json* result, std::string* why);
 
 }  // namespace wingman::launch

@@ -13,9 +13,8 @@ nlohmann::json MakeRunSummary(const RunFacts& facts, const Summary& supervised,
           {"episodes", learner_json["episodes"]},
           {"wall_s", facts.wall_s},
           {"learner_wall_s", learner_json["wall_s"]},
-          {"stop_reason", facts.stopped_by_signal
-                              ? std::string("signal")
-                              : learner_json["stop_reason"].get<std::string>()},
+          {"stop_reason", facts.stopped_by_signal ? std::string("signal")
+                                                  : learner_json["stop_reason"].get<std::string>()},
           {"time_to_success_s", learner_json["time_to_success_s"]},
           {"final_eval", learner_json["final_eval"]},
           {"worker_restarts", supervised.worker_restarts},

@@ -2,9 +2,8 @@
 // saw (restarts, wall time, shared-memory leftovers cleaned).
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "launch/supervisor.h"

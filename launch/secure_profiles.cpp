@@ -43,8 +43,7 @@ std::string MakeRunCredentials(const RunDir& dir, const fs::path& deploy, const 
 
 }  // namespace
 
-std::map<std::string, std::string> PrepareSecureProfiles(const RunDir& dir,
-                                                         std::string credentials,
+std::map<std::string, std::string> PrepareSecureProfiles(const RunDir& dir, std::string credentials,
                                                          const std::string& qos_file) {
   const fs::path deploy = DeployDir();
   const fs::path log = dir.logs_dir() / "security.log";

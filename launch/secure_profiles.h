@@ -22,8 +22,7 @@ std::string ShellQuote(const std::string& s);
 // role ("learner", "worker", "dashboard") -> profile file. `credentials` empty: made in
 // RUN/credentials unless there already. Throws ConfigError when the credentials are incomplete or
 // a tool fails (its output is in RUN/logs/security.log).
-std::map<std::string, std::string> PrepareSecureProfiles(const RunDir& dir,
-                                                         std::string credentials,
+std::map<std::string, std::string> PrepareSecureProfiles(const RunDir& dir, std::string credentials,
                                                          const std::string& qos_file);
 
 }  // namespace wingman::launch

@@ -12,8 +12,7 @@
 namespace wingman::launch {
 
 double SteadyClock::NowS() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 void SteadyClock::SleepS(double seconds) {
@@ -36,10 +35,14 @@ bool SupervisorOptions::IsValid(std::string* why) const {
 
 const char* ToString(Termination termination) {
   switch (termination) {
-    case Termination::kLearnerDone: return "learner-done";
-    case Termination::kStopRequested: return "stop-requested";
-    case Termination::kLearnerExited: return "learner-exited";
-    case Termination::kInvalidOptions: return "invalid-options";
+    case Termination::kLearnerDone:
+      return "learner-done";
+    case Termination::kStopRequested:
+      return "stop-requested";
+    case Termination::kLearnerExited:
+      return "learner-exited";
+    case Termination::kInvalidOptions:
+      return "invalid-options";
   }
   return "unknown";
 }
@@ -207,8 +210,8 @@ void Supervisor::Stop(std::map<pid_t, std::string> children, double grace_s) {
       int status = 0;
       const pid_t r = ::waitpid(it->first, &status, WNOHANG);
       if (r == it->first || (r < 0 && errno == ECHILD)) {
-        summary_.exits.push_back({it->second, it->first, r == it->first ? status : -1,
-                                  elapsed_s(), /*in_shutdown=*/true, /*killed=*/false});
+        summary_.exits.push_back({it->second, it->first, r == it->first ? status : -1, elapsed_s(),
+                                  /*in_shutdown=*/true, /*killed=*/false});
         it = children.erase(it);
       } else {
         ++it;

@@ -63,17 +63,17 @@ struct ChildFactory {
 };
 
 struct SupervisorOptions {
-  uint32_t workers = 1;           // worker processes, ids 0 .. workers - 1
-  bool resume = false;            // the first learner resumes the run as well
-  bool restart_workers = true;    // launch.restart_workers: restart a worker that dies
-  uint32_t max_restarts = 100;    // launch.max_restarts: worker restarts per run; learner restarts
-  double restart_delay_s = 0.5;   // launch.restart_delay_s: from a worker's death to its restart
-  bool restart_learner = true;    // launch.restart_learner: restart a killed learner, resuming
-  double poll_period_s = 0.1;     // how often the children and `done` are looked at
+  uint32_t workers = 1;          // worker processes, ids 0 .. workers - 1
+  bool resume = false;           // the first learner resumes the run as well
+  bool restart_workers = true;   // launch.restart_workers: restart a worker that dies
+  uint32_t max_restarts = 100;   // launch.max_restarts: worker restarts per run; learner restarts
+  double restart_delay_s = 0.5;  // launch.restart_delay_s: from a worker's death to its restart
+  bool restart_learner = true;   // launch.restart_learner: restart a killed learner, resuming
+  double poll_period_s = 0.1;    // how often the children and `done` are looked at
   double stop_poll_period_s = 0.05;  // how often a stopping child is looked at
-  double worker_grace_s = 10;     // SIGTERM to SIGKILL, workers
-  double learner_grace_s = 600;   // SIGTERM to SIGKILL, learner: its final evaluation takes time
-  double dashboard_grace_s = 10;  // SIGTERM to SIGKILL, dashboard
+  double worker_grace_s = 10;        // SIGTERM to SIGKILL, workers
+  double learner_grace_s = 600;      // SIGTERM to SIGKILL, learner: its final evaluation takes time
+  double dashboard_grace_s = 10;     // SIGTERM to SIGKILL, dashboard
   // `fastdds shm clean` before every restart (the dead process's segments) and at the end.
   bool clean_shared_memory = true;
 
@@ -124,9 +124,9 @@ struct Summary {
 std::string DescribeStatus(int status);
 
 struct RunHooks {
-  const std::atomic<bool>* stop = nullptr;  // set (by a signal handler): stop the run
-  std::function<bool()> done;               // the learner finished: stop the run
-  std::function<void()> on_poll;            // every poll in which no child ended
+  const std::atomic<bool>* stop = nullptr;       // set (by a signal handler): stop the run
+  std::function<bool()> done;                    // the learner finished: stop the run
+  std::function<void()> on_poll;                 // every poll in which no child ended
   std::function<void(Termination)> on_stopping;  // once, before the shutdown begins
 };
 
@@ -166,7 +166,7 @@ class Supervisor {
   Summary summary_;
   pid_t learner_ = -1;
   pid_t dashboard_ = -1;
-  std::map<pid_t, uint32_t> workers_;     // live worker pid -> id
+  std::map<pid_t, uint32_t> workers_;      // live worker pid -> id
   std::map<uint32_t, double> restart_at_;  // worker id -> when to restart it
   std::map<pid_t, std::string> logs_;      // live child pid -> its log file, for messages
 };

@@ -23,10 +23,14 @@ TEST(Progress, TheNewestLearnerAndEvaluationRecordsAPartLineSkipped) {
       fs::path(::testing::TempDir()) / ("progress-" + std::to_string(::getpid()) + ".jsonl");
   {
     std::ofstream out(file);
-    out << R"({"type": "learner", "env_steps": 1})" << "\n"
-        << R"({"type": "eval", "eval": {"success_rate": 0.5}})" << "\n\n"
-        << R"({"type": "episode", "outcome": "goal"})" << "\n"
-        << R"({"type": "learner", "env_steps": 2})" << "\n"
+    out << R"({"type": "learner", "env_steps": 1})"
+        << "\n"
+        << R"({"type": "eval", "eval": {"success_rate": 0.5}})"
+        << "\n\n"
+        << R"({"type": "episode", "outcome": "goal"})"
+        << "\n"
+        << R"({"type": "learner", "env_steps": 2})"
+        << "\n"
         << R"({"type": "learner", "env_ste)";  // being written
   }
   Progress p;
@@ -61,8 +65,8 @@ TEST(RunSummary, TheLearnersResultWithWhatTheLauncherSaw) {
   supervised.worker_restarts = 5;
   supervised.learner_restarts = 1;
   supervised.shm_cleaned = 6;
-  const nlohmann::json s = MakeRunSummary({"ddqn", 3, 16, 20.0, false, true, "r-1"}, supervised,
-                                          LearnerResult());
+  const nlohmann::json s =
+      MakeRunSummary({"ddqn", 3, 16, 20.0, false, true, "r-1"}, supervised, LearnerResult());
   EXPECT_EQ(s["algo"], "ddqn");
   EXPECT_EQ(s["workers"], 3);
   EXPECT_EQ(s["envs_per_worker"], 16);
@@ -85,9 +89,8 @@ TEST(RunSummary, TheLearnersResultWithWhatTheLauncherSaw) {
 }
 
 TEST(RunSummary, AStopBySignalIsTheStopReason) {
-  const nlohmann::json s =
-      MakeRunSummary({"ppo", 2, 8, 1.0, /*stopped_by_signal=*/true, false, "r-2"}, Summary{},
-                     LearnerResult());
+  const nlohmann::json s = MakeRunSummary(
+      {"ppo", 2, 8, 1.0, /*stopped_by_signal=*/true, false, "r-2"}, Summary{}, LearnerResult());
   EXPECT_EQ(s["stop_reason"], "signal");
 }
 

@@ -52,9 +52,9 @@ TEST(RunChildren, AWorkerRunsWingmanWorkerWithItsIdAndTheRunKey) {
   EXPECT_EQ(std::vector<std::string>(w.argv.begin(), w.argv.begin() + 8),
             (std::vector<std::string>{"/opt/wingman", "worker", "--id", "2", "--run-id",
                                       "r-0000002a", "--config", "/runs/r/config.yaml"}));
-  EXPECT_EQ(std::count(w.argv.begin(), w.argv.end(),
-                       "transport.qos_file=/runs/r/security/worker.xml"),
-            1);
+  EXPECT_EQ(
+      std::count(w.argv.begin(), w.argv.end(), "transport.qos_file=/runs/r/security/worker.xml"),
+      1);
   EXPECT_GE(ParticipantIdOf(w.argv), 0);
   EXPECT_EQ(w.log_file, "/runs/r/logs/worker-2.log");
   EXPECT_EQ(w.spawn.parent_death_signal, SIGTERM);

@@ -203,8 +203,8 @@ TEST(Supervisor, StopsTheWorkersThenTheLearnerThenTheDashboard) {
 
 TEST(Supervisor, AChildThatIgnoresSigtermIsKilledAfterItsGrace) {
   StepClock clock;
-  const fs::path ready = fs::path(::testing::TempDir()) /
-                         ("supervisor-ready-" + std::to_string(::getpid()));
+  const fs::path ready =
+      fs::path(::testing::TempDir()) / ("supervisor-ready-" + std::to_string(::getpid()));
   fs::remove(ready);
   SupervisorOptions o = TestOptions(1);
   o.worker_grace_s = 5;
