@@ -11,7 +11,6 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 
 #include "app/command.h"
 #include "app/learner_env.h"
@@ -67,18 +66,6 @@ AppConfig ResolveLaunchConfig(const LaunchArgs& args) {
   return ResolveAppConfig(config_args, extra);
 }
 
-// The run folder with the resolved config every process reads, and the run id, which outlives
-// restarts: a resumed run keeps it (workers, dashboard: one run).
-std::string PrepareRunFolder(const LaunchArgs& args, AppConfig& config, const RunDir& dir) {
-  SetupLogging(dir.logs_dir() / "launch.log", config.run.log_level);
-  WriteFileAtomic(dir.config_file(), PrintConfig(config));
-  std::string run_id;
-  if (!args.resume.empty()) std::getline(std::ifstream(dir.root() / "run_id"), run_id);
-  if (run_id.empty()) run_id = launch::NewRunId(dir.root().filename().string());
-  WriteFileAtomic(dir.root() / "run_id", run_id + "\n");
-  return run_id;
-}
-
 // What the supervisor starts: the wingman executable's learner, workers and dashboard, with the
 // run's identities under --secure and the workers and the dashboard off the last
 // launch.learner_cpus CPUs of the launcher's set (launch/learner_cpus.h).
@@ -100,14 +87,7 @@ launch::RunChildrenOptions ChildrenOptions(const LaunchArgs& args, const AppConf
   spdlog::info("run {} (id {}): {} with {} workers x {} envs on DDS domain {}; logs in {}",
                dir.root().string(), run_id, config.train.algo, config.launch.workers,
                config.launch.envs_per_worker, config.transport.domain_id, dir.logs_dir().string());
-  const transport::CpuSplit split = transport::SplitLastCpus(config.launch.learner_cpus);
-  if (!split.empty()) {
-    spdlog::info(
-        "workers and dashboard on CPUs {}; CPUs {} kept for the learner's training "
-        "thread (launch.learner_cpus)",
-        fmt::join(split.rest, ","), fmt::join(split.last, ","));
-  }
-  o.cpus = split.rest;
+  o.cpus = launch::WorkerCpus(config.launch.learner_cpus);
   return o;
 }
 
@@ -123,7 +103,10 @@ int RunLaunch(const LaunchArgs& args) {
                            : config.run.name.empty() ? RunDir::NewRunName("launch")
                                                      : config.run.name;
   RunDir dir(args.resume.empty() ? fs::path(config.run.dir) / name : fs::path(args.resume));
-  const std::string run_id = PrepareRunFolder(args, config, dir);
+  SetupLogging(dir.logs_dir() / "launch.log", config.run.log_level);
+  // Every process reads this one resolved config: the same seeds, sizes and options everywhere.
+  WriteFileAtomic(dir.config_file(), PrintConfig(config));
+  const std::string run_id = launch::ResolveRunId(dir.root(), !args.resume.empty());
   const launch::RunChildrenOptions children = ChildrenOptions(args, config, dir, run_id);
 
   ::signal(SIGINT, OnSignal);

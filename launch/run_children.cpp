@@ -1,6 +1,7 @@
 #include "launch/run_children.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -11,6 +12,7 @@
 #include <memory>
 #include <random>
 
+#include "common/run_dir.h"
 #include "launch/participant_ids.h"
 #include "transport/weights_auth.h"
 
@@ -107,6 +109,25 @@ std::string NewRunKeyEntry() {
 std::string NewRunId(const std::string& name) {
   std::random_device rd;
   return fmt::format("{}-{:08x}", name, rd());
+}
+
+std::string ResolveRunId(const fs::path& run_dir, bool resume) {
+  std::string run_id;
+  if (resume) std::getline(std::ifstream(run_dir / "run_id"), run_id);
+  if (run_id.empty()) run_id = NewRunId(run_dir.filename().string());
+  WriteFileAtomic(run_dir / "run_id", run_id + "\n");
+  return run_id;
+}
+
+std::vector<int> WorkerCpus(uint32_t learner_cpus) {
+  const transport::CpuSplit split = transport::SplitLastCpus(learner_cpus);
+  if (!split.empty()) {
+    spdlog::info(
+        "workers and dashboard on CPUs {}; CPUs {} kept for the learner's training "
+        "thread (launch.learner_cpus)",
+        fmt::join(split.rest, ","), fmt::join(split.last, ","));
+  }
+  return split.rest;
 }
 
 std::function<bool()> LearnerFinished(const fs::path& result_file) {

@@ -52,6 +52,16 @@ std::string NewRunKeyEntry();
 // A new run id: NAME-<8 hex digits>.
 std::string NewRunId(const std::string& name);
 
+// The run id, which outlives restarts: a resumed run keeps the one in RUN/run_id (workers,
+// dashboard: one run); else, or if there is none, a new one named after the folder. Written to
+// RUN/run_id.
+std::string ResolveRunId(const std::filesystem::path& run_dir, bool resume);
+
+// The CPUs of the workers and the dashboard: all but the last `learner_cpus` of the calling
+// thread's set, which the learner's training thread has to itself (launch/learner_cpus.h); empty
+// (anywhere) when the set has no more CPUs than that. Logs the split.
+std::vector<int> WorkerCpus(uint32_t learner_cpus);
+
 // True once the learner has written `result_file` (learner.json) at or after the moment this
 // was made: a file from an earlier launch of the run (--resume) is older. The learner then waits
 // (--linger-s) for the workers to stop first.

@@ -141,6 +141,21 @@ TEST(RunChildren, RunIdsAreTheNameAndEightHexDigits) {
   EXPECT_TRUE(std::regex_match(NewRunKeyEntry(), std::regex("WINGMAN_RUN_KEY=[0-9a-f]+")));
 }
 
+TEST(RunChildren, AResumedRunKeepsItsRunIdAndANewRunGetsOne) {
+  const fs::path run =
+      fs::path(::testing::TempDir()) / ("run-id-" + std::to_string(::getpid())) / "my-run";
+  fs::remove_all(run.parent_path());
+  fs::create_directories(run);
+  const std::string first = ResolveRunId(run, /*resume=*/true);  // no run_id yet: a new one
+  EXPECT_TRUE(std::regex_match(first, std::regex("my-run-[0-9a-f]{8}"))) << first;
+  std::string written;
+  std::getline(std::ifstream(run / "run_id"), written);
+  EXPECT_EQ(written, first);
+  EXPECT_EQ(ResolveRunId(run, /*resume=*/true), first);
+  EXPECT_NE(ResolveRunId(run, /*resume=*/false), first);  // 32 random bits
+  fs::remove_all(run.parent_path());
+}
+
 TEST(RunChildren, TheLearnerHasFinishedOnlyWithAResultWrittenSinceTheLaunch) {
   const fs::path file =
       fs::path(::testing::TempDir()) / ("learner-json-" + std::to_string(::getpid()));
