@@ -13,8 +13,8 @@ struct LaunchOptions {
   uint32_t workers = 3;              // worker processes (2 cores here: a few)
   uint32_t envs_per_worker = 16;     // E: environments per worker, one batched forward pass
   uint64_t weights_every = 50;       // K: the learner broadcasts its weights every K updates
-  double max_seconds = 900;          // wall budget, seconds (0: none)
-  double target_success = 0.9;       // stop when a held-out evaluation reaches this (0: never)
+  double max_seconds = 600;          // wall budget, seconds (0: none)
+  double target_success = 0.97;      // stop when a validation evaluation reaches this (0: never)
   double eval_period_s = 15;         // held-out evaluation period, seconds
   double metrics_period_s = 1;       // learner metrics / progress period, seconds
   bool restart_workers = true;       // the launcher restarts a worker that dies
