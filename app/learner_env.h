@@ -196,14 +196,7 @@ inline std::shared_ptr<const worker::EnvScenarios> MakeEvalScenarioSet(planner::
                             std::to_string(config.seed) + "\nscenarios " +
                             report::OptionsText(library.options()) + "\nenv " + report::OptionsText(config.env);
     set = cache.Get(key, [&] {
-                 worker::AvoidableSummary check;
-                 report::CachedSet c;
-                 c.scenarios = worker::KeepAvoidable(NonEmptySet(library, config.eval.set), config.env, &check);
-                 c.checked = check.checked;
-                 c.unavoidable = check.rejected;
-                 spdlog::info("validation set: {} of {} scenarios avoidable ({:.1f} s to check)",
-                              check.checked - check.rejected, check.checked, check.seconds);
-                 return c;
+                 return report::KeepAvoidableSet(NonEmptySet(library, config.eval.set), config.env, "validation set");
                }).scenarios;
   } else {
     set = NonEmptySet(library, config.eval.set);

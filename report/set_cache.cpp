@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "common/run_dir.h"
+#include "worker/oracle.h"
 #include "worker/scenario_file.h"
 
 namespace wingman::report {
@@ -92,6 +93,18 @@ CachedSet SetCache::Get(const std::string& key, const std::function<CachedSet()>
     spdlog::warn("set cache: could not store {} in {}: {}", name, dir_.string(), e.what());
   }
   return s;
+}
+
+CachedSet KeepAvoidableSet(std::vector<planner::Scenario> planned, const worker::EnvOptions& env,
+                           const std::string& what) {
+  worker::AvoidableSummary check;
+  CachedSet c;
+  c.scenarios = worker::KeepAvoidable(std::move(planned), env, &check);
+  c.checked = check.checked;
+  c.unavoidable = check.rejected;
+  spdlog::info("{}: {} of {} planned scenarios avoidable ({:.1f} s to check)", what, check.checked - check.rejected,
+               check.checked, check.seconds);
+  return c;
 }
 
 std::string BuildIdentity() {

@@ -21,6 +21,7 @@
 
 #include "common/config.h"
 #include "planner/scenario.h"
+#include "worker/env_options.h"
 
 namespace wingman::report {
 
@@ -49,6 +50,11 @@ class SetCache {
   std::filesystem::path dir_;
   SetCacheStats stats_;
 };
+
+// The avoidable ones of `planned` under `env` (worker::KeepAvoidable) with the check's counts,
+// logged with `what` naming the set.
+CachedSet KeepAvoidableSet(std::vector<planner::Scenario> planned, const worker::EnvOptions& env,
+                           const std::string& what);
 
 // What identifies the code that plans: the path, size and modification time of the binary or
 // shared object that holds this function.

@@ -54,13 +54,6 @@ std::vector<std::string> TestCityMaps(const planner::ScenarioOptions& o) {
   return maps;
 }
 
-// The avoidable ones of `scenarios` under `env` (worker::KeepAvoidable), spread to `episodes`;
-// the check's counts are added to *check.
-std::vector<Scenario> Avoidable(std::vector<Scenario> scenarios, const worker::EnvOptions& env, int64_t episodes,
-                                worker::AvoidableSummary* check) {
-  return planner::EvenlySpread(worker::KeepAvoidable(std::move(scenarios), env, check), episodes);
-}
-
 // What every cached set of a request is made from (report/set_cache.h); the seed and T4's maps
 // are part of it because T4 depends on them (the seed is added for T1 and T2, which depend on it).
 std::string SetKeyBase(const TierRequest& r) {
@@ -161,13 +154,8 @@ Tier BuildTier(const std::string& name, const TierRequest& r, TestCities* cache)
                         const worker::EnvOptions& env) {
     const std::string seed = name == "T1" || name == "T2" ? "seed " + std::to_string(r.seed) + "\n" : "";
     const CachedSet s = disk.Get(base + seed + "part " + name + "/" + part_name + "\nenv " + OptionsText(env), [&] {
-      worker::AvoidableSummary check;
-      CachedSet c;
-      c.scenarios = Avoidable(plan(), env, r.episodes, &check);
-      c.checked = check.checked;
-      c.unavoidable = check.rejected;
-      spdlog::info("tier {} part {}: {} of {} planned scenarios avoidable ({:.1f} s to check)", name, part_name,
-                   check.checked - check.rejected, check.checked, check.seconds);
+      CachedSet c = KeepAvoidableSet(plan(), env, "tier " + name + " part " + part_name);
+      c.scenarios = planner::EvenlySpread(c.scenarios, r.episodes);
       return c;
     });
     TierPart p{std::move(part_name), s.scenarios, env};
@@ -186,16 +174,9 @@ Tier BuildTier(const std::string& name, const TierRequest& r, TestCities* cache)
     if (c.checked == 0) {
       const CachedSet planned = disk.Get(base + "test cities\nenv " + OptionsText(r.env), [&] {
         const auto maps = TestCityMaps(o);
-        worker::AvoidableSummary s;
-        CachedSet set;
-        set.scenarios = worker::KeepAvoidable(OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain,
-                                                     PerPlace(WithSpare(r.episodes), maps.size(), places)),
-                                              r.env, &s);
-        set.checked = s.checked;
-        set.unavoidable = s.rejected;
-        spdlog::info("test cities: {} of {} planned scenarios avoidable ({:.1f} s to check)",
-                     s.checked - s.rejected, s.checked, s.seconds);
-        return set;
+        return KeepAvoidableSet(OnMaps(maps, o, kTestSeed, planner::ScenarioSet::kTrain,
+                                       PerPlace(WithSpare(r.episodes), maps.size(), places)),
+                                r.env, "test cities");
       });
       c.scenarios = planned.scenarios;
       c.checked = planned.checked;
