@@ -138,6 +138,11 @@ inline std::shared_ptr<worker::ScenarioFeed> MakeTrainingFeed(const AppConfig& c
       options.stream_window, options.stream_refresh_steps, options.stream_wait);
 }
 
+// Where the planned evaluation sets are kept (eval.set_cache; empty: planned every time).
+inline std::filesystem::path SetCacheDirOf(const AppConfig& config) {
+  return config.eval.set_cache ? report::SetCache::DefaultDir() : std::filesystem::path{};
+}
+
 // The test tiers' request for this config: its scenario options, env section and seed.
 inline report::TierRequest TierRequestOf(const AppConfig& config, int64_t episodes = 1000) {
   report::TierRequest r;
@@ -145,7 +150,7 @@ inline report::TierRequest TierRequestOf(const AppConfig& config, int64_t episod
   r.env = config.env;
   r.seed = config.seed;
   r.episodes = episodes;
-  if (config.eval.set_cache) r.set_cache = report::SetCache::DefaultDir();
+  r.set_cache = SetCacheDirOf(config);
   return r;
 }
 
@@ -189,18 +194,12 @@ inline void WriteTestTiers(const AppConfig& config, const RunDir& dir, const std
 // The validation set keeps its avoidable scenarios only (worker::KeepAvoidable), as the test tiers do.
 inline std::shared_ptr<const worker::EnvScenarios> MakeEvalScenarioSet(planner::ScenarioLibrary& library,
                                                                        const AppConfig& config) {
-  std::vector<planner::Scenario> set;
-  if (config.eval.set == "validation") {
-    report::SetCache cache(config.eval.set_cache ? report::SetCache::DefaultDir() : std::filesystem::path{});
-    const std::string key = "wingman validation set\nbuild " + report::BuildIdentity() + "\nseed " +
-                            std::to_string(config.seed) + "\nscenarios " +
-                            report::OptionsText(library.options()) + "\nenv " + report::OptionsText(config.env);
-    set = cache.Get(key, [&] {
-                 return report::KeepAvoidableSet(NonEmptySet(library, config.eval.set), config.env, "validation set");
-               }).scenarios;
-  } else {
-    set = NonEmptySet(library, config.eval.set);
+  if (config.eval.set != "validation") {
+    return worker::MakeEnvScenarios(planner::EvenlySpread(NonEmptySet(library, config.eval.set), config.eval.episodes),
+                                    config.env);
   }
+  const std::vector<planner::Scenario> set = report::AvoidableValidation(library, config.env, SetCacheDirOf(config));
+  if (set.empty()) throw ConfigError("the scenario set 'validation' is empty (see the scenarios section)");
   return worker::MakeEnvScenarios(planner::EvenlySpread(set, config.eval.episodes), config.env);
 }
 

@@ -137,8 +137,13 @@ std::vector<std::string> DefaultT4Maps() {
   return maps;
 }
 
-std::vector<Scenario> ValidationScenarios(planner::ScenarioLibrary& library, int64_t episodes) {
-  return planner::EvenlySpread(library.Validation(), episodes);
+std::vector<Scenario> AvoidableValidation(planner::ScenarioLibrary& library, const worker::EnvOptions& env,
+                                          const std::filesystem::path& cache_dir) {
+  SetCache cache(cache_dir);
+  const std::string key = "wingman validation set\nbuild " + BuildIdentity() + "\nseed " +
+                          std::to_string(library.seed()) + "\nscenarios " + OptionsText(library.options()) +
+                          "\nenv " + OptionsText(env);
+  return cache.Get(key, [&] { return KeepAvoidableSet(library.Validation(), env, "validation set"); }).scenarios;
 }
 
 Tier BuildTier(const std::string& name, const TierRequest& r, TestCities* cache) {

@@ -83,8 +83,11 @@ struct TestCities {
 // Throws std::invalid_argument for an unknown name, or T1 outside library mode.
 Tier BuildTier(const std::string& name, const TierRequest& request, TestCities* test_cities = nullptr);
 
-// The validation set (scenarios.validation_maps), spread to `episodes`.
-std::vector<planner::Scenario> ValidationScenarios(planner::ScenarioLibrary& library, int64_t episodes);
+// The avoidable scenarios of the validation set (scenarios.validation_maps) under `env`
+// (worker::KeepAvoidable), as every test tier keeps them; read from the set cache in `cache_dir`
+// (report/set_cache.h) when it holds them, planned by `library` otherwise (empty: always).
+std::vector<planner::Scenario> AvoidableValidation(planner::ScenarioLibrary& library, const worker::EnvOptions& env,
+                                                   const std::filesystem::path& cache_dir);
 
 // Flies every part of the tier with `policy` (made for `num_envs` envs by `make_policy`) and
 // with the baselines on the same episodes: {tier, description, episodes, success_rate, ci95,

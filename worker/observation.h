@@ -74,6 +74,7 @@ inline constexpr int kThesisObsDim = 3;
 inline constexpr int kSensingObsDim = 14;
 inline constexpr int kLocalObsDim = 49;
 inline constexpr int kLocalMasters = 3;       // masters in the local observation
+inline constexpr int kLocalThirdMaster = 30;  // first index of the third master
 inline constexpr int kLocalEncounter = 37;    // first index of the per-master closest approach
 inline constexpr float kDistanceScale = 32.0f;  // cells: distance to a master
 inline constexpr float kEncounterSteps = 16.0f; // steps: time of closest approach
@@ -145,7 +146,7 @@ inline void WriteLocalObs(const PreparedScenario& sc, const ObsScales& k, const 
   out[2] = goal.z();
   out[3] = std::clamp((sc.goal.z() - in.pos.z()) * (1.0f / kHeightScale), -1.0f, 1.0f);
   for (int m = 0; m < kLocalMasters; ++m) {
-    float* o = out + (m < 2 ? 4 + 7 * m : 30);
+    float* o = out + (m < 2 ? 4 + 7 * m : kLocalThirdMaster);
     float* e = out + kLocalEncounter + 4 * m;
     if (m >= num_masters || !masters[m].seen) {
       std::fill(o, o + 7, 0.0f);
