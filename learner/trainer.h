@@ -61,7 +61,7 @@ struct TrainOptions {
 inline int64_t DefaultBudget(const std::string& algo) {
   if (algo == "ppo") return 10000000;
   if (algo == "a2c" || algo == "a3c") return 12000000;
-  return 2000000;  // dqn, ddqn, dueling
+  return 8000000;  // dqn, ddqn, dueling
 }
 
 struct EvalOptions {

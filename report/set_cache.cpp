@@ -1,6 +1,5 @@
 #include "report/set_cache.h"
 
-#include <dlfcn.h>
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
 
@@ -10,6 +9,7 @@
 #include <sstream>
 
 #include "common/run_dir.h"
+#include "set_code_hash.h"
 #include "worker/oracle.h"
 #include "worker/scenario_file.h"
 
@@ -107,15 +107,7 @@ CachedSet KeepAvoidableSet(std::vector<planner::Scenario> planned, const worker:
   return c;
 }
 
-std::string BuildIdentity() {
-  Dl_info info{};
-  if (::dladdr(reinterpret_cast<void*>(&BuildIdentity), &info) == 0 || !info.dli_fname) return "unknown build";
-  std::string path = info.dli_fname;
-  if (path.find('/') == std::string::npos) path = "/proc/self/exe";
-  std::error_code ec;
-  const fs::path canonical = fs::canonical(path, ec);
-  return FileStamp(ec ? path : canonical.string());
-}
+std::string BuildIdentity() { return std::string("code ") + WINGMAN_SET_CODE_HASH; }
 
 std::string MapKey(const std::string& spec) {
   const size_t colon = spec.find(':');

@@ -56,8 +56,9 @@ class SetCache {
 CachedSet KeepAvoidableSet(std::vector<planner::Scenario> planned, const worker::EnvOptions& env,
                            const std::string& what);
 
-// What identifies the code that plans: the path, size and modification time of the binary or
-// shared object that holds this function.
+// What identifies the code that plans and checks a set: a hash of its sources (planner/, worker/,
+// the set code of report/), the compiler, its flags and the Ceres and Eigen versions, taken at
+// build time (report/hash_sources.cmake).
 std::string BuildIdentity();
 // A map spec with the size and modification time of the file it names (if it names one), so
 // that an edited map file is planned again.

@@ -35,6 +35,9 @@ struct EnvOptions {
   bool sensing_noise_draw = false;  // each episode draws its standard deviation from U[0, sensing_noise]
   int sensing_delay = 0;       // steps: the observation shows the masters as they were then
   double sensing_miss = 0.0;   // probability per step and master that it is not observed
+  // Dynamic mode: the share of episodes flown under the static tube instead (drawn at each reset),
+  // so that one policy learns both rules; the observation says which rule an episode has.
+  double path_fraction = 0.0;
 
   template <class V>
   void Visit(V& v) {
@@ -47,7 +50,7 @@ struct EnvOptions {
              "observation: thesis = slave position relative to the goal (eq. 6.1, 3 values), "
              "sensing = goal, nearest master, vertical clearance, altitude, progress, scaled by "
              "the map's size (14 values), local = the same in fixed units, the three nearest "
-             "masters with their closest approach, and the clearance ahead (49 values, "
+             "masters with their closest approach, and the clearance ahead (50 values, "
              "worker/observation.h)",
              {"thesis", "sensing", "local"});
     v.Field("masters", masters,
@@ -94,6 +97,10 @@ struct EnvOptions {
             "steps by which the observed master positions lag the true ones", 0, 16);
     v.Field("sensing_miss", sensing_miss,
             "probability per step and master that the master is not observed", 0.0, 1.0);
+    v.Field("path_fraction", path_fraction,
+            "dynamic mode: probability that an episode is flown under the static tube "
+            "(collision = path) instead, drawn at every reset",
+            0.0, 1.0);
   }
 };
 
@@ -106,6 +113,7 @@ struct TrainingVariation {
   double timing_jitter = 6.0;
   double sensing_noise = 2.0;
   double sensing_miss = 0.05;
+  double path_fraction = 0.2;
   template <class V>
   void Visit(V& v) {
     v.Field("master_speed_scale", master_speed_scale,
@@ -118,15 +126,20 @@ struct TrainingVariation {
             0.0, 100.0);
     v.Field("sensing_miss", sensing_miss, "training: probability a master is not observed in a step",
             0.0, 1.0);
+    v.Field("path_fraction", path_fraction,
+            "training: share of the episodes flown under the static tube (the thesis' rule, "
+            "tier T8) when env.collision = dynamic",
+            0.0, 1.0);
   }
   // Training as evaluation: the nominal masters, perfect sensing.
-  static TrainingVariation None() { return {{1.0, 1.0}, 0.0, 0.0, 0.0}; }
+  static TrainingVariation None() { return {{1.0, 1.0}, 0.0, 0.0, 0.0, 0.0}; }
   EnvOptions Apply(EnvOptions env) const {
     env.master_speed_scale = master_speed_scale;
     env.timing_jitter = timing_jitter;
     env.sensing_noise = sensing_noise;
     env.sensing_noise_draw = sensing_noise > 0.0;
     env.sensing_miss = sensing_miss;
+    env.path_fraction = env.collision == "dynamic" ? path_fraction : 0.0;
     return env;
   }
 };

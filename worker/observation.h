@@ -23,7 +23,7 @@
 //          projection of the global path
 //   13     offset h above the global path's height / nz, clipped           [-1, 1]
 //
-// `local` (default), 49 values in fixed units: nothing depends on the map's size, so a policy
+// `local` (default), 50 values in fixed units: nothing depends on the map's size, so a policy
 // carries over to maps of other sizes, and it sees three masters, when and how close each would
 // pass, and the space ahead:
 //   index  value                                   normalisation           range
@@ -56,6 +56,14 @@
 //            its vertical part (r + w t*).z        / sensing_range, clip   [-1, 1]
 //          The masters' positions beyond sensing_range keep only their direction in 4..10;
 //          these values say how far they are and whether they would pass above or below.
+//   49     the collision rule: 1 = the static tube  -                       {0, 1}
+//          (env.collision = path: the masters' whole
+//          paths are forbidden), 0 = moving masters.
+//          Under the tube, 4..10 show the tube's point
+//          nearest to p and 11..17 its point nearest
+//          to the point ahead (as 20), both standing
+//          still, so that a policy sees where the
+//          tube lies across its way.
 // The masters are observed through env.sensing_noise / sensing_delay / sensing_miss; v_m is the
 // difference of the last two observations (0 when the previous one was missed).
 //
@@ -72,10 +80,11 @@ namespace wingman::worker {
 
 inline constexpr int kThesisObsDim = 3;
 inline constexpr int kSensingObsDim = 14;
-inline constexpr int kLocalObsDim = 49;
+inline constexpr int kLocalObsDim = 50;
 inline constexpr int kLocalMasters = 3;       // masters in the local observation
 inline constexpr int kLocalThirdMaster = 30;  // first index of the third master
 inline constexpr int kLocalEncounter = 37;    // first index of the per-master closest approach
+inline constexpr int kLocalRule = 49;         // the collision rule (1: the static tube)
 inline constexpr float kDistanceScale = 32.0f;  // cells: distance to a master
 inline constexpr float kEncounterSteps = 16.0f; // steps: time of closest approach
 inline constexpr float kAheadCells = 4.0f;    // look-ahead of the clearance ahead, cells
@@ -135,9 +144,11 @@ struct SeenMaster {
 };
 
 // The local layout; `masters` are the observed masters, nearest first (at most kLocalMasters
-// are written; missing ones are zeros, and their closest approach reads "far").
+// are written; missing ones are zeros, and their closest approach reads "far"); `static_tube`:
+// the episode's collision rule is the static tube.
 inline void WriteLocalObs(const PreparedScenario& sc, const ObsScales& k, const ObsInputs& in,
-                          const SeenMaster* masters, int num_masters, float* out) {
+                          const SeenMaster* masters, int num_masters, bool static_tube,
+                          float* out) {
   Eigen::Vector3f goal = (sc.goal - in.pos) * (1.0f / kGoalScale);
   const float g2 = goal.squaredNorm();
   if (g2 > 1.0f) goal /= std::sqrt(g2);
@@ -195,6 +206,7 @@ inline void WriteLocalObs(const PreparedScenario& sc, const ObsScales& k, const 
   out[27] = clear(ahead);
   out[28] = clear(ahead + Eigen::Vector3f(0.0f, 0.0f, 2.0f));
   out[29] = clear(ahead - Eigen::Vector3f(0.0f, 0.0f, 2.0f));
+  out[kLocalRule] = static_tube ? 1.0f : 0.0f;
 }
 
 }  // namespace wingman::worker

@@ -1,5 +1,6 @@
 #include "worker/prepared_scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -126,123 +127,135 @@ VerticalClearance::VerticalClearance(const planner::VoxelMap& map)
 
 // ---- MasterPathField ----------------------------------------------------------------------------
 
-MasterPathField::MasterPathField(const std::vector<const planner::Path*>& paths, int nx, int ny,
-                                 int nz, float exact_radius)
+PathTube::PathTube(const planner::Path& path, int nx, int ny, int nz, float exact_radius)
     : nx_(nx), ny_(ny), nz_(nz) {
+  if (path.empty()) throw std::invalid_argument("PathTube: a master path has no points");
+  const size_t count = path.size() == 1 ? 1 : path.size() - 1;
+  for (size_t k = 0; k < count; ++k) {
+    const Eigen::Vector3d a = path[k];
+    const Eigen::Vector3d d =
+        path.size() == 1 ? Eigen::Vector3d::Zero().eval() : Eigen::Vector3d(path[k + 1] - a);
+    ax_.push_back(float(a.x()));
+    ay_.push_back(float(a.y()));
+    az_.push_back(float(a.z()));
+    dx_.push_back(float(d.x()));
+    dy_.push_back(float(d.y()));
+    dz_.push_back(float(d.z()));
+    const double l2 = d.squaredNorm();
+    inv_len2_.push_back(l2 > 0 ? float(1.0 / l2) : 0.0f);
+  }
   constexpr float kHalfDiagonal = 0.8660254f;  // a point is this close to its cell's centre
   const float near_radius = exact_radius + kHalfDiagonal;
-  const int64_t cells = static_cast<int64_t>(nx) * ny * nz;
-  for (const planner::Path* path : paths) {
-    if (path->empty()) throw std::invalid_argument("MasterPathField: a master path has no points");
-    Segments s;
-    const size_t count = path->size() == 1 ? 1 : path->size() - 1;
-    for (size_t k = 0; k < count; ++k) {
-      const Eigen::Vector3d a = (*path)[k];
-      const Eigen::Vector3d d =
-          path->size() == 1 ? Eigen::Vector3d::Zero().eval() : Eigen::Vector3d((*path)[k + 1] - a);
-      s.ax.push_back(float(a.x()));
-      s.ay.push_back(float(a.y()));
-      s.az.push_back(float(a.z()));
-      s.dx.push_back(float(d.x()));
-      s.dy.push_back(float(d.y()));
-      s.dz.push_back(float(d.z()));
-      const double l2 = d.squaredNorm();
-      s.inv_len2.push_back(l2 > 0 ? float(1.0 / l2) : 0.0f);
-    }
-    // Brute force over the segments for every cell centre, once per set of master paths.
-    Cells out;
-    out.entry.resize(cells);
-    out.list_begin.push_back(0);
-    const int ns = s.size();
-    std::vector<float> d2(ns);
-    for (int k = 0; k < nz; ++k) {
-      for (int j = 0; j < ny; ++j) {
-        for (int i = 0; i < nx; ++i) {
-          const float px = float(i), py = float(j), pz = float(k);
-          for (int q = 0; q < ns; ++q) {
-            const float wx = px - s.ax[q], wy = py - s.ay[q], wz = pz - s.az[q];
-            const float t = std::clamp((wx * s.dx[q] + wy * s.dy[q] + wz * s.dz[q]) * s.inv_len2[q],
-                                       0.0f, 1.0f);
-            const float ex = wx - t * s.dx[q], ey = wy - t * s.dy[q], ez = wz - t * s.dz[q];
-            d2[q] = ex * ex + ey * ey + ez * ez;
+  // A near cell's candidates lie within near_radius + sqrt(3) of its centre.
+  const float reach = near_radius + 2 * kHalfDiagonal;
+  struct Hit {
+    int64_t cell;
+    float d2;
+    int32_t segment;
+  };
+  std::vector<Hit> hits;
+  for (int q = 0; q < static_cast<int>(ax_.size()); ++q) {
+    const float x0 = std::min(ax_[q], ax_[q] + dx_[q]), x1 = std::max(ax_[q], ax_[q] + dx_[q]);
+    const float y0 = std::min(ay_[q], ay_[q] + dy_[q]), y1 = std::max(ay_[q], ay_[q] + dy_[q]);
+    const float z0 = std::min(az_[q], az_[q] + dz_[q]), z1 = std::max(az_[q], az_[q] + dz_[q]);
+    const int i0 = std::max(0, int(std::ceil(x0 - reach))), i1 = std::min(nx - 1, int(std::floor(x1 + reach)));
+    const int j0 = std::max(0, int(std::ceil(y0 - reach))), j1 = std::min(ny - 1, int(std::floor(y1 + reach)));
+    const int k0 = std::max(0, int(std::ceil(z0 - reach))), k1 = std::min(nz - 1, int(std::floor(z1 + reach)));
+    for (int k = k0; k <= k1; ++k) {
+      for (int j = j0; j <= j1; ++j) {
+        for (int i = i0; i <= i1; ++i) {
+          float d2 = std::numeric_limits<float>::infinity();
+          Eigen::Vector3f unused;
+          Consider(q, Eigen::Vector3f(float(i), float(j), float(k)), &d2, &unused);
+          if (d2 < reach * reach) {
+            hits.push_back({i + int64_t(nx) * (j + int64_t(ny) * k), d2, q});
           }
-          const int best = static_cast<int>(std::min_element(d2.begin(), d2.end()) - d2.begin());
-          const float dmin = std::sqrt(d2[best]);
-          const int64_t cell = i + static_cast<int64_t>(nx) * (j + static_cast<int64_t>(ny) * k);
-          if (dmin >= near_radius) {
-            out.entry[cell] = best;
-            continue;
-          }
-          const float bound = (dmin + 2 * kHalfDiagonal) * (dmin + 2 * kHalfDiagonal);
-          for (int q = 0; q < ns; ++q) {
-            if (d2[q] <= bound) out.candidates.push_back(q);
-          }
-          out.entry[cell] = -static_cast<int32_t>(out.list_begin.size());
-          out.list_begin.push_back(static_cast<int32_t>(out.candidates.size()));
         }
       }
     }
-    masters_.push_back(std::move(s));
-    cells_.push_back(std::move(out));
+  }
+  std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
+    return a.cell != b.cell ? a.cell < b.cell : a.segment < b.segment;
+  });
+  list_begin_.push_back(0);
+  for (size_t i = 0; i < hits.size();) {
+    size_t end = i;
+    float d2min = std::numeric_limits<float>::infinity();
+    while (end < hits.size() && hits[end].cell == hits[i].cell) d2min = std::min(d2min, hits[end++].d2);
+    const float dmin = std::sqrt(d2min);
+    if (dmin < near_radius) {
+      const float bound = (dmin + 2 * kHalfDiagonal) * (dmin + 2 * kHalfDiagonal);
+      cells_.push_back(hits[i].cell);
+      for (size_t h = i; h < end; ++h) {
+        if (hits[h].d2 <= bound) candidates_.push_back(hits[h].segment);
+      }
+      list_begin_.push_back(static_cast<int32_t>(candidates_.size()));
+    }
+    i = end;
   }
 }
 
-void MasterPathField::Closest(const Segments& s, int k, const Eigen::Vector3f& p, float* d2,
-                              Eigen::Vector3f* q) {
-  const Eigen::Vector3f a(s.ax[k], s.ay[k], s.az[k]);
-  const Eigen::Vector3f d(s.dx[k], s.dy[k], s.dz[k]);
-  const float t = std::clamp((p - a).dot(d) * s.inv_len2[k], 0.0f, 1.0f);
-  *q = a + t * d;
-  *d2 = (p - *q).squaredNorm();
+void PathTube::Consider(int k, const Eigen::Vector3f& p, float* best, Eigen::Vector3f* best_q) const {
+  const float wx = p.x() - ax_[k], wy = p.y() - ay_[k], wz = p.z() - az_[k];
+  const float t = std::clamp((wx * dx_[k] + wy * dy_[k] + wz * dz_[k]) * inv_len2_[k], 0.0f, 1.0f);
+  const float ex = wx - t * dx_[k], ey = wy - t * dy_[k], ez = wz - t * dz_[k];
+  const float d2 = ex * ex + ey * ey + ez * ez;
+  if (d2 < *best) {
+    *best = d2;
+    *best_q = Eigen::Vector3f(ax_[k] + t * dx_[k], ay_[k] + t * dy_[k], az_[k] + t * dz_[k]);
+  }
+}
+
+PathTube::Nearest PathTube::Query(const Eigen::Vector3f& p) const {
+  if (!(p.x() >= -0.5f && p.x() <= nx_ - 0.5f && p.y() >= -0.5f && p.y() <= ny_ - 0.5f &&
+        p.z() >= -0.5f && p.z() <= nz_ - 0.5f)) {
+    return QueryExact(p);  // outside the map: no cell holds it
+  }
+  const Eigen::Vector3i c = CellOf(p, nx_, ny_, nz_);
+  const int64_t cell = c.x() + static_cast<int64_t>(nx_) * (c.y() + static_cast<int64_t>(ny_) * c.z());
+  const auto it = std::lower_bound(cells_.begin(), cells_.end(), cell);
+  if (it == cells_.end() || *it != cell) return QueryExact(p);
+  const size_t list = static_cast<size_t>(it - cells_.begin());
+  float best = std::numeric_limits<float>::infinity();
+  Eigen::Vector3f best_q = Eigen::Vector3f::Zero();
+  for (int32_t i = list_begin_[list]; i < list_begin_[list + 1]; ++i) Consider(candidates_[i], p, &best, &best_q);
+  return {std::sqrt(best), best_q};
+}
+
+PathTube::Nearest PathTube::QueryExact(const Eigen::Vector3f& p) const {
+  float best = std::numeric_limits<float>::infinity();
+  Eigen::Vector3f best_q = Eigen::Vector3f::Zero();
+  for (int k = 0; k < static_cast<int>(ax_.size()); ++k) Consider(k, p, &best, &best_q);
+  return {std::sqrt(best), best_q};
+}
+
+MasterPathField::MasterPathField(std::vector<std::shared_ptr<const PathTube>> tubes)
+    : tubes_(std::move(tubes)) {
+  if (tubes_.empty()) throw std::invalid_argument("MasterPathField: no master path given");
+}
+
+MasterPathField::MasterPathField(const std::vector<const planner::Path*>& paths, int nx, int ny,
+                                 int nz, float exact_radius) {
+  for (const planner::Path* path : paths) tubes_.push_back(std::make_shared<const PathTube>(*path, nx, ny, nz, exact_radius));
+  if (tubes_.empty()) throw std::invalid_argument("MasterPathField: no master path given");
 }
 
 MasterPathField::Nearest MasterPathField::Query(const Eigen::Vector3f& p) const {
-  const Eigen::Vector3i c = CellOf(p, nx_, ny_, nz_);
-  const int64_t cell =
-      c.x() + static_cast<int64_t>(nx_) * (c.y() + static_cast<int64_t>(ny_) * c.z());
-  float best = std::numeric_limits<float>::infinity();
-  Eigen::Vector3f best_q = Eigen::Vector3f::Zero();
-  auto consider = [&](const Segments& s, int k) {
-    float d2;
-    Eigen::Vector3f q;
-    Closest(s, k, p, &d2, &q);
-    if (d2 < best) {
-      best = d2;
-      best_q = q;
-    }
-  };
-  for (size_t m = 0; m < masters_.size(); ++m) {
-    const Segments& s = masters_[m];
-    const Cells& c = cells_[m];
-    const int32_t entry = c.entry[cell];
-    if (entry >= 0) {
-      const int lo = std::max(entry - 2, 0), hi = std::min(entry + 2, s.size() - 1);
-      for (int k = lo; k <= hi; ++k) consider(s, k);
-    } else {
-      const int list = -entry - 1;
-      for (int i = c.list_begin[list]; i < c.list_begin[list + 1]; ++i) {
-        consider(s, c.candidates[i]);
-      }
-    }
+  Nearest best{std::numeric_limits<float>::infinity(), Eigen::Vector3f::Zero()};
+  for (const auto& tube : tubes_) {
+    const Nearest n = tube->Query(p);
+    if (n.distance < best.distance) best = n;
   }
-  return {std::sqrt(best), best_q};
+  return best;
 }
 
 MasterPathField::Nearest MasterPathField::QueryExact(const Eigen::Vector3f& p) const {
-  float best = std::numeric_limits<float>::infinity();
-  Eigen::Vector3f best_q = Eigen::Vector3f::Zero();
-  for (const Segments& s : masters_) {
-    for (int k = 0; k < s.size(); ++k) {
-      float d2;
-      Eigen::Vector3f q;
-      Closest(s, k, p, &d2, &q);
-      if (d2 < best) {
-        best = d2;
-        best_q = q;
-      }
-    }
+  Nearest best{std::numeric_limits<float>::infinity(), Eigen::Vector3f::Zero()};
+  for (const auto& tube : tubes_) {
+    const Nearest n = tube->QueryExact(p);
+    if (n.distance < best.distance) best = n;
   }
-  return {std::sqrt(best), best_q};
+  return best;
 }
 
 // ---- EnvScenarios
@@ -271,6 +284,7 @@ void ValidateEnvOptions(const EnvOptions& o) {
   range("sensing_noise", o.sensing_noise, 0.0, 100.0);
   range("sensing_delay", o.sensing_delay, 0, kMaxSensingDelay);
   range("sensing_miss", o.sensing_miss, 0.0, 1.0);
+  range("path_fraction", o.path_fraction, 0.0, 1.0);
   if (o.master_timing != "meet" && o.master_timing != "scenario") {
     fail("env.master_timing must be 'meet' or 'scenario', got '" + o.master_timing + "'");
   }
@@ -300,13 +314,18 @@ int EnvScenarios::obs_dim() const {
 EnvScenarios::EnvScenarios(std::vector<planner::Scenario> scenarios, const EnvOptions& options)
     : options_(options),
       dynamic_(options.collision == "dynamic"),
+      tubes_(!dynamic_ || options.path_fraction > 0.0),
       observation_(options.observation == "thesis"    ? Observation::kThesis
                    : options.observation == "sensing" ? Observation::kSensing
                                                       : Observation::kLocal) {
   ValidateEnvOptions(options);
   if (scenarios.empty()) throw std::invalid_argument("scenario set: no scenarios given");
   std::map<const planner::VoxelMap*, std::shared_ptr<const VerticalClearance>> vertical_cache;
-  std::map<uint64_t, std::shared_ptr<const MasterPathField>> tube_cache;
+  struct SharedTube {
+    const planner::Path* path = nullptr;  // in a scenario this set keeps
+    std::shared_ptr<const PathTube> tube;
+  };
+  std::map<uint64_t, SharedTube> tube_cache;
   struct SharedTrack {
     const planner::Path* path = nullptr;  // in a scenario this set keeps
     std::shared_ptr<const ArcTable> table;
@@ -383,15 +402,18 @@ EnvScenarios::EnvScenarios(std::vector<planner::Scenario> scenarios, const EnvOp
     auto& vertical = vertical_cache[sc.map.get()];
     if (!vertical) vertical = std::make_shared<const VerticalClearance>(map);
     p.vertical = vertical;
-    if (!dynamic_) {
-      auto& tube = tube_cache[HashMasters(master_paths, map.nx(), map.ny(), map.nz())];
-      if (!tube) {
-        // Exact within 1 cell beyond the separation: collisions and min_separation.
-        tube = std::make_shared<const MasterPathField>(
-            master_paths, map.nx(), map.ny(), map.nz(),
-            static_cast<float>(options.master_separation) + 1.0f);
+    if (tubes_) {
+      std::vector<std::shared_ptr<const PathTube>> tubes;
+      for (const planner::Path* path : master_paths) {
+        auto& shared = tube_cache[HashMasters({path}, map.nx(), map.ny(), map.nz())];
+        if (!shared.tube || *shared.path != *path) {  // (a hash collision: its own tube)
+          // Its look-up within 1 cell beyond the separation: collisions and min_separation.
+          shared = {path, std::make_shared<const PathTube>(*path, map.nx(), map.ny(), map.nz(),
+                                                          static_cast<float>(options.master_separation) + 1.0f)};
+        }
+        tubes.push_back(shared.tube);
       }
-      p.tube = tube;
+      p.tube = std::make_shared<const MasterPathField>(std::move(tubes));
     }
     p.clearance = FieldView{cl.values.data(), cl.nx, cl.ny, cl.nz};
     p.occupancy = map.occupancy().data();

@@ -73,42 +73,47 @@ class VerticalClearance {
   std::vector<int16_t> floor_;    // last occupied cell at or below, or -1 (its face: + 0.5)
 };
 
-// The static master tube (path mode): the distance from a point to the nearest master path
-// (polyline) and the nearest point on it, in O(1). Per master, each cell c stores either
-//   - near the path (d(c) < exact_radius + sqrt(3)/2): every segment k with
-//     d_k(c) <= d(c) + sqrt(3): a point p in the cell is within sqrt(3)/2 of c, so only those
-//     can be nearest to p and the query is exact for every p with d(p) < exact_radius;
-//   - farther: its nearest segment, and the query checks it and two neighbours each side
-//     (an upper bound on d(p), at most sqrt(3) too far; far from the tube that only shifts the
-//     observation a little, it never makes a collision).
-class MasterPathField {
+// The static tube of one master path: the distance from a point to the path (polyline) and the
+// nearest point on it. The cells whose centre lies within exact_radius + sqrt(3)/2 of the path
+// keep the segments that can be nearest to a point of the cell (every segment k with
+// d_k(c) <= d(c) + sqrt(3): a point is within sqrt(3)/2 of its cell's centre), so a query there
+// checks a few segments; a query farther away checks them all. Either way the answer is exact.
+// Building it visits only the cells around each segment, so it costs the tube's volume, not the
+// map's: one per distinct master path, shared by the scenarios that fly it.
+class PathTube {
  public:
-  MasterPathField(const std::vector<const planner::Path*>& paths, int nx, int ny, int nz,
-                  float exact_radius);
+  PathTube(const planner::Path& path, int nx, int ny, int nz, float exact_radius);
 
   struct Nearest {
     float distance;
     Eigen::Vector3f point;
   };
   Nearest Query(const Eigen::Vector3f& p) const;
-  // Exact (brute force over every segment), for tests.
-  Nearest QueryExact(const Eigen::Vector3f& p) const;
+  Nearest QueryExact(const Eigen::Vector3f& p) const;  // every segment, for tests
+  size_t near_cells() const { return cells_.size(); }
 
  private:
-  struct Segments {
-    std::vector<float> ax, ay, az, dx, dy, dz, inv_len2;  // start point, direction, 1/|d|^2
-    int size() const { return static_cast<int>(ax.size()); }
-  };
-  struct Cells {
-    std::vector<int32_t> entry;       // [cell] >= 0: nearest segment; < 0: -(list + 1)
-    std::vector<int32_t> list_begin;  // [lists + 1] CSR offsets into candidates
-    std::vector<int32_t> candidates;  // segment indices
-  };
-  static void Closest(const Segments& s, int k, const Eigen::Vector3f& p, float* d2,
-                      Eigen::Vector3f* q);
+  void Consider(int k, const Eigen::Vector3f& p, float* best, Eigen::Vector3f* best_q) const;
   int nx_, ny_, nz_;
-  std::vector<Segments> masters_;
-  std::vector<Cells> cells_;  // [master]
+  std::vector<float> ax_, ay_, az_, dx_, dy_, dz_, inv_len2_;  // start point, direction, 1/|d|^2
+  std::vector<int64_t> cells_;       // near cells, ascending
+  std::vector<int32_t> list_begin_;  // [cells + 1] CSR offsets into candidates_
+  std::vector<int32_t> candidates_;  // segment indices
+};
+
+// The static master tube (path mode): the nearest point of any of a scenario's master paths.
+class MasterPathField {
+ public:
+  using Nearest = PathTube::Nearest;
+  explicit MasterPathField(std::vector<std::shared_ptr<const PathTube>> tubes);
+  MasterPathField(const std::vector<const planner::Path*>& paths, int nx, int ny, int nz,
+                  float exact_radius);
+  Nearest Query(const Eigen::Vector3f& p) const;
+  Nearest QueryExact(const Eigen::Vector3f& p) const;  // every segment, for tests
+  const std::vector<std::shared_ptr<const PathTube>>& tubes() const { return tubes_; }
+
+ private:
+  std::vector<std::shared_ptr<const PathTube>> tubes_;
 };
 
 struct PreparedMaster {
@@ -140,7 +145,7 @@ struct PreparedScenario {
   ArcTable slave;    // the slave's global path by horizontal arc length
   std::vector<PreparedMaster> masters;
   std::shared_ptr<const VerticalClearance> vertical;
-  std::shared_ptr<const MasterPathField> tube;  // path mode only
+  std::shared_ptr<const MasterPathField> tube;  // path mode or env.path_fraction > 0 only
   FieldView clearance;                          // distance to the nearest building, cells
   const uint8_t* occupancy = nullptr;           // the map's cells, x fastest
   Eigen::Vector3f goal = Eigen::Vector3f::Zero();
@@ -158,7 +163,8 @@ class EnvScenarios {
   size_t size() const { return scenarios_.size(); }
   const PreparedScenario& operator[](size_t i) const { return scenarios_[i]; }
   const EnvOptions& options() const { return options_; }
-  bool dynamic() const { return dynamic_; }
+  bool dynamic() const { return dynamic_; }  // env.collision = dynamic
+  bool has_tubes() const { return tubes_; }  // every scenario has its static tube
   Observation observation() const { return observation_; }
   int obs_dim() const;
   int max_masters() const { return max_masters_; }  // the most masters of any scenario
@@ -166,6 +172,7 @@ class EnvScenarios {
  private:
   EnvOptions options_;
   bool dynamic_ = true;
+  bool tubes_ = false;
   Observation observation_ = Observation::kLocal;
   int max_masters_ = 0;
   std::vector<PreparedScenario> scenarios_;

@@ -92,7 +92,8 @@ UavEnv::UavEnv(std::shared_ptr<const EnvScenarios> scenarios, uint64_t seed, int
   r_goal_ = static_cast<float>(o.reward_goal);
   r_collision_ = static_cast<float>(o.reward_collision);
   record_every_ = o.path_record_every;
-  dynamic_ = set_->dynamic();
+  dynamic_ = set_dynamic_ = set_->dynamic();
+  path_fraction_ = set_dynamic_ && set_->has_tubes() ? static_cast<float>(o.path_fraction) : 0.0f;
   observation_ = set_->observation();
   scales_.inv_range = static_cast<float>(1.0 / o.sensing_range);
   scales_.inv_2v = static_cast<float>(1.0 / (2.0 * o.speed));
@@ -118,7 +119,8 @@ void UavEnv::SetScenarioCycle(size_t first, size_t stride) {
 
 void UavEnv::SetScenarios(std::shared_ptr<const EnvScenarios> set) {
   if (!set) throw std::invalid_argument("UavEnv::SetScenarios: no scenario set given");
-  if (set->obs_dim() != obs_dim_ || set->dynamic() != dynamic_) {
+  if (set->obs_dim() != obs_dim_ || set->dynamic() != set_dynamic_ ||
+      (path_fraction_ > 0.0f && !set->has_tubes())) {
     throw std::invalid_argument("UavEnv::SetScenarios: the new set has other environment options");
   }
   next_set_ = std::move(set);
@@ -168,6 +170,7 @@ void UavEnv::Begin(size_t index, float* obs) {
   return_ = 0.0f;
   done_ = false;
 
+  if (path_fraction_ > 0.0f) dynamic_ = !rng_.Bernoulli(path_fraction_);
   DrawMasterVariation();
   if (noise_draw_) noise_ = static_cast<float>(rng_.Uniform(0.0, noise_max_));
   Eigen::Vector3f master_point = Eigen::Vector3f::Zero(), master_vel = Eigen::Vector3f::Zero();
@@ -390,10 +393,13 @@ void UavEnv::WriteObs(const Eigen::Vector3f& master_point, const Eigen::Vector3f
     case Observation::kLocal:
       if (dynamic_) {
         ObserveMasters();
-        WriteLocalObs(*sc_, scales_, in, sorted_.data(), num_masters(), obs);
-      } else {  // the static tube: its nearest point, standing still
-        const SeenMaster tube{master_point, Eigen::Vector3f::Zero(), true};
-        WriteLocalObs(*sc_, scales_, in, &tube, 1, obs);
+        WriteLocalObs(*sc_, scales_, in, sorted_.data(), num_masters(), false, obs);
+      } else {  // the static tube: its nearest points to p and to the point ahead, standing still
+        Eigen::Vector3f ahead = sc_->slave.At(s_ + kAheadCells);
+        ahead.z() += h_;
+        const SeenMaster tube[2] = {{master_point, Eigen::Vector3f::Zero(), true},
+                                    {sc_->tube->Query(ahead).point, Eigen::Vector3f::Zero(), true}};
+        WriteLocalObs(*sc_, scales_, in, tube, 2, true, obs);
       }
       return;
   }

@@ -128,7 +128,9 @@ class UavEnv {
   std::array<float, kNumActions> dx_{}, dz_{};  // v cos(theta), v sin(theta)
   float goal_r2_, building_r_, sep_, exponent_, r_goal_, r_collision_;
   int record_every_;
-  bool dynamic_;
+  bool dynamic_;          // this episode's rule: moving masters (else the static tube)
+  bool set_dynamic_;      // the scenario set's rule (env.collision)
+  float path_fraction_;   // share of episodes under the static tube when set_dynamic_
   Observation observation_;
   ObsScales scales_{};
   float speed_lo_, speed_hi_, jitter_, noise_, miss_;

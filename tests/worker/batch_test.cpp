@@ -183,7 +183,7 @@ TEST(Tables, ArcTableByHorizontalArcLength) {
   EXPECT_THROW(ArcTable({}, true, 0.1), std::invalid_argument);
 }
 
-TEST(Tables, MasterTubeLookUpIsExactNearTheTube) {
+TEST(Tables, MasterTubeLookUpIsExact) {
   // A bent master path (an L with a climb) and a second, straight one.
   planner::Path bent = testing::Line({2, 2, 2}, {12, 2, 5});
   const planner::Path leg = testing::Line({12, 2, 5}, {12, 10, 5}, 0.7);
@@ -192,31 +192,29 @@ TEST(Tables, MasterTubeLookUpIsExactNearTheTube) {
   const MasterPathField field({&bent, &straight}, 20, 12, 10, /*exact_radius=*/3.0f);
   planner::Rng rng(9);
   int near = 0;
-  float worst_far = 0;
-  for (int i = 0; i < 20000; ++i) {
-    const Eigen::Vector3f p(rng.Uniform(-0.5, 19.5), rng.Uniform(-0.5, 11.5),
-                            rng.Uniform(-0.5, 9.5));
+  for (int i = 0; i < 20000; ++i) {  // the map and a margin outside it
+    const Eigen::Vector3f p(rng.Uniform(-2.0, 21.0), rng.Uniform(-2.0, 13.0), rng.Uniform(-2.0, 11.0));
     const auto fast = field.Query(p);
     const auto exact = field.QueryExact(p);
-    if (exact.distance < 3.0f) {  // exact within exact_radius
-      ++near;
-      ASSERT_NEAR(fast.distance, exact.distance, 1e-5) << p.transpose();
-    }
-    worst_far = std::max(worst_far, fast.distance - exact.distance);
-    EXPECT_GE(fast.distance, exact.distance - 1e-5);
+    near += exact.distance < 3.0f;
+    ASSERT_NEAR(fast.distance, exact.distance, 1e-5) << p.transpose();
+    ASSERT_NEAR((fast.point - exact.point).norm(), 0.0f, 1e-4) << p.transpose();
   }
-  EXPECT_GT(near, 1000);
-  EXPECT_LT(worst_far, 1.7321f);  // farther: at most sqrt(3) too far (the documented bound)
+  EXPECT_GT(near, 1000);  // the candidate lists were exercised
+  // Near the tube a query reads a few candidate segments, not all of them.
+  const PathTube tube(bent, 20, 12, 10, 3.0f);
+  EXPECT_GT(tube.near_cells(), 100u);
+  EXPECT_LT(tube.near_cells(), 20u * 12u * 10u);
 }
 
 TEST(Tables, PreparedTablesAreSharedAcrossScenarios) {
   EnvOptions o;
   o.collision = "path";
   auto set = ThreeScenarios(o);
-  // Scenarios 0 and 2 have the same master path: one tube field. Scenarios 0 and 1 share their
+  // Scenarios 0 and 2 have the same master path: one tube table. Scenarios 0 and 1 share their
   // map object: one vertical clearance table; scenario 2 has another map.
-  EXPECT_EQ((*set)[0].tube.get(), (*set)[2].tube.get());
-  EXPECT_NE((*set)[0].tube.get(), (*set)[1].tube.get());
+  EXPECT_EQ((*set)[0].tube->tubes().at(0).get(), (*set)[2].tube->tubes().at(0).get());
+  EXPECT_NE((*set)[0].tube->tubes().at(0).get(), (*set)[1].tube->tubes().at(0).get());
   EXPECT_EQ((*set)[0].vertical.get(), (*set)[1].vertical.get());
   EXPECT_NE((*set)[0].vertical.get(), (*set)[2].vertical.get());
 }

@@ -201,6 +201,61 @@ TEST(ImperfectSensing, DrawnNoiseHasTheMomentsOfAUniformStandardDeviation) {
   EXPECT_NEAR(m4 / (m2 * m2), (3.0 * 16.0 / 5.0) / (16.0 / 9.0), 0.6);  // kurtosis 5.4, not 3
 }
 
+TEST(MixedRules, EachEpisodeDrawsItsRuleAndTheObservationSaysWhich) {
+  // A master that has long finished its path across the slave's line hovers at (10, 11, 3),
+  // 5 cells from the slave's level flight: harmless as a moving master, a collision under the
+  // static tube, whose axis x = 10 the slave crosses at step 8.
+  EnvOptions o;  // local, dynamic
+  o.master_timing = "scenario";
+  const planner::MasterTrack done = testing::Master({10, 0, 3}, {10, 11, 3}, 1.0, 100.0);
+  for (double fraction : {0.0, 0.3, 1.0}) {
+    o.path_fraction = fraction;
+    UavEnv env(Set({done}, o), 5, 0);
+    std::vector<float> obs(env.obs_dim());
+    const int n = 1000;
+    int tube = 0;
+    for (int i = 0; i < n; ++i) {
+      env.ResetTo(0, obs.data());
+      const bool flagged = obs[kLocalRule] == 1.0f;
+      ASSERT_TRUE(flagged || obs[kLocalRule] == 0.0f);
+      if (flagged) {
+        // Slave (2, 6, 3), the point ahead (6, 6, 3): both nearest tube points are (10, 6, 3).
+        EXPECT_NEAR(obs[4], 0.8, 1e-4);
+        EXPECT_NEAR(obs[5], 0.0, 1e-4);
+        EXPECT_NEAR(obs[11], 0.8, 1e-4);
+        EXPECT_EQ(obs[17], 1.0f);
+        EXPECT_NEAR(obs[7], -0.5, kTol);  // the tube stands still: v_m - v_s = -v_s
+      } else {
+        EXPECT_NEAR(obs[4], 0.8, 1e-4);  // (8, 5, 0) / 10 has norm 0.943: kept
+        EXPECT_NEAR(obs[5], 0.5, 1e-4);
+        EXPECT_EQ(obs[17], 0.0f);  // one master
+      }
+      StepResult r;
+      for (int k = 0; k < 100 && r.outcome == Outcome::kNone; ++k) r = env.Step(kActionLevel, obs.data());
+      EXPECT_EQ(r.outcome, flagged ? Outcome::kCollisionMaster : Outcome::kGoal) << "episode " << i;
+      tube += flagged;
+    }
+    // Binomial(1000, fraction): sd at most 0.016; 5 sd.
+    EXPECT_NEAR(tube / double(n), fraction, 0.08) << "path_fraction " << fraction;
+  }
+}
+
+TEST(MixedRules, TrainingSetsTheFractionOnlyForTheDynamicRule) {
+  TrainingVariation v;
+  v.path_fraction = 0.25;
+  EnvOptions dynamic;
+  EXPECT_EQ(v.Apply(dynamic).path_fraction, 0.25);
+  EnvOptions path;
+  path.collision = "path";
+  EXPECT_EQ(v.Apply(path).path_fraction, 0.0);
+  EXPECT_EQ(TrainingVariation::None().Apply(dynamic).path_fraction, 0.0);
+  // A set prepared without tubes cannot be handed to an env that draws the tube.
+  dynamic.path_fraction = 0.25;
+  UavEnv env(Set({Crossing()}, dynamic), 1, 0);
+  EnvOptions none;
+  EXPECT_THROW(env.SetScenarios(Set({Crossing()}, none)), std::invalid_argument);
+}
+
 TEST(ImperfectSensing, MissedMastersAreZerosAtTheirRate) {
   EnvOptions o;
   o.sensing_miss = 0.1;
