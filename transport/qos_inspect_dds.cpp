@@ -26,6 +26,7 @@ AppliedQos InspectQosProfiles(const TransportOptions& options) {
         q.shm_transport = true;
         q.shm_segment_size = s->segment_size();
         q.shm_port_queue_capacity = s->port_queue_capacity();
+        q.shm_healthy_check_timeout_ms = s->healthy_check_timeout_ms();
       }
     }
     auto* transitions =
@@ -75,6 +76,7 @@ AppliedQos InspectQosProfiles(const TransportOptions& options) {
       if (auto s =
               std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) {
         q.worker_shm_segment_size = s->segment_size();
+        q.worker_shm_healthy_check_timeout_ms = s->healthy_check_timeout_ms();
       }
     }
   }

@@ -28,6 +28,8 @@ struct AppliedQos {
   uint32_t shm_segment_size = 0;
   uint32_t shm_port_queue_capacity = 0;
   uint32_t worker_shm_segment_size = 0;  // the wingman_shm_worker profile's segment
+  uint32_t shm_healthy_check_timeout_ms = 0;         // when a port's listener counts as dead
+  uint32_t worker_shm_healthy_check_timeout_ms = 0;  // the same, wingman_shm_worker
   bool builtin_transports = true;
   bool transitions_reliable = false;
   bool transitions_keep_all = false;

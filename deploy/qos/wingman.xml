@@ -19,12 +19,22 @@
            worker's RSS grew to 47.8 MB at N = 32, with 4 MB to 35.7 (2026-12-13); with 1 MB a
            worker maps 1.3 MB of it instead of 2.7 after 30 s (2026-12-14). The default
            networks' weights are 20-90 KB; larger samples go in 64 KB fragments: 4.3 MB weights
-           (hidden 1024,1024) still reached both workers through this 1 MB segment. -->
+           (hidden 1024,1024) still reached both workers through this 1 MB segment.
+           healthy_check_timeout_ms: every process that has a shared-memory port open (the
+           workers, for the learner's) declares it dead when the owner's listening thread did
+           not wake within this time (it wakes every third of it), and the port is then removed
+           and created again while the others still hold it. With Fast DDS's default of 1000 ms, a
+           learner that gets no CPU for a second or two on a loaded machine loses its ports so,
+           and once in a while a worker goes on writing into a port nobody reads any more, for
+           good (docs/reliability.md, "A PPO launch that stalled"). 10 s is far above the
+           freezes of a loaded machine; it costs a wait of at most a third of it when a port is
+           first opened. -->
       <transport_descriptor>
         <transport_id>wingman_shm_transport</transport_id>
         <type>SHM</type>
         <segment_size>1048576</segment_size>
         <port_queue_capacity>8192</port_queue_capacity>
+        <healthy_check_timeout_ms>10000</healthy_check_timeout_ms>
       </transport_descriptor>
       <!-- A worker only sends transitions (about 7 KB per 64-transition sample; samples larger
            than 64 KB, such as rollout segments, go in 64 KB fragments) and reads the weights from
@@ -34,6 +44,9 @@
         <transport_id>wingman_shm_worker_transport</transport_id>
         <type>SHM</type>
         <segment_size>1048576</segment_size>
+        <!-- The same for the worker's ports, which the learner writes the weights into: a
+             worker at nice 19 can wait seconds for the CPU. -->
+        <healthy_check_timeout_ms>10000</healthy_check_timeout_ms>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>wingman_udp_transport</transport_id>

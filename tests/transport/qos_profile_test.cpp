@@ -24,6 +24,9 @@ TEST(QosProfiles, DeployProfilesReallyApply) {
   EXPECT_EQ(q.shm_segment_size, 1u * 1024 * 1024);
   EXPECT_EQ(q.shm_port_queue_capacity, 8192u);
   EXPECT_EQ(q.worker_shm_segment_size, 1u * 1024 * 1024);  // wingman_shm_worker_transport
+  // A frozen port owner is not declared dead within seconds (deploy/qos/wingman.xml).
+  EXPECT_EQ(q.shm_healthy_check_timeout_ms, 10000u);
+  EXPECT_EQ(q.worker_shm_healthy_check_timeout_ms, 10000u);
   EXPECT_TRUE(q.transitions_reliable);
   EXPECT_TRUE(q.transitions_keep_all);
   EXPECT_TRUE(q.transitions_writer_dynamic_reusable);
