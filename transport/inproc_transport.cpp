@@ -66,7 +66,7 @@ class InProcWorker final : public WorkerTransport {
 };
 
 InProcHub::InProcHub(std::string run_id, TransitionSpec spec, const TransportOptions& options)
-    : inbox_(std::move(run_id), spec, options.inbox_batches, options.lost_after_s) {}
+    : inbox_(std::move(run_id), spec, options.inbox_batches, options.WorkerLiveness()) {}
 
 std::unique_ptr<LearnerTransport> InProcHub::MakeLearner() {
   return std::make_unique<InProcLearner>(*this);

@@ -32,7 +32,7 @@ class LearnerDds final : public LearnerTransport {
  public:
   LearnerDds(const TransportOptions& options, const std::string& run_id, TransitionSpec spec)
       : key_(RunKeyFromEnvironment()),
-        inbox_(run_id, spec, options.inbox_batches, options.lost_after_s),
+        inbox_(run_id, spec, options.inbox_batches, options.WorkerLiveness()),
         participant_(options, options.participant_profile, RunPartition(run_id)) {
     auto* transitions = participant_.MakeTopic(
         kTransitionsTopic, dds::TypeSupport(new idl::TransitionBatchPubSubType()));

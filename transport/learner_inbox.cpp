@@ -1,7 +1,11 @@
 #include "transport/learner_inbox.h"
 
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 namespace wingman::transport {
 
@@ -23,7 +27,17 @@ const char* ToString(RejectReason reason) {
   return "unknown";
 }
 
-const char* ToString(WorkerState state) { return state == WorkerState::kAlive ? "alive" : "lost"; }
+const char* ToString(WorkerState state) {
+  switch (state) {
+    case WorkerState::kAlive:
+      return "alive";
+    case WorkerState::kLost:
+      return "lost";
+    case WorkerState::kStalled:
+      return "stalled";
+  }
+  return "unknown";
+}
 
 namespace {
 // a + b, held at the largest value instead of wrapping.
@@ -93,9 +107,15 @@ bool ValidateSegment(const RolloutSegment& s, const TransitionSpec& spec, Reject
 
 LearnerInbox::LearnerInbox(std::string run_id, TransitionSpec spec, size_t capacity_batches,
                            double lost_after_s, uint32_t max_workers)
+    : LearnerInbox(std::move(run_id), spec, capacity_batches, Liveness{lost_after_s, 0, {}},
+                   max_workers) {}
+
+LearnerInbox::LearnerInbox(std::string run_id, TransitionSpec spec, size_t capacity_batches,
+                           Liveness liveness, uint32_t max_workers)
     : run_id_(std::move(run_id)),
       spec_(spec),
-      lost_after_s_(lost_after_s),
+      liveness_(std::move(liveness)),
+      lost_after_s_(liveness_.lost_after_s),
       max_workers_(max_workers),
       queue_(capacity_batches),
       segments_(capacity_batches) {
@@ -104,10 +124,50 @@ LearnerInbox::LearnerInbox(std::string run_id, TransitionSpec spec, size_t capac
         "LearnerInbox: obs_dim and num_actions must be > 0, got obs_dim = " +
         std::to_string(spec.obs_dim) + ", num_actions = " + std::to_string(spec.num_actions));
   }
+  if (!(liveness_.stalled_after_s >= 0)) {
+    throw std::invalid_argument("LearnerInbox: stalled_after_s must be >= 0, got " +
+                                std::to_string(liveness_.stalled_after_s));
+  }
 }
 
 double LearnerInbox::Now() const {
+  if (liveness_.clock) return liveness_.clock();
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+double LearnerInbox::DemandNow() const {
+  std::lock_guard lock(mutex_);
+  return demand_s_;
+}
+
+void LearnerInbox::NoteDemand() {
+  const double now = Now();
+  std::lock_guard lock(mutex_);
+  if (last_demand_s_ >= 0) demand_s_ += std::clamp(now - last_demand_s_, 0.0, kMaxDemandStep);
+  last_demand_s_ = now;
+}
+
+bool LearnerInbox::OwesNothing(const WorkerRecord& w) const {
+  return w.segment_data && w.acting_version >= learner_version_;
+}
+
+void LearnerInbox::UpdateStateLocked(WorkerRecord& w, double now) {
+  const double stalled_after = liveness_.stalled_after_s;
+  if (w.state != WorkerState::kStalled && stalled_after > 0 && !OwesNothing(w) &&
+      demand_s_ - w.data_demand_s > stalled_after) {
+    if (w.state == WorkerState::kAlive && now - w.last_seen_s > lost_after_s_) ++w.times_lost;
+    w.state = WorkerState::kStalled;
+    ++w.times_stalled;
+    spdlog::warn(
+        "learner: worker {} stalled: no transitions or segments for {:.1f} s of the learner's "
+        "waiting ({:.1f} s in all; last heard of {:.1f} s ago)",
+        w.worker_id, demand_s_ - w.data_demand_s, now - w.last_data_s, now - w.last_seen_s);
+    return;
+  }
+  if (w.state == WorkerState::kAlive && now - w.last_seen_s > lost_after_s_) {
+    w.state = WorkerState::kLost;
+    ++w.times_lost;
+  }
 }
 
 WorkerRecord* LearnerInbox::Touch(uint32_t worker_id, uint64_t incarnation,
@@ -120,6 +180,8 @@ WorkerRecord* LearnerInbox::Touch(uint32_t worker_id, uint64_t incarnation,
     w.incarnation = incarnation;
     w.owner = source;
     w.last_seen_s = now;
+    w.last_data_s = now;  // a new worker owes data from now on
+    w.data_demand_s = demand_s_;
     return &w;
   }
   if (source != w.owner) {
@@ -136,20 +198,20 @@ WorkerRecord* LearnerInbox::Touch(uint32_t worker_id, uint64_t incarnation,
     w.next_sequence = 0;
     w.have_sequence = false;
     ++w.restarts;
+    RestartDataClock(w, now);
   } else if (incarnation > w.incarnation) {  // the worker restarted: its sequence restarts
     w.incarnation = incarnation;
     w.next_sequence = 0;
     w.have_sequence = false;
     ++w.restarts;
+    RestartDataClock(w, now);
   }
   // The states are updated only when asked for (Workers()): a worker silent for longer than
   // lost_after_s whose next sample arrives before anyone asked was still lost for that time, and
   // is counted so. times_lost and times_back then count every silence, however short the gap
-  // between two looks at the states (a restarted worker can be back within a second).
-  if (w.state == WorkerState::kAlive && now - w.last_seen_s > lost_after_s_) {
-    w.state = WorkerState::kLost;
-    ++w.times_lost;
-  }
+  // between two looks at the states (a restarted worker can be back within a second). A stalled
+  // worker is back only with data (Account), not with a heartbeat.
+  UpdateStateLocked(w, now);
   if (w.state == WorkerState::kLost) {
     w.state = WorkerState::kAlive;
     ++w.times_back;
@@ -196,6 +258,14 @@ bool LearnerInbox::Account(const Sample& sample, bool valid, RejectReason reason
     if (sample.sequence >= w->next_sequence) w->next_sequence = sample.sequence + 1;
   }
   ++w->batches;
+  w->last_data_s = w->last_seen_s;
+  w->data_demand_s = demand_s_;
+  w->segment_data = std::is_same_v<Sample, RolloutSegment>;
+  if (w->state == WorkerState::kStalled) {
+    w->state = WorkerState::kAlive;
+    ++w->times_back;
+    spdlog::info("learner: worker {} sends data again", w->worker_id);
+  }
   w->transitions = SaturatingAdd(w->transitions, transitions);
   w->acting_version = sample.policy_version;
   w->policy_lag =
@@ -305,11 +375,13 @@ void LearnerInbox::CountForeign() {
 
 size_t LearnerInbox::DrainTransitions(std::vector<TransitionBatch>* out, size_t max_batches,
                                       std::chrono::milliseconds wait) {
+  NoteDemand();
   return queue_.PopMany(out, max_batches, wait);
 }
 
 size_t LearnerInbox::DrainSegments(std::vector<RolloutSegment>* out, size_t max_segments,
                                    std::chrono::milliseconds wait) {
+  NoteDemand();
   return segments_.PopMany(out, max_segments, wait);
 }
 
@@ -323,16 +395,22 @@ size_t LearnerInbox::DrainEpisodes(std::vector<EpisodeSummaryMessage>* out) {
 
 void LearnerInbox::SetLearnerVersion(uint64_t version) {
   std::lock_guard lock(mutex_);
+  // Workers that owed nothing under the old version owe data of the new one from now on.
+  for (auto& [id, w] : workers_) {
+    if (OwesNothing(w) && w.acting_version < version) w.data_demand_s = demand_s_;
+  }
   learner_version_ = version;
 }
 
 void LearnerInbox::UpdateStatesLocked(double now) {
-  for (auto& [id, w] : workers_) {
-    if (w.state == WorkerState::kAlive && now - w.last_seen_s > lost_after_s_) {
-      w.state = WorkerState::kLost;
-      ++w.times_lost;
-    }
-  }
+  for (auto& [id, w] : workers_) UpdateStateLocked(w, now);
+}
+
+void LearnerInbox::RestartDataClock(WorkerRecord& w, double now) {
+  w.last_data_s = now;
+  w.data_demand_s = demand_s_;
+  w.segment_data = false;
+  if (w.state == WorkerState::kStalled) w.state = WorkerState::kLost;  // Touch makes it alive
 }
 
 std::vector<WorkerRecord> LearnerInbox::Workers() {

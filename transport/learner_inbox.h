@@ -3,6 +3,18 @@
 // follows each worker through its samples (alive / lost / back) and its policy lag, and hands
 // valid batches to the training loop through a bounded queue.
 //
+// Lost and stalled: a worker none of whose samples (heartbeat, data, episode) arrived for
+// lost_after_s is lost. A worker whose data (transitions or rollout segments) has not arrived for
+// stalled_after_s of demand time is stalled, whatever its heartbeats say and however many other
+// workers there are: demand time is the time the training loop spends asking for data (the Drain
+// calls), so an evaluation or a long update does not count. A worker whose newest data is a
+// rollout segment of the learner's current version owes nothing until the next version (A2C and
+// PPO workers send a quota per version, then wait for new weights): its clock starts when the
+// learner publishes one. Transitions (DQN family) and A3C segments are owed all the time (an A3C
+// segment is an update, so a new version). A stalled worker is alive as a process but lost to training (a transport that stopped
+// delivering its samples, a process stopped or hung); `wingman launch` restarts it
+// (launch/stall_watch.h). A worker whose data keeps arriving is never lost nor stalled.
+//
 // Identity: a worker id belongs to the source (over DDS: the GUID prefix of the writing
 // participant, from SampleInfo, never from the payload) that first sent a sample with it. A sample
 // with that id from another source is counted as impersonation and touches none of the worker's
@@ -17,6 +29,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -55,8 +68,17 @@ bool ValidateBatch(const TransitionBatch& batch, const TransitionSpec& spec, Rej
 bool ValidateSegment(const RolloutSegment& segment, const TransitionSpec& spec,
                      RejectReason* reason);
 
-enum class WorkerState { kAlive, kLost };
-const char* ToString(WorkerState state);  // alive | lost
+enum class WorkerState { kAlive, kLost, kStalled };
+const char* ToString(WorkerState state);  // alive | lost | stalled
+
+// How the inbox judges its workers' liveness.
+struct Liveness {
+  double lost_after_s = 2;     // no sample at all for this long: lost
+  double stalled_after_s = 0;  // no data for this long of demand time: stalled (0: never)
+  // Seconds on a monotonic clock; empty: the steady clock, from the inbox's construction. Tests
+  // inject one that moves only when they say.
+  std::function<double()> clock;
+};
 
 struct WorkerRecord {
   uint32_t worker_id = 0;
@@ -70,7 +92,11 @@ struct WorkerRecord {
   uint64_t rejected = 0;
   uint64_t restarts = 0;        // incarnation changes
   uint64_t times_lost = 0;      // alive -> lost: every silence longer than lost_after_s
-  uint64_t times_back = 0;      // lost -> alive again
+  uint64_t times_back = 0;      // lost or stalled -> alive again
+  uint64_t times_stalled = 0;   // -> stalled: every data silence longer than stalled_after_s
+  double last_data_s = 0;       // inbox clock when its last accepted data sample arrived
+  double data_demand_s = 0;     // demand clock then (or since when it owes data: see above)
+  bool segment_data = false;    // its newest data is a rollout segment
   uint64_t acting_version = 0;  // policy version of its last batch
   uint64_t policy_lag = 0;      // learner version - acting version, at its last batch
   uint64_t max_policy_lag = 0;
@@ -101,6 +127,8 @@ class LearnerInbox {
  public:
   LearnerInbox(std::string run_id, TransitionSpec spec, size_t capacity_batches,
                double lost_after_s, uint32_t max_workers = 4096);
+  LearnerInbox(std::string run_id, TransitionSpec spec, size_t capacity_batches,
+               Liveness liveness, uint32_t max_workers = 4096);
 
   // Called by the transport's receive side. OnTransitions blocks while the queue is full
   // (back-pressure) until there is room or the inbox is closed.
@@ -130,7 +158,8 @@ class LearnerInbox {
   size_t DrainEpisodes(std::vector<EpisodeSummaryMessage>* out);
 
   void SetLearnerVersion(uint64_t version);
-  // Updates alive/lost from the time since each worker was last heard of, then returns all.
+  // Updates alive / lost / stalled from the time since each worker was last heard of and since
+  // its last data, then returns all.
   std::vector<WorkerRecord> Workers();
   InboxStats Stats() const;
   size_t queued_batches() const { return queue_.size() + segments_.size(); }
@@ -141,7 +170,9 @@ class LearnerInbox {
 
   const std::string& run_id() const { return run_id_; }
   const TransitionSpec& spec() const { return spec_; }
-  double Now() const;  // seconds since the inbox was made
+  double Now() const;  // seconds since the inbox was made (or the injected clock)
+  double DemandNow() const;  // the demand clock: seconds the training loop has asked for data
+  double stalled_after_s() const { return liveness_.stalled_after_s; }
 
  private:
   // The worker's record if `source` may speak for it (owner, first sender or a restart after the
@@ -155,9 +186,19 @@ class LearnerInbox {
   void PushWithBackPressure(BoundedQueue<Sample>& queue, Sample&& sample);
   void CountQueueWait();  // takes mutex_
   void UpdateStatesLocked(double now);
+  // lost / stalled from the silences up to `now`; a sample about to refresh it comes after.
+  void UpdateStateLocked(WorkerRecord& w, double now);
+  // The training loop asked for data: the demand clock moves on by the time since it last did,
+  // at most kMaxDemandStep (a longer gap was spent on something else: evaluation, checkpoint).
+  void NoteDemand();
+  // A new incarnation owes data from now on. mutex_ held.
+  void RestartDataClock(WorkerRecord& w, double now);
+  // Its newest data is a segment of the current version: nothing is owed yet. mutex_ held.
+  bool OwesNothing(const WorkerRecord& w) const;
 
   const std::string run_id_;
   const TransitionSpec spec_;
+  const Liveness liveness_;
   const double lost_after_s_;
   const uint32_t max_workers_;
   const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
@@ -167,6 +208,9 @@ class LearnerInbox {
   std::map<uint32_t, WorkerRecord> workers_;
   InboxStats stats_;
   uint64_t learner_version_ = 0;
+  double demand_s_ = 0;       // the demand clock
+  double last_demand_s_ = -1;  // inbox clock of the last Drain call (-1: none yet)
+  static constexpr double kMaxDemandStep = 0.5;
   std::vector<EpisodeSummaryMessage> episodes_;
   static constexpr size_t kMaxPendingEpisodes = 100000;
 };

@@ -47,10 +47,13 @@ nlohmann::json InboxJson(LearnerInbox& inbox) {
     rejected[ToString(static_cast<RejectReason>(r))] = s.rejected[r];
   }
   nlohmann::json workers = nlohmann::json::array();
-  size_t alive = 0;
+  size_t alive = 0, stalled = 0;
+  uint64_t times_stalled = 0;
   const double now = inbox.Now();
   for (const WorkerRecord& w : inbox.Workers()) {
     alive += w.state == WorkerState::kAlive;
+    stalled += w.state == WorkerState::kStalled;
+    times_stalled += w.times_stalled;
     workers.push_back({{"id", w.worker_id},
                        {"state", ToString(w.state)},
                        {"pid", w.pid},
@@ -62,6 +65,8 @@ nlohmann::json InboxJson(LearnerInbox& inbox) {
                        {"restarts", w.restarts},
                        {"times_lost", w.times_lost},
                        {"times_back", w.times_back},
+                       {"times_stalled", w.times_stalled},
+                       {"data_age_s", now - w.last_data_s},
                        {"policy_lag", w.policy_lag},
                        {"max_policy_lag", w.max_policy_lag},
                        {"env_steps", w.status.env_steps},
@@ -82,6 +87,8 @@ nlohmann::json InboxJson(LearnerInbox& inbox) {
           {"episodes_overflow", s.episodes_overflow},
           {"queued", inbox.queued_batches()},
           {"workers_alive", alive},
+          {"workers_stalled", stalled},
+          {"times_stalled", times_stalled},
           {"workers", workers}};
 }
 
@@ -167,11 +174,13 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
       }
     }
     m.names.insert(m.names.end(), {"env_steps_per_s", "updates_per_s", "train_success_rate",
-                                   "workers_alive", "lost_batches", "rejected"});
+                                   "workers_alive", "workers_stalled", "lost_batches",
+                                   "rejected"});
     m.values.insert(
         m.values.end(),
         {rec["env_steps_per_s"].get<double>(), rec["updates_per_s"].get<double>(), window.rate(),
-         rec["inbox"]["workers_alive"].get<double>(), rec["inbox"]["lost_batches"].get<double>(),
+         rec["inbox"]["workers_alive"].get<double>(),
+         rec["inbox"]["workers_stalled"].get<double>(), rec["inbox"]["lost_batches"].get<double>(),
          rec["inbox"]["rejected_total"].get<double>()});
     transport.PublishMetrics(m);
     if (on_record) on_record(rec);

@@ -30,6 +30,11 @@ struct TransportOptions {
   uint32_t inbox_batches = 16;      // learner's bounded queue (batches): small = low policy lag
   double heartbeat_s = 0.25;        // worker status period
   double lost_after_s = 2.0;        // a worker silent this long is marked lost
+  // A worker whose transitions or segments have not arrived for this many lost_after_s of the
+  // learner's waiting is stalled, even while its heartbeats go on (learner_inbox.h); `wingman
+  // launch` restarts it. 0: never. 10 x 2 s: far above the data gaps of a loaded machine (a few
+  // seconds), and a stalled PPO run loses 20 s, not the rest of its budget.
+  double stalled_after_lost = 10;
   // The DDS participant id (it fixes the participant's UDP and shared-memory port numbers); -1:
   // Fast DDS takes the lowest free one. `wingman launch` gives every process it starts, and every
   // restart, an id of its own: a restarted process that took a SIGKILLed one's id would listen on
@@ -38,6 +43,9 @@ struct TransportOptions {
   int32_t participant_id = -1;
   // The learner writes its weights from a thread of its own (see learner_dds.cpp).
   bool weights_async = true;
+
+  // The learner's liveness judgement of its workers (learner_inbox.h).
+  Liveness WorkerLiveness() const { return {lost_after_s, stalled_after_lost * lost_after_s, {}}; }
 
   template <class V>
   void Visit(V& v) {
@@ -59,6 +67,11 @@ struct TransportOptions {
             1 << 20);
     v.Field("heartbeat_s", heartbeat_s, "worker status (heartbeat) period, seconds", 0.01, 60);
     v.Field("lost_after_s", lost_after_s, "a worker silent this long is lost, seconds", 0.05, 600);
+    v.Field("stalled_after_lost", stalled_after_lost,
+            "a worker whose transitions or segments have not arrived for this many lost_after_s "
+            "while the learner waits for data is stalled, even when its heartbeats go on; "
+            "wingman launch restarts it (0: never)",
+            0.0, 10000.0);
     v.Field("participant_id", participant_id,
             "DDS participant id (-1: the lowest free one; wingman launch sets a new one for every "
             "process it starts, so that no restart reuses a dead process's shared-memory ports)",

@@ -1,5 +1,6 @@
 wingman_add_test(transport_unit_test
-  SOURCES learner_inbox_test.cpp inproc_transport_test.cpp weights_auth_test.cpp process_test.cpp
+  SOURCES learner_inbox_test.cpp stalled_worker_test.cpp inproc_transport_test.cpp
+          weights_auth_test.cpp process_test.cpp
   LIBS wingman_transport
   LABELS unit TIMEOUT 60)
 if(TARGET wingman_dds)
