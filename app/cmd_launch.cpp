@@ -4,7 +4,8 @@
 // Ctrl-C or the learner's budget or target success rate; then RUN/summary.json. With no
 // arguments: DDQN with launch.workers workers. `--resume RUN_DIR` continues a stopped run (same
 // run id, counters, metrics.jsonl); `--secure` gives every process its role's DDS-Security
-// identity (launch/secure_profiles.h). Restarts and the stop order: launch/supervisor.h.
+// identity (launch/secure_profiles.h). Restarts and the stop order: launch/supervisor.h; workers
+// the learner reports stalled: launch/stall_watch.h.
 #include <signal.h>
 #include <spdlog/spdlog.h>
 
@@ -19,6 +20,7 @@
 #include "launch/run_children.h"
 #include "launch/run_summary.h"
 #include "launch/secure_profiles.h"
+#include "launch/stall_watch.h"
 #include "launch/supervisor.h"
 #include "transport/process.h"
 
@@ -119,8 +121,14 @@ int RunLaunch(const LaunchArgs& args) {
   launch::RunHooks hooks;
   hooks.stop = &g_stop;
   hooks.done = launch::LearnerFinished(dir.root() / "learner.json");
+  // A worker the learner reports stalled is restarted (launch/stall_watch.h).
+  launch::StallWatch stall_watch;
   hooks.on_poll = [&] {
     display.Poll(supervisor.dashboard_running(), supervisor.worker_restarts());
+    for (const launch::StallVerdict& v : stall_watch.Check(
+             display.progress().learner, supervisor.running_workers(), supervisor.elapsed_s())) {
+      supervisor.RestartWorker(v.id, v.reason);
+    }
   };
   hooks.on_stopping = [](launch::Termination) {
     std::fprintf(stderr, "\n");

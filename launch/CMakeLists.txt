@@ -1,8 +1,9 @@
 # wingman_launch: the supervisor of a distributed run (start, restart, parent death, CPUs and
-# nice, stop order), the wingman child processes' command lines, the participant ids and their
-# RTPS ports, --secure's profiles, the progress line and summary.json. No DDS.
+# nice, stop order, restarts of stalled workers), the wingman child processes' command lines, the
+# participant ids and their RTPS ports, --secure's profiles, the progress line and summary.json.
+# No DDS.
 add_library(wingman_launch STATIC supervisor.cpp participant_ids.cpp run_children.cpp progress.cpp
-            run_summary.cpp secure_profiles.cpp learner_cpus.cpp)
+            run_summary.cpp secure_profiles.cpp learner_cpus.cpp stall_watch.cpp)
 target_include_directories(wingman_launch PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(wingman_launch PUBLIC wingman_common wingman_transport)
 # --secure runs deploy/security/make-credentials and deploy/multihost/site-profiles.

@@ -33,14 +33,16 @@ std::string FormatProgress(const Progress& progress, double wall_s, uint32_t wor
   const auto& l = progress.learner;
   const double eval =
       progress.eval.is_null() ? -1 : progress.eval["eval"].value("success_rate", 0.0);
+  const uint64_t stalled = l["inbox"].value("workers_stalled", uint64_t{0});
   return fmt::format(
       "\r[{:5.0f} s] env steps {:9} ({:7.0f}/s)  updates {:8} ({:5.0f}/s)  episodes {:7}  "
-      "train success {:.2f}  eval {}  workers alive {}/{}  restarts {}  lost {}   ",
+      "train success {:.2f}  eval {}  workers alive {}/{}{}  restarts {}  lost {}   ",
       wall_s, l["env_steps"].get<unsigned long>(), l["env_steps_per_s"].get<double>(),
       l["updates"].get<unsigned long>(), l["updates_per_s"].get<double>(),
       l["episodes"].get<unsigned long>(), l["train_success_rate"].get<double>(),
       eval < 0 ? "  -  " : fmt::format("{:.3f}", eval),
-      l["inbox"]["workers_alive"].get<unsigned long>(), workers, restarts,
+      l["inbox"]["workers_alive"].get<unsigned long>(), workers,
+      stalled ? fmt::format(" ({} stalled)", stalled) : "", restarts,
       l["inbox"]["lost_batches"].get<unsigned long>());
 }
 

@@ -20,7 +20,8 @@ void ReadProgress(const std::filesystem::path& metrics_file, Progress* progress)
 
 // One line, starting with "\r" (it overwrites the previous one on a terminal): before the first
 // learner record, "starting ..."; then env steps, updates, episodes, success rates, workers alive
-// out of `workers`, `restarts` (the supervisor's worker restarts) and the learner's lost batches.
+// out of `workers`, those stalled (when any), `restarts` (the supervisor's worker restarts) and the
+// learner's lost batches.
 std::string FormatProgress(const Progress& progress, double wall_s, uint32_t workers,
                            uint64_t restarts);
 
@@ -32,6 +33,8 @@ class RunDisplay {
   RunDisplay(const std::filesystem::path& run_dir, uint32_t workers, bool open_browser);
   // Called by the supervisor's on_poll hook.
   void Poll(bool dashboard_running, uint64_t worker_restarts);
+  // The records read by the last Poll.
+  const Progress& progress() const { return progress_; }
 
  private:
   using Clock = std::chrono::steady_clock;

@@ -1,5 +1,7 @@
 // RUN/summary.json of a launch: the learner's result (RUN/learner.json) with what the launcher
-// saw (restarts, wall time, shared-memory leftovers cleaned).
+// saw (restarts, wall time, shared-memory leftovers cleaned). times_stalled: how often the learner
+// found a worker stalled (transport/learner_inbox.h); stall_restarts: the worker restarts the
+// launcher made for it (launch/stall_watch.h).
 #pragma once
 
 #include <cstdint>

@@ -79,7 +79,38 @@ pid_t Supervisor::Start(const std::string& role, const ChildSpec& spec) {
 }
 
 void Supervisor::StartWorker(uint32_t id) {
-  workers_[Start(WorkerRole(id), children_.worker(id))] = id;
+  const pid_t pid = Start(WorkerRole(id), children_.worker(id));
+  workers_[pid] = id;
+  worker_started_[pid] = elapsed_s();
+}
+
+std::map<uint32_t, Supervisor::RunningWorker> Supervisor::running_workers() const {
+  std::map<uint32_t, RunningWorker> out;
+  for (const auto& [pid, id] : workers_) out[id] = {pid, worker_started_.at(pid)};
+  return out;
+}
+
+bool Supervisor::RestartWorker(uint32_t id, const std::string& reason) {
+  if (!options_.restart_workers || summary_.worker_restarts >= options_.max_restarts) return false;
+  for (const auto& [pid, worker_id] : workers_) {
+    if (worker_id != id) continue;
+    if (stopping_.count(pid)) return false;
+    spdlog::warn("{} (pid {}): {}; stopping it to restart it", WorkerRole(id), pid, reason);
+    stopping_[pid] = {elapsed_s() + options_.worker_grace_s, reason};
+    ::kill(pid, SIGTERM);
+    return true;
+  }
+  return false;
+}
+
+void Supervisor::KillOverdueStops() {
+  for (auto& [pid, request] : stopping_) {
+    if (request.killed || elapsed_s() < request.kill_at_s) continue;
+    spdlog::warn("worker pid {} did not stop within {:.0f} s of SIGTERM: killed", pid,
+                 options_.worker_grace_s);
+    ::kill(pid, SIGKILL);
+    request.killed = true;
+  }
 }
 
 std::string Supervisor::TakeLogName(pid_t pid) {
@@ -119,6 +150,7 @@ Summary Supervisor::Run(const RunHooks& hooks) {
       continue;  // reap every child that ended before anything else
     }
     RestartDueWorkers();
+    KillOverdueStops();
     if (hooks.on_poll) hooks.on_poll();
     clock_->SleepS(options_.poll_period_s);
   }
@@ -144,10 +176,20 @@ bool Supervisor::OnExit(pid_t pid, int status) {
   if (worker == workers_.end()) return true;  // not started here (a browser)
   const uint32_t id = worker->second;
   workers_.erase(worker);
+  worker_started_.erase(pid);
   summary_.exits.push_back({WorkerRole(id), pid, status, elapsed_s()});
-  spdlog::warn("{} (pid {}) died ({}); {}", WorkerRole(id), pid, DescribeStatus(status),
-               TakeLogName(pid));
+  const auto stop = stopping_.find(pid);
+  const bool requested = stop != stopping_.end();
+  if (requested) {
+    spdlog::warn("{} (pid {}) stopped ({}) to be restarted: {}; {}", WorkerRole(id), pid,
+                 DescribeStatus(status), stop->second.reason, TakeLogName(pid));
+    stopping_.erase(stop);
+  } else {
+    spdlog::warn("{} (pid {}) died ({}); {}", WorkerRole(id), pid, DescribeStatus(status),
+                 TakeLogName(pid));
+  }
   if (options_.restart_workers && summary_.worker_restarts < options_.max_restarts) {
+    if (requested) ++summary_.stall_restarts;
     restart_at_[id] = elapsed_s() + options_.restart_delay_s;
   } else {
     summary_.workers_given_up.push_back(id);
@@ -192,6 +234,8 @@ void Supervisor::Shutdown(bool learner_running) {
   std::map<pid_t, std::string> workers;
   for (const auto& [pid, id] : workers_) workers[pid] = WorkerRole(id);
   workers_.clear();
+  worker_started_.clear();
+  stopping_.clear();
   Stop(workers, options_.worker_grace_s);
   // Done, the learner waits for SIGTERM; stopped by a signal, it makes its final checkpoint and
   // evaluation now.

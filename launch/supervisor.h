@@ -3,6 +3,9 @@
 //
 //   - A worker that dies (any exit) is restarted restart_delay_s later, while the run has made
 //     fewer than max_restarts worker restarts; otherwise it stays dead ("given up").
+//   - A worker alive but of no use (the learner reports it stalled: launch/stall_watch.h) is
+//     stopped on request (RestartWorker: SIGTERM, SIGKILL after worker_grace_s) and then
+//     restarted the same way, with the same id.
 //   - A learner killed by a signal (SIGKILL, OOM, a crash) is restarted resuming from its newest
 //     checkpoint, while it has had fewer than max_restarts restarts. An exit status is the
 //     learner's own verdict (done, bad input, an error that would repeat): the run ends.
@@ -113,6 +116,7 @@ struct Summary {
   std::string message;
   int learner_status = -1;  // the learner's waitpid status when it ended the run (kLearnerExited)
   uint64_t worker_restarts = 0;
+  uint64_t stall_restarts = 0;  // workers stopped on request to be restarted (RestartWorker)
   uint64_t learner_restarts = 0;
   std::vector<uint32_t> workers_given_up;  // died and not restarted (restart_workers, max_restarts)
   std::vector<ChildStart> starts;          // every child started, in order
@@ -141,6 +145,17 @@ class Supervisor {
 
   // While Run() runs (from the hooks):
   const Summary& summary_so_far() const { return summary_; }
+  // Stops worker `id` so that it is restarted with the same id (the normal restart path, counted
+  // in worker_restarts and stall_restarts); `reason` is logged. SIGTERM now, SIGKILL if it has
+  // not exited within worker_grace_s (a stopped or hung process). False, doing nothing, when the
+  // worker is not running, is being stopped already, or would not be restarted
+  // (restart_workers, max_restarts).
+  bool RestartWorker(uint32_t id, const std::string& reason);
+  struct RunningWorker {
+    pid_t pid = -1;
+    double started_s = 0;  // on the supervisor's clock (elapsed_s)
+  };
+  std::map<uint32_t, RunningWorker> running_workers() const;
   uint64_t worker_restarts() const { return summary_.worker_restarts; }
   bool dashboard_running() const { return dashboard_ > 0; }
   double elapsed_s() const;
@@ -152,6 +167,7 @@ class Supervisor {
   bool OnExit(pid_t pid, int status);
   bool OnLearnerExit(pid_t pid, int status);
   void RestartDueWorkers();
+  void KillOverdueStops();  // SIGKILL to workers asked to stop worker_grace_s ago
   void Shutdown(bool learner_running);
   // SIGTERM to each, up to `grace_s` for them to exit, then SIGKILL. Waits for these pids only.
   void Stop(std::map<pid_t, std::string> children, double grace_s);
@@ -167,6 +183,13 @@ class Supervisor {
   pid_t learner_ = -1;
   pid_t dashboard_ = -1;
   std::map<pid_t, uint32_t> workers_;      // live worker pid -> id
+  std::map<pid_t, double> worker_started_;  // live worker pid -> when it was started
+  struct StopRequest {
+    double kill_at_s = 0;
+    std::string reason;
+    bool killed = false;
+  };
+  std::map<pid_t, StopRequest> stopping_;  // workers asked to stop for a restart
   std::map<uint32_t, double> restart_at_;  // worker id -> when to restart it
   std::map<pid_t, std::string> logs_;      // live child pid -> its log file, for messages
 };

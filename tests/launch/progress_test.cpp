@@ -51,18 +51,23 @@ TEST(Progress, FormatsTheLineAsTheLauncherPrintsIt) {
             "    321  train success 0.46  eval   -    workers alive 2/3  restarts 4  lost 1   ");
   p.eval = nlohmann::json::parse(R"({"type": "eval", "eval": {"success_rate": 0.9126}})");
   EXPECT_NE(FormatProgress(p, 61.6, 3, 4).find("  eval 0.913  "), std::string::npos);
+  p.learner["inbox"]["workers_stalled"] = 1;
+  EXPECT_NE(FormatProgress(p, 61.6, 3, 4).find("workers alive 2/3 (1 stalled)  restarts 4"),
+            std::string::npos);
 }
 
 nlohmann::json LearnerResult() {
   return nlohmann::json::parse(R"({"env_steps": 1000, "updates": 50, "episodes": 7,
       "wall_s": 12.5, "stop_reason": "budget", "time_to_success_s": null,
       "final_eval": {"success_rate": 0.75},
-      "transport": {"lost_batches": 1, "rejected": 2, "foreign_run": 3, "impersonation": 4}})");
+      "transport": {"lost_batches": 1, "rejected": 2, "foreign_run": 3, "impersonation": 4,
+                    "times_stalled": 7}})");
 }
 
 TEST(RunSummary, TheLearnersResultWithWhatTheLauncherSaw) {
   Summary supervised;
   supervised.worker_restarts = 5;
+  supervised.stall_restarts = 2;
   supervised.learner_restarts = 1;
   supervised.shm_cleaned = 6;
   const nlohmann::json s =
@@ -77,6 +82,8 @@ TEST(RunSummary, TheLearnersResultWithWhatTheLauncherSaw) {
   EXPECT_TRUE(s["time_to_success_s"].is_null());
   EXPECT_EQ(s["final_eval"]["success_rate"], 0.75);
   EXPECT_EQ(s["worker_restarts"], 5);
+  EXPECT_EQ(s["stall_restarts"], 2);
+  EXPECT_EQ(s["times_stalled"], 7);
   EXPECT_EQ(s["learner_restarts"], 1);
   EXPECT_EQ(s["secure"], true);
   EXPECT_EQ(s["lost_batches"], 1);
@@ -85,7 +92,7 @@ TEST(RunSummary, TheLearnersResultWithWhatTheLauncherSaw) {
   EXPECT_EQ(s["impersonation"], 4);
   EXPECT_EQ(s["shm_cleaned"], 6);
   EXPECT_EQ(s["run_id"], "r-1");
-  EXPECT_EQ(s.size(), 20u);
+  EXPECT_EQ(s.size(), 22u);
 }
 
 TEST(RunSummary, AStopBySignalIsTheStopReason) {

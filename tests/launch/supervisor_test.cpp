@@ -239,6 +239,101 @@ TEST(Supervisor, AChildThatIgnoresSigtermIsKilledAfterItsGrace) {
   ExpectNothingOutlived(s);
 }
 
+// A worker asked to restart (the learner reported it stalled) gets SIGTERM and is started again
+// with its id through the normal restart path; the others are left alone.
+TEST(Supervisor, AWorkerAskedToRestartIsStoppedAndStartedAgainWithItsId) {
+  StepClock clock;
+  SupervisorOptions o = TestOptions(2);
+  ChildFactory children;
+  children.learner = [](bool) { return Shell(kSleeper); };
+  children.worker = [](uint32_t) { return Shell(kSleeper); };
+  Supervisor supervisor(o, children, &clock);
+  RunHooks hooks;
+  bool asked = false, asked_twice = true;
+  pid_t first = -1;
+  hooks.on_poll = [&] {
+    if (asked) return;
+    const auto running = supervisor.running_workers();
+    ASSERT_EQ(running.size(), 2u);
+    first = running.at(1).pid;
+    asked = supervisor.RestartWorker(1, "a test asks for it");
+    asked_twice = supervisor.RestartWorker(1, "again");  // already being stopped
+  };
+  hooks.done = [&] { return StartsOf(supervisor.summary_so_far(), "worker 1").size() == 2; };
+  const Summary s = supervisor.Run(hooks);
+
+  EXPECT_TRUE(asked);
+  EXPECT_FALSE(asked_twice);
+  EXPECT_EQ(s.worker_restarts, 1u);
+  EXPECT_EQ(s.stall_restarts, 1u);
+  const auto stopped = ExitsOf(s, "worker 1", /*in_shutdown=*/false);
+  ASSERT_EQ(stopped.size(), 1u);
+  EXPECT_EQ(stopped[0].pid, first);
+  ASSERT_TRUE(WIFSIGNALED(stopped[0].status));
+  EXPECT_EQ(WTERMSIG(stopped[0].status), SIGTERM);
+  EXPECT_EQ(StartsOf(s, "worker 0").size(), 1u);
+  EXPECT_TRUE(ExitsOf(s, "worker 0", /*in_shutdown=*/false).empty());
+  ExpectNothingOutlived(s);
+}
+
+// A worker that does not end on SIGTERM (stopped by SIGSTOP, hung, or ignoring it) is SIGKILLed
+// once worker_grace_s has passed on the supervisor's clock, then restarted.
+TEST(Supervisor, AWorkerAskedToRestartThatIgnoresSigtermIsKilledAfterItsGrace) {
+  StepClock clock;
+  const fs::path ready =
+      fs::path(::testing::TempDir()) / ("supervisor-stall-" + std::to_string(::getpid()));
+  fs::remove(ready);
+  SupervisorOptions o = TestOptions(1);
+  o.worker_grace_s = 5;
+  ChildFactory children;
+  children.learner = [](bool) { return Shell(kSleeper); };
+  children.worker = [&](uint32_t) {
+    return Shell("trap '' TERM; touch '" + ready.string() + "'; exec sleep 1000");
+  };
+  Supervisor supervisor(o, children, &clock);
+  RunHooks hooks;
+  double asked_at = -1;
+  hooks.on_poll = [&] {
+    if (asked_at >= 0 || !fs::exists(ready)) return;
+    ASSERT_TRUE(supervisor.RestartWorker(0, "a test asks for it"));
+    asked_at = supervisor.elapsed_s();
+  };
+  hooks.done = [&] { return StartsOf(supervisor.summary_so_far(), "worker 0").size() == 2; };
+  const Summary s = supervisor.Run(hooks);
+  fs::remove(ready);
+
+  const auto stopped = ExitsOf(s, "worker 0", /*in_shutdown=*/false);
+  ASSERT_EQ(stopped.size(), 1u);
+  ASSERT_TRUE(WIFSIGNALED(stopped[0].status));
+  EXPECT_EQ(WTERMSIG(stopped[0].status), SIGKILL);
+  EXPECT_GE(stopped[0].at_s, asked_at + o.worker_grace_s);
+  EXPECT_EQ(s.worker_restarts, 1u);
+  EXPECT_EQ(s.stall_restarts, 1u);
+  ExpectNothingOutlived(s);
+}
+
+TEST(Supervisor, NoRestartIsAskedForWithoutRestartWorkers) {
+  StepClock clock;
+  SupervisorOptions o = TestOptions(1);
+  o.restart_workers = false;
+  ChildFactory children;
+  children.learner = [](bool) { return Shell(kSleeper); };
+  children.worker = [](uint32_t) { return Shell(kSleeper); };
+  Supervisor supervisor(o, children, &clock);
+  RunHooks hooks;
+  bool asked = true;
+  int polls = 0;
+  hooks.on_poll = [&] {
+    if (polls++ == 0) asked = supervisor.RestartWorker(0, "a test asks for it");
+  };
+  hooks.done = [&] { return polls > 3; };
+  const Summary s = supervisor.Run(hooks);
+  EXPECT_FALSE(asked);
+  EXPECT_EQ(s.worker_restarts, 0u);
+  EXPECT_TRUE(ExitsOf(s, "worker 0", /*in_shutdown=*/false).empty());
+  ExpectNothingOutlived(s);
+}
+
 // A learner killed by a signal is restarted resuming; a learner that exits ends the run, and the
 // workers are stopped (the learner is not waited for a second time).
 TEST(Supervisor, AKilledLearnerIsResumedAndALearnerThatExitsEndsTheRun) {
