@@ -1,7 +1,10 @@
 // Real-process fault tests (labels dds, slow): `wingman launch` on the small fixture scenario set
-// (as tests/transport/launch_test.cpp), each test on its own DDS domain (181-189).
+// (as tests/transport/launch_test.cpp), each test on its own DDS domain (180-192).
 //   - workers are SIGKILLed at random every few seconds: the launcher restarts them, training
 //     goes on, nothing is rejected;
+//   - a PPO worker is stopped (SIGSTOP) while alive: the learner, which waits for its segment,
+//     reports it stalled, the launcher restarts it, the new process takes its id back and
+//     training goes on;
 //   - the learner is SIGKILLed many times, at random moments and right while a checkpoint is being
 //     written: every restart resumes from a whole checkpoint, none is ever torn, the counters never
 //     go back by more than one checkpoint interval, the workers reconnect by themselves;
@@ -163,6 +166,112 @@ TEST(Faults, WorkersKilledAtRandomAreRestartedAndTrainingGoesOn) {
   // Training went on through the kills: far more updates than at the first kill.
   EXPECT_GT(s["updates"].get<uint64_t>(), updates_at_first_kill + 10000);
   EXPECT_EQ(s["final_eval"]["episodes"], 30);
+  fs::remove_all(dir);
+}
+
+// The argument after `flag` on the command line of process `pid`, or empty.
+std::string ArgOf(pid_t pid, const std::string& flag) {
+  std::ifstream cmd("/proc/" + std::to_string(pid) + "/cmdline");
+  std::string arg;
+  while (std::getline(cmd, arg, '\0')) {
+    if (arg == flag && std::getline(cmd, arg, '\0')) return arg;
+  }
+  return "";
+}
+
+// Worker `id` as the newest learner record shows it (null if it does not).
+json WorkerInRecord(const fs::path& metrics, uint32_t id) {
+  const auto r = Records(metrics, "learner");
+  if (r.empty()) return json();
+  for (const json& w : r.back()["inbox"]["workers"]) {
+    if (w["id"] == id) return w;
+  }
+  return json();
+}
+
+bool LogHas(const fs::path& log, const std::string& text) {
+  std::ifstream in(log);
+  const std::string all{std::istreambuf_iterator<char>(in), {}};
+  return all.find(text) != std::string::npos;
+}
+
+// A PPO run waits for every worker's segment of the current version: a worker that stops
+// sending while its process lives stops the whole run unless someone notices. SIGSTOP is such a
+// worker (no data, no heartbeat, the process alive); SIGCONT after the launcher's SIGTERM lets it
+// end on that signal. The learner must report it stalled, the launcher restart it, the new
+// process take its id back (a new participant and incarnation) and training go on.
+TEST(Faults, AStalledWorkerIsReportedAndRestartedAndTrainingGoesOn) {
+  const fs::path dir = TempDir("stalled");
+  const std::string config = WriteConfig(
+      dir, 180,
+      "train: {algo: ppo, budget: 1000000000}\n"
+      "launch: {workers: 2, envs_per_worker: 4, eval_period_s: 1000000, target_success: 0, "
+      "max_seconds: 0}\n");
+  const fs::path run = dir / "run", metrics = run / "metrics.jsonl";
+  // Stalled after 15 s of the learner's waiting without a segment: a restarted worker, heard of
+  // from its first heartbeat on, takes a few seconds on a loaded machine to find the learner,
+  // load its weights and send its first segment.
+  const pid_t launch = transport::SpawnProcess(
+      {WINGMAN_BINARY, "launch", "--config", config, "--set", "transport.lost_after_s=1", "--set",
+       "transport.stalled_after_lost=15"},
+      (dir / "launch.out").string());
+  const transport::testing::KillOnExit stop_launch(launch);
+  ASSERT_TRUE(WaitFor([&] { return LastUpdates(metrics) >= 5; }, 180s)) << "see " << dir;
+  const std::vector<pid_t> workers = Children(launch, "worker");
+  ASSERT_EQ(workers.size(), 2u);
+  const pid_t stopped = workers[0];
+  const uint32_t id = static_cast<uint32_t>(std::stoul(ArgOf(stopped, "--id")));
+  ASSERT_EQ(::kill(stopped, SIGSTOP), 0);
+
+  // The learner reports it stalled (its data stopped; it is the one the learner waits for).
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const json w = WorkerInRecord(metrics, id);
+        return !w.is_null() && w["state"] == "stalled";
+      },
+      120s))
+      << "see " << dir;
+  const uint64_t steps_at_stall = Records(metrics, "learner").back()["env_steps"];
+  // The launcher asks it to stop (SIGTERM, pending while it is stopped), then it may run on.
+  ASSERT_TRUE(WaitFor([&] { return LogHas(run / "logs" / "launch.log", "stopping it to restart"); },
+                      60s))
+      << "see " << run / "logs" / "launch.log";
+  ::kill(stopped, SIGCONT);
+  // A new process with the same id, heard of by the learner, its data arriving again.
+  pid_t replacement = -1;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        for (pid_t p : Children(launch, "worker")) {
+          if (p != stopped && ArgOf(p, "--id") == std::to_string(id)) replacement = p;
+        }
+        if (replacement < 0) return false;
+        const json w = WorkerInRecord(metrics, id);
+        return !w.is_null() && w["pid"] == replacement && w["state"] == "alive" &&
+               w["restarts"].get<int>() >= 1;
+      },
+      180s))
+      << "see " << dir;
+  // Training goes on with both workers: far more env steps than at the stall.
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        const auto l = Records(metrics, "learner");
+        return !l.empty() && l.back()["env_steps"].get<uint64_t>() > steps_at_stall + 50000;
+      },
+      180s))
+      << "see " << dir;
+  ::kill(launch, SIGINT);
+  EXPECT_EQ(WaitExit(launch), 0) << "see " << dir / "launch.out";
+  const json s = ReadJson(run / "summary.json");
+  std::printf("stalled worker %u (pid %d), replaced by pid %d: %s\n", id, stopped, replacement,
+              s.dump().c_str());
+  EXPECT_GE(s["times_stalled"].get<int>(), 1);
+  EXPECT_GE(s["stall_restarts"].get<int>(), 1);
+  EXPECT_GE(s["worker_restarts"].get<int>(), 1);
+  EXPECT_EQ(s["learner_restarts"], 0);
+  for (const auto& [reason, n] : s["rejected"].items()) EXPECT_EQ(n, 0) << reason;
+  EXPECT_TRUE(LogHas(run / "logs" / "launch.log",
+                     "worker " + std::to_string(id) + " (pid " + std::to_string(stopped) +
+                         ") stopped"));
   fs::remove_all(dir);
 }
 
