@@ -11,9 +11,10 @@
 // rollout segment of the learner's current version owes nothing until the next version (A2C and
 // PPO workers send a quota per version, then wait for new weights): its clock starts when the
 // learner publishes one. Transitions (DQN family) and A3C segments are owed all the time (an A3C
-// segment is an update, so a new version). A stalled worker is alive as a process but lost to training (a transport that stopped
-// delivering its samples, a process stopped or hung); `wingman launch` restarts it
-// (launch/stall_watch.h). A worker whose data keeps arriving is never lost nor stalled.
+// segment is an update, so a new version). A stalled worker is alive as a process but lost to
+// training (a transport that stopped delivering its samples, a process stopped or hung); `wingman
+// launch` restarts it (launch/stall_watch.h). A worker whose data keeps arriving is never lost nor
+// stalled.
 //
 // Identity: a worker id belongs to the source (over DDS: the GUID prefix of the writing
 // participant, from SampleInfo, never from the payload) that first sent a sample with it. A sample
@@ -127,8 +128,8 @@ class LearnerInbox {
  public:
   LearnerInbox(std::string run_id, TransitionSpec spec, size_t capacity_batches,
                double lost_after_s, uint32_t max_workers = 4096);
-  LearnerInbox(std::string run_id, TransitionSpec spec, size_t capacity_batches,
-               Liveness liveness, uint32_t max_workers = 4096);
+  LearnerInbox(std::string run_id, TransitionSpec spec, size_t capacity_batches, Liveness liveness,
+               uint32_t max_workers = 4096);
 
   // Called by the transport's receive side. OnTransitions blocks while the queue is full
   // (back-pressure) until there is room or the inbox is closed.
@@ -170,7 +171,7 @@ class LearnerInbox {
 
   const std::string& run_id() const { return run_id_; }
   const TransitionSpec& spec() const { return spec_; }
-  double Now() const;  // seconds since the inbox was made (or the injected clock)
+  double Now() const;        // seconds since the inbox was made (or the injected clock)
   double DemandNow() const;  // the demand clock: seconds the training loop has asked for data
   double stalled_after_s() const { return liveness_.stalled_after_s; }
 
@@ -208,7 +209,7 @@ class LearnerInbox {
   std::map<uint32_t, WorkerRecord> workers_;
   InboxStats stats_;
   uint64_t learner_version_ = 0;
-  double demand_s_ = 0;       // the demand clock
+  double demand_s_ = 0;        // the demand clock
   double last_demand_s_ = -1;  // inbox clock of the last Drain call (-1: none yet)
   static constexpr double kMaxDemandStep = 0.5;
   std::vector<EpisodeSummaryMessage> episodes_;

@@ -174,14 +174,12 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
       }
     }
     m.names.insert(m.names.end(), {"env_steps_per_s", "updates_per_s", "train_success_rate",
-                                   "workers_alive", "workers_stalled", "lost_batches",
-                                   "rejected"});
+                                   "workers_alive", "workers_stalled", "lost_batches", "rejected"});
     m.values.insert(
         m.values.end(),
         {rec["env_steps_per_s"].get<double>(), rec["updates_per_s"].get<double>(), window.rate(),
-         rec["inbox"]["workers_alive"].get<double>(),
-         rec["inbox"]["workers_stalled"].get<double>(), rec["inbox"]["lost_batches"].get<double>(),
-         rec["inbox"]["rejected_total"].get<double>()});
+         rec["inbox"]["workers_alive"].get<double>(), rec["inbox"]["workers_stalled"].get<double>(),
+         rec["inbox"]["lost_batches"].get<double>(), rec["inbox"]["rejected_total"].get<double>()});
     transport.PublishMetrics(m);
     if (on_record) on_record(rec);
     last_metrics = now;

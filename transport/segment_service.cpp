@@ -123,16 +123,15 @@ SegmentServiceResult RunSegmentLearnerService(
       m.names.push_back(name);
       m.values.push_back(value);
     }
-    m.names.insert(m.names.end(), {"env_steps_per_s", "updates_per_s", "train_success_rate",
-                                   "workers_alive", "workers_stalled", "lost_batches", "rejected",
-                                   "stale_segments", "mean_lag"});
-    m.values.insert(m.values.end(),
-                    {rec["env_steps_per_s"].get<double>(), rec["updates_per_s"].get<double>(),
-                     train_success, rec["inbox"]["workers_alive"].get<double>(),
-                     rec["inbox"]["workers_stalled"].get<double>(),
-                     rec["inbox"]["lost_batches"].get<double>(),
-                     rec["inbox"]["rejected_total"].get<double>(), static_cast<double>(sr.stale),
-                     sr.mean_lag});
+    m.names.insert(m.names.end(),
+                   {"env_steps_per_s", "updates_per_s", "train_success_rate", "workers_alive",
+                    "workers_stalled", "lost_batches", "rejected", "stale_segments", "mean_lag"});
+    m.values.insert(
+        m.values.end(),
+        {rec["env_steps_per_s"].get<double>(), rec["updates_per_s"].get<double>(), train_success,
+         rec["inbox"]["workers_alive"].get<double>(), rec["inbox"]["workers_stalled"].get<double>(),
+         rec["inbox"]["lost_batches"].get<double>(), rec["inbox"]["rejected_total"].get<double>(),
+         static_cast<double>(sr.stale), sr.mean_lag});
     transport.PublishMetrics(m);
     if (on_record) on_record(rec);
     last_metrics = now;

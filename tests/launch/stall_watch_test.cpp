@@ -18,8 +18,8 @@ json Record(double wall_s, const std::vector<json>& workers) {
 }
 
 json Worker(uint32_t id, const char* state, uint64_t pid) {
-  return {{"id", id},          {"state", state},          {"pid", pid},
-          {"data_age_s", 25.0}, {"heartbeat_age_s", 0.2}};
+  return {
+      {"id", id}, {"state", state}, {"pid", pid}, {"data_age_s", 25.0}, {"heartbeat_age_s", 0.2}};
 }
 
 TEST(StallWatch, RestartsTheStalledProcessOnce) {

@@ -233,8 +233,8 @@ TEST(Faults, AStalledWorkerIsReportedAndRestartedAndTrainingGoesOn) {
       << "see " << dir;
   const uint64_t steps_at_stall = Records(metrics, "learner").back()["env_steps"];
   // The launcher asks it to stop (SIGTERM, pending while it is stopped), then it may run on.
-  ASSERT_TRUE(WaitFor([&] { return LogHas(run / "logs" / "launch.log", "stopping it to restart"); },
-                      60s))
+  ASSERT_TRUE(
+      WaitFor([&] { return LogHas(run / "logs" / "launch.log", "stopping it to restart"); }, 60s))
       << "see " << run / "logs" / "launch.log";
   ::kill(stopped, SIGCONT);
   // A new process with the same id, heard of by the learner, its data arriving again.
@@ -269,9 +269,8 @@ TEST(Faults, AStalledWorkerIsReportedAndRestartedAndTrainingGoesOn) {
   EXPECT_GE(s["worker_restarts"].get<int>(), 1);
   EXPECT_EQ(s["learner_restarts"], 0);
   for (const auto& [reason, n] : s["rejected"].items()) EXPECT_EQ(n, 0) << reason;
-  EXPECT_TRUE(LogHas(run / "logs" / "launch.log",
-                     "worker " + std::to_string(id) + " (pid " + std::to_string(stopped) +
-                         ") stopped"));
+  EXPECT_TRUE(LogHas(run / "logs" / "launch.log", "worker " + std::to_string(id) + " (pid " +
+                                                      std::to_string(stopped) + ") stopped"));
   fs::remove_all(dir);
 }
 
