@@ -53,7 +53,7 @@ function unitOf(name) {
   if (/_per_s$/.test(leaf)) return 'per_s';
   if (/^rate_|_rate$|^success|epsilon|_frac(tion)?$/.test(leaf)) return 'rate';
   if (EVAL_OUTCOMES.test(name) || name.startsWith('inbox.') ||
-      /^(episodes|workers_alive|lost_batches|rejected|samples_lost|samples_rejected)$/.test(leaf)) {
+      /^(episodes|workers_alive|workers_stalled|lost_batches|rejected|samples_lost|samples_rejected)$/.test(leaf)) {
     return 'count';
   }
   return 'value';
