@@ -126,7 +126,8 @@ TEST(LearnerInbox, TracksPolicyLag) {
 }
 
 TEST(LearnerInbox, WorkerIsLostWhenSilentAndBackWhenHeardAgain) {
-  LearnerInbox inbox("run", kSpec, 64, /*lost_after_s=*/0.05);
+  double t = 0;  // the inbox's clock, moved by the test
+  LearnerInbox inbox("run", kSpec, 64, Liveness{/*lost_after_s=*/0.05, 0, [&] { return t; }});
   WorkerStatusMessage st;
   st.run_id = "run";
   st.worker_id = 5;
@@ -135,7 +136,9 @@ TEST(LearnerInbox, WorkerIsLostWhenSilentAndBackWhenHeardAgain) {
   inbox.OnStatus(st);
   EXPECT_EQ(inbox.Workers().at(0).state, WorkerState::kAlive);
   EXPECT_EQ(inbox.Workers().at(0).pid, 1234u);
-  std::this_thread::sleep_for(120ms);
+  t += 0.049;
+  EXPECT_EQ(inbox.Workers().at(0).state, WorkerState::kAlive);
+  t += 0.071;
   auto w = inbox.Workers().at(0);
   EXPECT_EQ(w.state, WorkerState::kLost);
   EXPECT_EQ(w.times_lost, 1u);
@@ -148,13 +151,14 @@ TEST(LearnerInbox, WorkerIsLostWhenSilentAndBackWhenHeardAgain) {
 // A silence nobody looked at (no Workers() call while it lasted) still counts as lost and back:
 // a restarted worker may be heard again before the next look at the states.
 TEST(LearnerInbox, ASilenceNobodyLookedAtIsStillCountedLostAndBack) {
-  LearnerInbox inbox("run", kSpec, 64, /*lost_after_s=*/0.05);
+  double t = 0;
+  LearnerInbox inbox("run", kSpec, 64, Liveness{/*lost_after_s=*/0.05, 0, [&] { return t; }});
   WorkerStatusMessage st;
   st.run_id = "run";
   st.worker_id = 5;
   st.incarnation = 1;
   inbox.OnStatus(st);
-  std::this_thread::sleep_for(120ms);
+  t += 0.12;
   st.incarnation = 2;  // a new process of the same worker
   inbox.OnStatus(st);
   const auto w = inbox.Workers().at(0);
@@ -163,6 +167,7 @@ TEST(LearnerInbox, ASilenceNobodyLookedAtIsStillCountedLostAndBack) {
   EXPECT_EQ(w.times_back, 1u);
   EXPECT_EQ(w.restarts, 1u);
   // Heard again within lost_after_s: no new transition.
+  t += 0.04;
   inbox.OnStatus(st);
   EXPECT_EQ(inbox.Workers().at(0).times_lost, 1u);
 }
@@ -260,12 +265,16 @@ TEST(LearnerInbox, AnImpersonatorTouchesNoneOfTheWorkersCounters) {
 }
 
 TEST(LearnerInbox, ARestartedWorkerTakesItsIdOnceTheOldProcessIsSilent) {
-  LearnerInbox inbox("run", kSpec, 64, /*lost_after_s=*/0.05);
+  double t = 0;
+  LearnerInbox inbox("run", kSpec, 64, Liveness{/*lost_after_s=*/0.05, 0, [&] { return t; }});
   inbox.OnTransitions(MakeBatch("run", 0, 0, 4, 3, 1), kWorkerA);
   // A new process (new participant, new incarnation) while the old one still speaks: refused.
   inbox.OnStatus(Status(0, 2, 0), kWorkerB);
   EXPECT_EQ(inbox.Stats().impersonation, 1u);
-  std::this_thread::sleep_for(120ms);  // the old process is silent for longer than lost_after_s
+  t += 0.04;  // within lost_after_s of the old process's last sample: still refused
+  inbox.OnStatus(Status(0, 2, 0), kWorkerB);
+  EXPECT_EQ(inbox.Stats().impersonation, 2u);
+  t += 0.08;  // the old process is silent for longer than lost_after_s
   inbox.OnStatus(Status(0, 2, 0), kWorkerB);
   inbox.OnTransitions(MakeBatch("run", 0, 0, 4, 3, 2), kWorkerB);
   WorkerRecord w = inbox.Workers().at(0);
@@ -276,7 +285,7 @@ TEST(LearnerInbox, ARestartedWorkerTakesItsIdOnceTheOldProcessIsSilent) {
   EXPECT_EQ(w.lost_batches, 0u);
   // The old process's writer, should it speak again, is now the impersonator.
   inbox.OnTransitions(MakeBatch("run", 0, 1, 4, 3, 1), kWorkerA);
-  EXPECT_EQ(inbox.Stats().impersonation, 2u);
+  EXPECT_EQ(inbox.Stats().impersonation, 3u);
   EXPECT_EQ(inbox.Workers().at(0).batches, 2u);
 }
 
@@ -303,16 +312,18 @@ TEST(LearnerInbox, TheFirstBatchOfAnIncarnationSetsTheSequenceBaseline) {
 }
 
 TEST(LearnerInbox, EveryValidSampleOfTheOwnerKeepsItAlive) {
-  LearnerInbox inbox("run", kSpec, 64, /*lost_after_s=*/0.5);
+  double t = 0;
+  LearnerInbox inbox("run", kSpec, 64, Liveness{/*lost_after_s=*/0.5, 0, [&] { return t; }});
   inbox.OnStatus(Status(0, 1, 0), kWorkerA);
-  // No heartbeat for over 1 s (twice lost_after_s), but a batch every 25 ms: never lost.
-  const auto start = std::chrono::steady_clock::now();
-  for (uint64_t i = 0; std::chrono::steady_clock::now() - start < 1100ms; ++i) {
+  // No heartbeat for 1.1 s (twice lost_after_s), but a batch every 25 ms: never lost.
+  for (uint64_t i = 0; i < 44; ++i) {
     inbox.OnTransitions(MakeBatch("run", 0, i), kWorkerA);
     EXPECT_EQ(inbox.Workers().at(0).state, WorkerState::kAlive);
-    std::this_thread::sleep_for(25ms);
+    t += 0.025;
   }
   EXPECT_EQ(inbox.Workers().at(0).times_lost, 0u);
+  t += 0.51;  // then silence: lost
+  EXPECT_EQ(inbox.Workers().at(0).state, WorkerState::kLost);
 }
 
 TEST(LearnerInbox, RejectsAnImpossibleSpec) {
