@@ -201,21 +201,32 @@ TEST(Supervisor, StopsTheWorkersThenTheLearnerThenTheDashboard) {
   ExpectNothingOutlived(s);
 }
 
+// One worker that ignores SIGTERM and touches `ready` once it runs (the disposition "ignored"
+// survives the exec: sleep ignores SIGTERM too), a learner that sleeps, a 5 s worker grace.
+struct SigtermIgnoringWorker {
+  explicit SigtermIgnoringWorker(const std::string& name)
+      : ready(fs::path(::testing::TempDir()) / (name + "-" + std::to_string(::getpid()))),
+        o(TestOptions(1)) {
+    fs::remove(ready);
+    o.worker_grace_s = 5;
+    children.learner = [](bool) { return Shell(kSleeper); };
+    children.worker = [file = ready.string()](uint32_t) {
+      return Shell("trap '' TERM; touch '" + file + "'; exec sleep 1000");
+    };
+  }
+  ~SigtermIgnoringWorker() { fs::remove(ready); }
+  fs::path ready;
+  SupervisorOptions o;
+  ChildFactory children;
+};
+
 TEST(Supervisor, AChildThatIgnoresSigtermIsKilledAfterItsGrace) {
   StepClock clock;
-  const fs::path ready =
-      fs::path(::testing::TempDir()) / ("supervisor-ready-" + std::to_string(::getpid()));
-  fs::remove(ready);
-  SupervisorOptions o = TestOptions(1);
-  o.worker_grace_s = 5;
-  ChildFactory children;
-  children.learner = [](bool) { return Shell(kSleeper); };
-  // The disposition "ignored" survives the exec: sleep ignores SIGTERM too.
-  children.worker = [&](uint32_t) {
-    return Shell("trap '' TERM; touch '" + ready.string() + "'; exec sleep 1000");
-  };
+  SigtermIgnoringWorker setup("supervisor-ready");
+  const fs::path& ready = setup.ready;
+  const SupervisorOptions& o = setup.o;
   std::atomic<bool> stop{false};
-  Supervisor supervisor(o, children, &clock);
+  Supervisor supervisor(o, setup.children, &clock);
   RunHooks hooks;
   hooks.stop = &stop;
   double stop_at = 0;
@@ -225,7 +236,6 @@ TEST(Supervisor, AChildThatIgnoresSigtermIsKilledAfterItsGrace) {
     stop_at = supervisor.elapsed_s();
   };
   const Summary s = supervisor.Run(hooks);
-  fs::remove(ready);
 
   ASSERT_EQ(s.exits.size(), 2u);
   EXPECT_EQ(s.exits[0].role, "worker 0");
@@ -280,17 +290,10 @@ TEST(Supervisor, AWorkerAskedToRestartIsStoppedAndStartedAgainWithItsId) {
 // once worker_grace_s has passed on the supervisor's clock, then restarted.
 TEST(Supervisor, AWorkerAskedToRestartThatIgnoresSigtermIsKilledAfterItsGrace) {
   StepClock clock;
-  const fs::path ready =
-      fs::path(::testing::TempDir()) / ("supervisor-stall-" + std::to_string(::getpid()));
-  fs::remove(ready);
-  SupervisorOptions o = TestOptions(1);
-  o.worker_grace_s = 5;
-  ChildFactory children;
-  children.learner = [](bool) { return Shell(kSleeper); };
-  children.worker = [&](uint32_t) {
-    return Shell("trap '' TERM; touch '" + ready.string() + "'; exec sleep 1000");
-  };
-  Supervisor supervisor(o, children, &clock);
+  SigtermIgnoringWorker setup("supervisor-stall");
+  const fs::path& ready = setup.ready;
+  const SupervisorOptions& o = setup.o;
+  Supervisor supervisor(o, setup.children, &clock);
   RunHooks hooks;
   double asked_at = -1;
   hooks.on_poll = [&] {
@@ -300,7 +303,6 @@ TEST(Supervisor, AWorkerAskedToRestartThatIgnoresSigtermIsKilledAfterItsGrace) {
   };
   hooks.done = [&] { return StartsOf(supervisor.summary_so_far(), "worker 0").size() == 2; };
   const Summary s = supervisor.Run(hooks);
-  fs::remove(ready);
 
   const auto stopped = ExitsOf(s, "worker 0", /*in_shutdown=*/false);
   ASSERT_EQ(stopped.size(), 1u);
