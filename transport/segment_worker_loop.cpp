@@ -2,24 +2,16 @@
 // instead of transition batches, and for the synchronous algorithms a per-version quota, so that
 // no environment step is spent on weights the learner will not use (PPO drops stale segments).
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <functional>
 #include <stdexcept>
 #include <thread>
 
+#include "transport/actor_reports.h"
 #include "transport/worker_loop.h"
 
 namespace wingman::transport {
-
-namespace {
-
-double WallTime() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
 
 WorkerLoopStats RunSegmentWorkerLoop(const SegmentLoopOptions& o, SegmentActor& actor,
                                      WorkerTransport& transport, const std::atomic<bool>& stop) {
@@ -34,32 +26,8 @@ WorkerLoopStats RunSegmentWorkerLoop(const SegmentLoopOptions& o, SegmentActor& 
   WeightsMessage weights;
   RolloutSegment segment;
   std::vector<EpisodeEnd> ended;
-  auto last_beat = Clock::now();
-  uint64_t steps_at_last_beat = 0;
-  auto publish_status = [&](double steps_per_s) {
-    WorkerStatusMessage st;
-    st.run_id = o.run_id;
-    st.worker_id = o.worker_id;
-    st.incarnation = o.incarnation;
-    st.pid = static_cast<uint64_t>(::getpid());
-    st.wall_time = WallTime();
-    st.env_steps = s.env_steps;
-    st.episodes = s.episodes;
-    st.policy_version = s.policy_version;
-    st.env_steps_per_s = steps_per_s;
-    st.samples_sent = s.segments_sent;
-    st.publish_failures = s.publish_failures;
-    st.weights_rejected =
-        s.weights_rejected + transport.foreign_weights() + transport.refused_weights();
-    if (!transport.PublishStatus(st)) ++s.publish_failures;
-  };
-  auto heartbeat_due = [&] {
-    const double since = std::chrono::duration<double>(Clock::now() - last_beat).count();
-    if (since < o.heartbeat_s) return;
-    publish_status((s.env_steps - steps_at_last_beat) / since);
-    last_beat = Clock::now();
-    steps_at_last_beat = s.env_steps;
-  };
+  ActorReports reports({o.run_id, o.worker_id, o.incarnation, o.heartbeat_s, o.path_points},
+                       transport);
   // Loads the newest weights if a newer version arrived; true when the version changed.
   auto poll_weights = [&] {
     if (!transport.PollWeights(have_weights ? s.policy_version : 0, &weights)) return false;
@@ -79,13 +47,13 @@ WorkerLoopStats RunSegmentWorkerLoop(const SegmentLoopOptions& o, SegmentActor& 
   auto wait_until = [&](const std::function<bool()>& ready) {
     const auto t0 = Clock::now();
     while (!stop.load(std::memory_order_relaxed) && !ready()) {
-      heartbeat_due();
+      reports.StatusIfDue(s);
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     return std::chrono::duration<double>(Clock::now() - t0).count();
   };
 
-  publish_status(0);
+  reports.Status(s);
   if (!transport.LearnerConnected()) {
     ++s.learner_waits;
     wait_until([&] { return transport.LearnerConnected(); });
@@ -118,28 +86,14 @@ WorkerLoopStats RunSegmentWorkerLoop(const SegmentLoopOptions& o, SegmentActor& 
     ++s.segments_sent;
     ++s.batches_sent;
     ++sent_of_version;
-    for (EpisodeEnd& end : ended) {
-      ++s.episodes;
-      EpisodeSummaryMessage m;
-      m.run_id = o.run_id;
-      m.worker_id = o.worker_id;
-      m.policy_version = segment.policy_version;
-      m.env_steps = s.env_steps;
-      m.scenario = std::move(end.scenario);
-      m.outcome = std::move(end.outcome);
-      m.episode_return = end.episode_return;
-      m.length = end.length;
-      m.min_separation = end.min_separation;
-      m.path = DownsamplePath(end.path, o.path_points);
-      if (!transport.PublishEpisode(m)) ++s.publish_failures;
-    }
-    heartbeat_due();
+    for (EpisodeEnd& end : ended) reports.Episode(end, segment.policy_version, s);
+    reports.StatusIfDue(s);
     if (!transport.LearnerConnected()) {
       ++s.learner_waits;
       wait_until([&] { return transport.LearnerConnected(); });
     }
   }
-  publish_status(0);
+  reports.Status(s);
   return s;
 }
 

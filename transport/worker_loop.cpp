@@ -1,5 +1,7 @@
 #include "transport/worker_loop.h"
 
+#include "transport/actor_reports.h"
+
 #include "learner/replay.h"
 
 #include <spdlog/spdlog.h>
@@ -14,23 +16,7 @@
 
 namespace wingman::transport {
 
-std::vector<float> DownsamplePath(const std::vector<float>& path, uint32_t max_points) {
-  const size_t n = path.size() / 3;
-  if (n <= max_points || max_points < 2) return path;
-  std::vector<float> out;
-  out.reserve(3 * max_points);
-  for (uint32_t k = 0; k < max_points; ++k) {
-    const size_t i = (k * (n - 1)) / (max_points - 1);  // k = last -> i = n - 1
-    out.insert(out.end(), path.begin() + 3 * i, path.begin() + 3 * i + 3);
-  }
-  return out;
-}
-
 namespace {
-
-double WallTime() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 // Accumulates transitions of E envs into one TransitionBatch until it holds batch_transitions.
 class BatchBuilder {
@@ -107,41 +93,16 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
   uint64_t sequence = 0;
   bool have_weights = false;
   WeightsMessage weights;
-  auto publish_status = [&](double steps_per_s) {
-    WorkerStatusMessage st;
-    st.run_id = o.run_id;
-    st.worker_id = o.worker_id;
-    st.incarnation = o.incarnation;
-    st.pid = static_cast<uint64_t>(::getpid());
-    st.wall_time = WallTime();
-    st.env_steps = s.env_steps;
-    st.episodes = s.episodes;
-    st.policy_version = s.policy_version;
-    st.env_steps_per_s = steps_per_s;
-    st.samples_sent = s.batches_sent;
-    st.publish_failures = s.publish_failures;
-    st.weights_rejected =
-        s.weights_rejected + transport.foreign_weights() + transport.refused_weights();
-    if (!transport.PublishStatus(st)) ++s.publish_failures;
-  };
-
+  ActorReports reports({o.run_id, o.worker_id, o.incarnation, o.heartbeat_s, o.path_points},
+                       transport);
   // Transitions written while no learner listens are lost: wait (heartbeating) until one is there.
   auto wait_for_learner = [&] {
     if (transport.LearnerConnected()) return;
     ++s.learner_waits;
     while (!stop.load(std::memory_order_relaxed) && !transport.LearnerConnected()) {
-      publish_status(0);
+      reports.Status(s);
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-  };
-  auto last_beat = std::chrono::steady_clock::now();
-  uint64_t steps_at_last_beat = 0;
-  auto beat = [&] {  // a status with the env steps/s since the last one
-    const auto now = std::chrono::steady_clock::now();
-    const double since = std::chrono::duration<double>(now - last_beat).count();
-    publish_status(since > 0 ? (s.env_steps - steps_at_last_beat) / since : 0.0);
-    last_beat = now;
-    steps_at_last_beat = s.env_steps;
   };
   // A write that times out (the learner is behind: back-pressure) is retried with the same
   // sequence number, so that a slow learner slows the actors down instead of losing samples.
@@ -157,15 +118,14 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
         ++s.publish_failures;
         break;
       }
-      beat();
+      reports.Status(s);
     }
     ++sequence;
     ++s.batches_sent;
   };
   wait_for_learner();
   env.Reset(obs.data());
-  last_beat = std::chrono::steady_clock::now();
-  publish_status(0);
+  reports.Status(s);
   while (!stop.load(std::memory_order_relaxed) &&
          (o.max_env_steps == 0 || s.env_steps < o.max_env_steps)) {
     if (policy && transport.PollWeights(s.policy_version, &weights)) {
@@ -215,36 +175,17 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
       }
     }
     for (EpisodeEnd& end : ended) {
-      ++s.episodes;
       if (o.epsilon_decay > 0) {
         for (float& eps : epsilon) {
           eps = std::max<float>(o.epsilon_min, eps * (1.0 - o.epsilon_decay));
         }
       }
-      EpisodeSummaryMessage m;
-      m.run_id = o.run_id;
-      m.worker_id = o.worker_id;
-      m.policy_version = s.policy_version;
-      m.env_steps = s.env_steps;
-      m.scenario = std::move(end.scenario);
-      m.outcome = std::move(end.outcome);
-      m.episode_return = end.episode_return;
-      m.length = end.length;
-      m.min_separation = end.min_separation;
-      m.path = DownsamplePath(end.path, o.path_points);
-      m.planned_path = DownsamplePath(end.planned_path, o.path_points);
-      m.master_path = DownsamplePath(end.master_path, o.path_points);
-      if (!transport.PublishEpisode(m)) ++s.publish_failures;
+      reports.Episode(end, s.policy_version, s);
     }
-    if (std::chrono::steady_clock::now() - last_beat >=
-        std::chrono::duration<double>(o.heartbeat_s)) {
-      beat();
-      wait_for_learner();
-      last_beat = std::chrono::steady_clock::now();
-    }
+    if (reports.StatusIfDue(s)) wait_for_learner();
   }
   if (!builder.empty()) publish_batch();  // the last partial batch: every env step is delivered
-  publish_status(0);
+  reports.Status(s);
   return s;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "transport/actor_reports.h"
 #include "transport/transport.h"
 #include "transport/vector_env.h"
 
@@ -62,9 +63,6 @@ struct SegmentLoopOptions {
   uint64_t max_env_steps = 0;
   uint32_t path_points = 32;
 };
-
-// Downsamples a flown path [n, 3] to at most max_points points, keeping the first and the last.
-std::vector<float> DownsamplePath(const std::vector<float>& path, uint32_t max_points);
 
 // Runs until `stop` is set or max_env_steps is reached. `policy` may be null when act_randomly.
 WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& options, VectorEnv& env,

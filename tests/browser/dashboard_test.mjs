@@ -315,7 +315,7 @@ async function checkScales(page) {
 }
 
 // The workers table's env steps/s of every live worker whose counter advances: above 0 in every
-// one of several readings a tick apart (from its first env step on), and of the order of the rate its env steps counter gives
+// one of several readings a tick apart (from the second reading it steps in on), and of the order of the rate its env steps counter gives
 // over the readings (within a factor of 4).
 async function checkWorkerRates(page) {
   const read = () => page.evaluate(() => {
@@ -335,10 +335,11 @@ async function checkWorkerRates(page) {
   const workers = [...new Set(readings.flat().map((r) => r.worker))];
   let checked = 0;
   for (const w of workers) {
-    // A worker that came up during the readings and has not made a step yet truly runs at 0
-    // steps/s: its readings count from its first step on.
+    // A worker that came up during the readings has a rate once the dashboard has heard it step
+    // (its counter went on between two readings): its readings count from then on.
     const all = readings.map((rs) => rs.find((r) => r.worker === w)).filter((r) => r);
-    const rows = all.slice(Math.max(0, all.findIndex((r) => r.steps > 0)));
+    const first = all.findIndex((r, i) => i > 0 && r.steps > all[i - 1].steps && all[i - 1].steps > 0);
+    const rows = first < 0 ? [] : all.slice(first);
     if (rows.length < 2 || rows[rows.length - 1].steps <= rows[0].steps) continue;
     ++checked;
     const counter = (rows[rows.length - 1].steps - rows[0].steps) / (rows[rows.length - 1].at - rows[0].at);

@@ -47,6 +47,23 @@ TEST(DownsamplePath, KeepsEndpointsAndBound) {
   EXPECT_EQ(DownsamplePath(path, 200), path);
 }
 
+// The rate counts from a mark one to two periods old: a status a few milliseconds after the one
+// before it (a retried write) reports the recent rate, and a whole period without a step shows 0.
+TEST(StepRate, CountsFromAMarkOneToTwoPeriodsOld) {
+  using Clock = StepRate::Clock;
+  const Clock::time_point t0{};
+  const auto at = [&](double s) {
+    return t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  };
+  StepRate rate(0.25, t0);
+  EXPECT_DOUBLE_EQ(rate.At(at(0.25), 1000), 4000.0);       // 1000 steps in 0.25 s
+  EXPECT_DOUBLE_EQ(rate.At(at(0.26), 1000), 1000 / 0.26);  // 10 ms on, no step: counted from 0
+  EXPECT_DOUBLE_EQ(rate.At(at(0.50), 2000), 4000.0);       // counted from the mark at 0.25
+  EXPECT_DOUBLE_EQ(rate.At(at(0.60), 2000), 1000 / 0.35);  // still from the mark at 0.25
+  EXPECT_DOUBLE_EQ(rate.At(at(0.75), 2000), 0.0);          // from 0.50: a period without a step
+  EXPECT_DOUBLE_EQ(rate.At(at(1.00), 3000), 4000.0);       // going again
+}
+
 TEST(InProcTransport, WorkersAndLearnerExchangeEverythingExactly) {
   TransportOptions t;
   t.inbox_batches = 8;  // small, so that back-pressure really happens
