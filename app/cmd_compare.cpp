@@ -5,8 +5,11 @@
 // (`wingman train --transport inproc`); the report says which. Resumes: a run whose
 // eval/held-out.json exists is skipped, one with a summary.json is only evaluated. Each run is
 // then evaluated on the held-out starts (report/evaluation.h) and the report is written
-// (report/report.h). A preset (a config file, e.g. deploy/presets/thesis.yaml) is an extra row:
-// its own algorithm and settings, labelled by the file's stem, with the same seeds and budget.
+// (report/report.h). A preset (a config file, or the name of one in deploy/presets/) is an extra
+// row: its own algorithm and settings, labelled by the file's stem, with the same seeds and
+// budget. A single preset's `compare:` section is compare's own config under the command line's
+// flags: `wingman compare --preset thesis` runs the thesis' protocol that way (its places apart,
+// the three epsilon decays of figs. 6.6-6.7, five seeds).
 // Every run has a wall-clock limit (compare.run_timeout_s); a run stopped by it is evaluated from
 // its newest checkpoint and marked timed out in compare.json, and the report keeps it apart.
 #include <spdlog/spdlog.h>
@@ -51,7 +54,7 @@ struct CompareArgs {
 
 struct Job {
   std::string label, algo, preset_file, preset, sweep_key, sweep_value, transport;
-  std::vector<std::string> extra_sets;  // e.g. ppo-lstm's memory
+  std::vector<std::string> extra_sets;  // e.g. ppo-lstm's memory, a split run's place
   uint64_t seed = 1;
   std::string name;
 };
@@ -73,6 +76,24 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 }
 
 fs::path SelfExe() { return fs::read_symlink("/proc/self/exe"); }
+
+// A --preset: a file as given, else a name of deploy/presets/NAME.yaml.
+std::string PresetFile(const std::string& p) {
+  if (fs::is_regular_file(p)) return p;
+  const bool name = p.find('/') == std::string::npos && fs::path(p).extension().empty();
+  const fs::path named = fs::path(WINGMAN_PRESETS_DIR) / (p + ".yaml");
+  if (name && fs::is_regular_file(named)) return named.string();
+  std::string known;
+  if (fs::is_directory(WINGMAN_PRESETS_DIR)) {
+    for (const auto& e : fs::directory_iterator(WINGMAN_PRESETS_DIR)) {
+      if (e.path().extension() == ".yaml") known += (known.empty() ? "" : ", ") + e.path().stem().string();
+    }
+  }
+  throw ConfigError("--preset '" + p + "': no such file" +
+                    (name ? " and no preset of that name in " + std::string(WINGMAN_PRESETS_DIR) +
+                                " (presets: " + known + ")"
+                          : ""));
+}
 
 volatile std::sig_atomic_t g_interrupted = 0;
 void OnInterrupt(int) { g_interrupted = 1; }
@@ -231,10 +252,23 @@ std::vector<Job> PlanJobs(const AppConfig& c, const ConfigArgs& user, bool have_
     if (a == "ppo-lstm") rows.push_back({a, "ppo", "", "", {"ppo.network.memory=lstm"}});
     else rows.push_back({a, a, "", "", {}});
   }
-  for (const std::string& p : c.compare.presets) {
-    if (!fs::is_regular_file(p)) throw ConfigError("--preset '" + p + "': no such file");
+  for (const std::string& name : c.compare.presets) {
+    const std::string p = PresetFile(name);
     const AppConfig preset = ResolveConfig<AppConfig>(p, {});
     rows.push_back({fs::path(p).stem().string(), preset.train.algo, p, fs::path(p).stem().string(), {}});
+  }
+  if (c.compare.split_places) {  // each row once per place, on that place alone
+    std::vector<Row> split;
+    for (const Row& r : rows) {
+      const AppConfig rc = ResolveConfig<AppConfig>(r.preset_file.empty() ? user.file : r.preset_file, user.sets);
+      for (const std::string& place : rc.scenarios.places) {
+        Row one = r;
+        one.label = r.label + "-" + place;
+        one.extra.push_back("scenarios.places=[" + place + "]");
+        split.push_back(std::move(one));
+      }
+    }
+    rows = std::move(split);
   }
   std::vector<Job> jobs;
   for (const Row& r : rows) {
@@ -380,7 +414,14 @@ int RunCompare(const CompareArgs& args, const std::string& command_line) {
     extra.push_back("compare.presets=[" + list + "]");
   }
   if (!args.out.empty()) extra.push_back("report.out=" + args.out);
-  AppConfig c = ResolveAppConfig(args.config, extra);
+  if (!args.config.file.empty() && !args.presets.empty()) {
+    throw ConfigError("wingman compare: --config and --preset both give a run's config file; "
+                      "put the --config settings into the preset or use --set");
+  }
+  // One preset: its compare section (the protocol it is meant to be run with) is compare's config.
+  ConfigArgs own = args.config;
+  if (args.presets.size() == 1) own.file = PresetFile(args.presets[0]);
+  AppConfig c = ResolveAppConfig(own, extra);
   if (MaybePrintConfig(args.config, c)) return kExitOk;
   for (const auto& a : c.compare.algos) {
     static const std::vector<std::string> known = {"dqn", "ddqn", "dueling", "a3c", "a2c", "ppo", "ppo-lstm"};
@@ -388,8 +429,8 @@ int RunCompare(const CompareArgs& args, const std::string& command_line) {
       throw ConfigError("--algos: unknown algorithm '" + a + "' (dqn, ddqn, dueling, a3c, a2c, ppo, ppo-lstm)");
   }
   if (!args.config.file.empty() && !c.compare.presets.empty()) {
-    throw ConfigError("wingman compare: --config and --preset both give a run's config file; "
-                      "put the --config settings into the preset or use --set");
+    throw ConfigError("wingman compare: --config and compare.presets both give a run's config "
+                      "file; put the --config settings into the preset or use --set");
   }
   for (const auto& kv : args.config.sets) {
     if (kv.rfind("run.dir=", 0) == 0 || kv.rfind("run.name=", 0) == 0) {
@@ -452,7 +493,9 @@ CommandRun Setup(CLI::App& cmd) {
   cmd.add_option("--workers", args->workers, "worker processes of a DDS run (compare.workers)");
   cmd.add_option("--transport", args->transport, "auto | inproc | dds (compare.transport)");
   cmd.add_option("--sweep", args->sweep, "key=v1,v2,...: every run for each value (compare.sweep)");
-  cmd.add_option("--preset", args->presets, "config file run as an extra row, e.g. deploy/presets/thesis.yaml");
+  cmd.add_option("--preset", args->presets,
+                 "config file or preset name run as an extra row; one preset's compare section is "
+                 "compare's config (--preset thesis: the thesis' protocol)");
   cmd.add_option("--out", args->out, "report folder; runs go to OUT/runs (report.out)");
   return [args] {
     std::string line = "wingman compare";

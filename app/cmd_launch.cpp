@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <thread>
 
 #include "app/command.h"
 #include "app/learner_env.h"
@@ -134,6 +135,39 @@ int RunLaunch(const LaunchArgs& args) {
     std::fprintf(stderr, "\n");
     if (g_stop) spdlog::info("stopping (signal): the learner finishes with a final evaluation");
   };
+  // summary.json, with the test tiers once they are flown.
+  nlohmann::json tiers;
+  std::filesystem::path tiers_checkpoint;
+  const auto write_summary = [&](const launch::Summary& supervised, const nlohmann::json& learner) {
+    nlohmann::json summary = launch::MakeRunSummary(
+        {config.train.algo, config.launch.workers, config.launch.envs_per_worker, Since(t0),
+         g_stop, args.secure, run_id},
+        supervised, learner);
+    if (!tiers.empty()) {
+      summary["test_tiers"] = tiers;
+      summary["test_tiers_checkpoint"] = fs::relative(tiers_checkpoint, dir.root()).string();
+    }
+    WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
+    return summary;
+  };
+  // The test tiers are flown while the dashboard still runs, so that its page shows them: the
+  // dashboard reads summary.json every dashboard.poll_s.
+  hooks.before_dashboard_stops = [&](launch::Termination) {
+    nlohmann::json learner_json;
+    std::string why;
+    if (g_stop || !launch::ReadLearnerResult(dir.root() / "learner.json", &learner_json, &why)) {
+      return;  // (a missing result is reported below)
+    }
+    write_summary(supervisor.summary_so_far(), learner_json);
+    tiers_checkpoint = report::TierCheckpoint(dir.root());
+    tiers = RunTestTiers(config, tiers_checkpoint);
+    if (tiers.empty()) return;
+    WriteFileAtomic(dir.root() / "test_tiers.json", tiers.dump(2) + "\n");
+    write_summary(supervisor.summary_so_far(), learner_json);
+    if (supervisor.dashboard_running()) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(3 * config.dashboard.poll_s + 1.0));
+    }
+  };
   const launch::Summary supervised = supervisor.Run(hooks);
 
   nlohmann::json learner_json;
@@ -143,12 +177,7 @@ int RunLaunch(const LaunchArgs& args) {
                   (dir.logs_dir() / "learner.log").string());
     return kExitFailure;
   }
-  const nlohmann::json summary = launch::MakeRunSummary(
-      {config.train.algo, config.launch.workers, config.launch.envs_per_worker, Since(t0), g_stop,
-       args.secure, run_id},
-      supervised, learner_json);
-  WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
-  if (!g_stop) WriteTestTiers(config, dir, report::TierCheckpoint(dir.root()));
+  const nlohmann::json summary = write_summary(supervised, learner_json);
   spdlog::info(
       "done ({}) in {:.0f} s: {} env steps, {} updates, validation success {}; {}",
       summary["stop_reason"].get<std::string>(), Since(t0), summary["env_steps"].dump(),

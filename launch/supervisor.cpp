@@ -155,7 +155,7 @@ Summary Supervisor::Run(const RunHooks& hooks) {
     clock_->SleepS(options_.poll_period_s);
   }
   if (hooks.on_stopping) hooks.on_stopping(summary_.termination);
-  Shutdown(summary_.termination != Termination::kLearnerExited);
+  Shutdown(summary_.termination != Termination::kLearnerExited, hooks);
   summary_.shm_cleaned = CleanSharedMemory();
   summary_.message = std::string("run ended: ") + ToString(summary_.termination) + "; " +
                      std::to_string(summary_.worker_restarts) + " worker restarts, " +
@@ -230,7 +230,7 @@ void Supervisor::RestartDueWorkers() {
   }
 }
 
-void Supervisor::Shutdown(bool learner_running) {
+void Supervisor::Shutdown(bool learner_running, const RunHooks& hooks) {
   std::map<pid_t, std::string> workers;
   for (const auto& [pid, id] : workers_) workers[pid] = WorkerRole(id);
   workers_.clear();
@@ -241,6 +241,7 @@ void Supervisor::Shutdown(bool learner_running) {
   // evaluation now.
   if (learner_running && learner_ > 0) Stop({{learner_, kLearnerRole}}, options_.learner_grace_s);
   learner_ = -1;
+  if (hooks.before_dashboard_stops) hooks.before_dashboard_stops(summary_.termination);
   if (dashboard_ > 0) Stop({{dashboard_, kDashboardRole}}, options_.dashboard_grace_s);
   dashboard_ = -1;
 }

@@ -13,7 +13,9 @@
 //     and waits to be stopped), or when the learner ends by itself.
 //   - Shutdown: the workers first, while the learner's readers are still there (Fast DDS 2.9.1 can
 //     deadlock a writer whose reader leaves mid-write), then the learner, then the dashboard. Each
-//     gets SIGTERM, then SIGKILL if it has not exited within its grace.
+//     gets SIGTERM, then SIGKILL if it has not exited within its grace. Between the learner and
+//     the dashboard, the before_dashboard_stops hook runs (the launcher flies the test tiers
+//     there, so that the dashboard shows them).
 //   - Every child is started with the parent-death signal its ChildSpec asks for, so that none
 //     outlives a supervisor that is itself killed; Run() reaps every child it started.
 //
@@ -132,6 +134,8 @@ struct RunHooks {
   std::function<bool()> done;                    // the learner finished: stop the run
   std::function<void()> on_poll;                 // every poll in which no child ended
   std::function<void(Termination)> on_stopping;  // once, before the shutdown begins
+  // Once, when the workers and the learner have stopped and the dashboard (if any) still runs.
+  std::function<void(Termination)> before_dashboard_stops;
 };
 
 class Supervisor {
@@ -168,7 +172,7 @@ class Supervisor {
   bool OnLearnerExit(pid_t pid, int status);
   void RestartDueWorkers();
   void KillOverdueStops();  // SIGKILL to workers asked to stop worker_grace_s ago
-  void Shutdown(bool learner_running);
+  void Shutdown(bool learner_running, const RunHooks& hooks);
   // SIGTERM to each, up to `grace_s` for them to exit, then SIGKILL. Waits for these pids only.
   void Stop(std::map<pid_t, std::string> children, double grace_s);
   int CleanSharedMemory() const;

@@ -25,8 +25,12 @@ struct CompareOptions {
   int workers = 2;               // worker processes of a DDS run
   std::string transport = "auto";  // auto: DDS (`wingman launch`) for the DQN family when it is
                                    // built, else in-process; inproc; dds
-  std::vector<std::string> presets = {};  // extra rows: config files (e.g. deploy/presets/thesis.yaml)
+  // Extra rows: config files or preset names (thesis: deploy/presets/thesis.yaml).
+  std::vector<std::string> presets = {};
   std::string sweep;             // key=v1,v2,...: every algorithm x seed x value
+  // Every row once per conflict place of scenarios.places, trained and tested on that place alone
+  // (the thesis' experiment: one master path and goal, random starts).
+  bool split_places = false;
   int eval_episodes = 1000;      // held-out evaluation of every run (the thesis' 1000 starts)
   int eval_envs = 50;            // environments stepped at once by the evaluator
   int64_t eval_every = 0;        // periodic evaluations per run (env steps; 0: budget / 8)
@@ -41,8 +45,11 @@ struct CompareOptions {
     v.Choice("transport", transport,
              "auto: over DDS (wingman launch) where the algorithm supports it, else in-process",
              {"auto", "inproc", "dds"});
-    v.Field("presets", presets, "config files run as extra rows beside the defaults (label = file stem)");
+    v.Field("presets", presets,
+            "config files or names of deploy/presets/NAME.yaml run as extra rows (label = the stem)");
     v.Field("sweep", sweep, "key=v1,v2,...: run every algorithm and seed for each value");
+    v.Field("split_places", split_places,
+            "run every row once per conflict place of scenarios.places, on that place alone");
     v.Field("eval_episodes", eval_episodes, "held-out episodes of each run's final evaluation", 1, 1000000);
     v.Field("eval_envs", eval_envs, "environments stepped at once by the evaluator", 1, 4096);
     v.Field("eval_every", eval_every, "env steps between periodic evaluations (0: budget / 8)", 0, 1e12);

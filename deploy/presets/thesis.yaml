@@ -1,6 +1,7 @@
-# The thesis' own set-up, as Wingman config keys. Run it beside Wingman's defaults:
-#   wingman compare ... --preset deploy/presets/thesis.yaml      (its row is labelled "thesis")
-#   wingman train --config deploy/presets/thesis.yaml            (a single run)
+# The thesis' own set-up, as Wingman config keys:
+#   wingman compare --preset thesis --out OUT       the thesis' protocol (the compare section below)
+#   wingman compare --algos ddqn --preset thesis    Wingman's DDQN through the same protocol
+#   wingman train --config deploy/presets/thesis.yaml --set scenarios.places=[middle]   one run
 # Every key below exists in `wingman train --print-config`; keys not listed keep the defaults.
 env:
   observation: thesis      # eq. 6.1: the slave's position relative to the goal (3 values)
@@ -35,3 +36,20 @@ train:
   budget: 150000
 launch:
   exploration: config      # over DDS too: eq. 6.8 in every worker, not Ape-X's fixed eps_i
+scenarios:                 # ch. 6: one map, one master path and goal, a random start every episode
+  mode: library
+  train_maps: ["city:seed=1"]
+  train_per_place: 120     # 120 training starts on the place's one setup ...
+  starts_per_setup: 120    # ... which share its master path and goal
+  max_attempts: 20000      # start samples of the setup (one setup has about 120 + 60 start cells)
+  held_out: 60             # the test starts (fig. 6.8): the setup's other start cells, each once
+compare:                   # the protocol `wingman compare --preset thesis` runs
+  algos: []                # the preset's own row only (--algos adds rows through the same protocol)
+  split_places: true       # one setup per conflict place, each trained and tested apart
+  sweep: "explore.epsilon_decay=0.0050,0.0055,0.0057"   # figs. 6.6-6.7
+  seeds: 5
+  budget: 150000
+  transport: inproc        # one agent acting and learning in one process, as the thesis' agent
+  eval_episodes: 1000      # at most the 60 test starts: the report scales 749 / 251 to them
+eval:
+  tiers: [T1]              # the thesis' test: the test starts of the training setup, with the baselines

@@ -7,8 +7,8 @@
 // sections that fold on a click and stay folded through live updates; no chart with both a count
 // series and a 0-1 rate series), that the workers table shows a live worker's env steps/s, that a
 // killed worker turns to "lost" in the workers table, and saves a screenshot in the output folder.
-// Then a short `wingman train` run that flies a test tier, replayed by `wingman dashboard`: the
-// first row shows its test tiers.
+// Then a short `wingman launch` that flies a test tier at its end: its live dashboard shows the
+// tier before the launcher ends, and `wingman dashboard` replaying the run shows it in the first row.
 //
 // Bounded: every wait has a timeout and the run's wall budget is launch.max_seconds.
 //
@@ -178,7 +178,7 @@ async function main() {
   const dashLog = fs.readFileSync(path.join(runDir, 'logs', 'launch.log'), 'utf8');
   check(!/dashboard.*(did not stop|exited)/.test(dashLog), 'the dashboard ran until the launcher stopped it');
 
-  await testTiersOfAFinishedRun();
+  await testTiers();
 }
 
 async function each(what, fn) {
@@ -352,51 +352,82 @@ async function checkWorkerRates(page) {
   check(checked > 0, `live workers with an advancing env steps counter: ${checked}`);
 }
 
-// A short in-process run (`wingman train`) that flies one test tier at its end, replayed by
-// `wingman dashboard`: the first row shows the tier with the baselines.
-async function testTiersOfAFinishedRun() {
-  const train = start('train', ['train', '--budget', '20000', '--set', `run.dir=${work}`,
-    '--set', 'run.name=tier-run', '--set', 'eval.episodes=20', '--set', 'eval.tiers=[T2]']);
-  await waitFor('wingman train to finish', () => train.exitCode !== null || train.signalCode !== null,
-      240000, 500);
-  if (!check(train.exitCode === 0, `wingman train with a test tier exits 0 (${train.exitCode})`)) return;
+// A short `wingman launch` that ends by itself and flies one test tier at its end: its dashboard
+// shows the tier while the launcher still runs (the tiers are flown before the dashboard is
+// stopped), with the success summary.json gives. Then `wingman dashboard` replays the finished
+// run: the first row shows the tier with the baselines.
+async function testTiers() {
+  const tierDomain = String(100 + ((Number(domain) - 100 + 1) % 60));
+  const launch = start('tier-launch', ['launch', '--workers', '1', '--envs-per-worker', '4',
+    '--set', `transport.domain_id=${tierDomain}`, '--set', `run.dir=${work}`,
+    '--set', 'run.name=tier-run', '--set', 'dashboard.port=0', '--set', 'launch.max_seconds=200',
+    '--set', 'train.budget=20000', '--set', 'launch.target_success=0',
+    '--set', 'launch.eval_period_s=1000', '--set', 'eval.episodes=20', '--set', 'eval.tiers=[T2]',
+    '--set', 'replay.n_step=1']);
   const tierDir = path.join(work, 'tier-run');
-  const summary = JSON.parse(fs.readFileSync(path.join(tierDir, 'summary.json'), 'utf8'));
-  if (!check(Array.isArray(summary.test_tiers) && summary.test_tiers.length === 1,
-      'the run wrote its test tier to summary.json')) return;
-  const urlFile = path.join(work, 'replay.url');
-  const dash = start('replay-dashboard', ['dashboard', '--run-dir', tierDir, '--no-dds', '--port', '0',
-    '--url-file', urlFile]);
-  const url = await waitFor('the replay dashboard URL', () =>
-    (fs.existsSync(urlFile) ? fs.readFileSync(urlFile, 'utf8').trim() : null), 30000);
+  const launchLog = path.join(tierDir, 'logs', 'launch.log');
+  const liveUrl = await waitFor('the tier run\'s dashboard URL', () => {
+    if (launch.exitCode !== null) throw new Error('wingman launch exited with ' + launch.exitCode);
+    if (!fs.existsSync(launchLog)) return null;
+    const m = fs.readFileSync(launchLog, 'utf8').match(/dashboard: (http:\/\/\S+)/);
+    return m && m[1];
+  }, 60000);
   const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'wingman-chromium-'));
   const browser = await chromium.launchPersistentContext(userDataDir, {
     headless: true, executablePath: '/usr/bin/chromium', viewport: {width: 1600, height: 1200},
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run'],
   });
+  const tierBar = async (page) => {
+    const c = (await chartsOnPage(page, '#chart-tiers'))[0];
+    return c && c.datasets.some((d) => d.label === 'policy' && d.values.length === 1) ? c : null;
+  };
   try {
-    const page = await browser.newPage();
-    const errors = [];
-    page.on('pageerror', (e) => errors.push(String(e)));
-    await page.goto(url, {waitUntil: 'load'});
-    const tiers = await waitFor('the test tiers chart with its bar', async () => {
-      const c = (await chartsOnPage(page, '#chart-tiers'))[0];
-      return c && c.datasets.some((d) => d.label === 'policy' && d.values.length === 1) ? c : null;
-    }, 30000, 500);
-    const policy = tiers.datasets.find((d) => d.label === 'policy').values[0];
-    check(Math.abs(policy - summary.test_tiers[0].success_rate) < 1e-9,
-        `the tiers chart shows T2's success ${policy.toFixed(3)} (summary.json)`);
-    check(tiers.datasets.some((d) => d.label === 'straight') && tiers.datasets.some((d) => d.label === 'avoider'),
-        'the tiers chart shows the baselines');
-    check(await page.evaluate(() => document.querySelector('#overview-charts #chart-tiers') !== null),
-        'the tiers chart is in the first row');
-    await checkScales(page);
-    await page.screenshot({path: path.join(out, 'dashboard-tiers.png'), timeout: 120000});
-    check(errors.length === 0, 'no page errors on the replay' + (errors.length ? ': ' + errors.join(' | ') : ''));
+    const live = await browser.newPage();
+    await live.goto(liveUrl, {waitUntil: 'load'});
+    const shown = await waitFor('the test tier on the live dashboard', async () => {
+      if (launch.exitCode !== null) return 'exited';
+      return tierBar(live);
+    }, 240000, 250);
+    check(shown !== 'exited', 'the live dashboard shows the test tier before wingman launch ends');
+    await waitFor('the tier run to finish', () => launch.exitCode !== null || launch.signalCode !== null,
+        120000, 500);
+    if (!check(launch.exitCode === 0, `wingman launch with a test tier exits 0 (${launch.exitCode})`)) return;
+    const summary = JSON.parse(fs.readFileSync(path.join(tierDir, 'summary.json'), 'utf8'));
+    if (!check(Array.isArray(summary.test_tiers) && summary.test_tiers.length === 1,
+        'the run wrote its test tier to summary.json')) return;
+    if (shown !== 'exited') {
+      const value = shown.datasets.find((d) => d.label === 'policy').values[0];
+      check(Math.abs(value - summary.test_tiers[0].success_rate) < 1e-9,
+          `the live tiers chart shows T2's success ${value.toFixed(3)} (summary.json)`);
+    }
+
+    const urlFile = path.join(work, 'replay.url');
+    const dash = start('replay-dashboard', ['dashboard', '--run-dir', tierDir, '--no-dds', '--port', '0',
+      '--url-file', urlFile]);
+    try {
+      const url = await waitFor('the replay dashboard URL', () =>
+        (fs.existsSync(urlFile) ? fs.readFileSync(urlFile, 'utf8').trim() : null), 30000);
+      const page = await browser.newPage();
+      const errors = [];
+      page.on('pageerror', (e) => errors.push(String(e)));
+      await page.goto(url, {waitUntil: 'load'});
+      const tiers = await waitFor('the test tiers chart with its bar', () => tierBar(page), 30000, 500);
+      const policy = tiers.datasets.find((d) => d.label === 'policy').values[0];
+      check(Math.abs(policy - summary.test_tiers[0].success_rate) < 1e-9,
+          `the replayed tiers chart shows T2's success ${policy.toFixed(3)} (summary.json)`);
+      check(tiers.datasets.some((d) => d.label === 'straight') && tiers.datasets.some((d) => d.label === 'avoider'),
+          'the tiers chart shows the baselines');
+      check(await page.evaluate(() => document.querySelector('#overview-charts #chart-tiers') !== null),
+          'the tiers chart is in the first row');
+      await checkScales(page);
+      await page.screenshot({path: path.join(out, 'dashboard-tiers.png'), timeout: 120000});
+      check(errors.length === 0, 'no page errors on the replay' + (errors.length ? ': ' + errors.join(' | ') : ''));
+    } finally {
+      dash.kill('SIGTERM');
+    }
   } finally {
     await browser.close();
     fs.rmSync(userDataDir, {recursive: true, force: true});
-    dash.kill('SIGTERM');
   }
 }
 

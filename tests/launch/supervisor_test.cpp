@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -163,7 +164,8 @@ TEST(Supervisor, AWorkerIsRestartedOnceItsRestartDelayHasPassed) {
   ExpectNothingOutlived(s);
 }
 
-// The order of the shutdown: every worker, then the learner, then the dashboard, each by SIGTERM.
+// The order of the shutdown: every worker, then the learner, then the before_dashboard_stops
+// hook, then the dashboard, each by SIGTERM.
 TEST(Supervisor, StopsTheWorkersThenTheLearnerThenTheDashboard) {
   StepClock clock;
   ChildFactory children;
@@ -177,10 +179,26 @@ TEST(Supervisor, StopsTheWorkersThenTheLearnerThenTheDashboard) {
   std::vector<Termination> stopping;
   hooks.on_poll = [&] { stop = true; };
   hooks.on_stopping = [&](Termination t) { stopping.push_back(t); };
+  // What has exited when the hook runs: the workers and the learner, not the dashboard.
+  std::vector<std::string> exited_at_hook;
+  std::vector<Termination> at_hook;
+  bool dashboard_up_at_hook = false;
+  hooks.before_dashboard_stops = [&](Termination t) {
+    at_hook.push_back(t);
+    for (const auto& e : supervisor.summary_so_far().exits) exited_at_hook.push_back(e.role);
+    dashboard_up_at_hook = supervisor.dashboard_running();
+  };
   const Summary s = supervisor.Run(hooks);
 
   EXPECT_EQ(s.termination, Termination::kStopRequested);
   EXPECT_EQ(stopping, std::vector<Termination>{Termination::kStopRequested});
+  EXPECT_EQ(at_hook, std::vector<Termination>{Termination::kStopRequested});
+  ASSERT_EQ(exited_at_hook.size(), 4u);
+  EXPECT_EQ(exited_at_hook.back(), kLearnerRole);
+  std::sort(exited_at_hook.begin(), exited_at_hook.end() - 1);
+  EXPECT_EQ(exited_at_hook,
+            (std::vector<std::string>{"worker 0", "worker 1", "worker 2", kLearnerRole}));
+  EXPECT_TRUE(dashboard_up_at_hook);
   // Started: the dashboard, the learner, the workers.
   ASSERT_EQ(s.starts.size(), 5u);
   EXPECT_EQ(s.starts[0].role, kDashboardRole);

@@ -12,9 +12,11 @@
 // CompareStopsARunAtItsWallClockLimit: a run with an unreachable budget is stopped at
 // compare.run_timeout_s, evaluated from its newest checkpoint and reported as timed out.
 //
-// CompareOverDds: `wingman compare --algos dqn,ddqn --seeds 2 --transport dds --preset
-// deploy/presets/thesis.yaml` (six `wingman launch` runs of 2 worker processes over DDS, own
-// domain id), its report, and a second compare that resumes (trains and evaluates nothing).
+// CompareOverDds: `wingman compare --algos dqn --seeds 2 --transport dds --preset thesis`, the
+// thesis' protocol (the preset's compare section: each row once per conflict place) on two
+// places and without its epsilon sweep (eight `wingman launch` runs of 2 worker processes over
+// DDS, own domain id), its report, and a second compare that resumes (trains and evaluates
+// nothing).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -226,17 +228,20 @@ TEST(ReportFromRealRuns, CompareStopsARunAtItsWallClockLimit) {
 TEST(ReportFromRealRuns, CompareOverDdsResumes) {
   const fs::path dir = TempDir("compare-dds");
   const fs::path out = dir / "report";
-  const std::string cmd = "compare --algos dqn,ddqn --seeds 2 --budget 8000 --workers 2 --transport dds"
-                          " --preset '" + std::string(WINGMAN_SOURCE_DIR) + "/deploy/presets/thesis.yaml'"
+  const std::string cmd = "compare --algos dqn --seeds 2 --budget 8000 --workers 2 --transport dds"
+                          " --preset thesis --set 'compare.sweep=\"\"'"
+                          " --set 'scenarios.places=[near-start,middle]'"
                           " --out '" + out.string() + "' --set transport.domain_id=97"
                           " --set launch.eval_period_s=1 --set compare.eval_episodes=30"
                           " --set replay.n_step=1" + kSmall;  // DDS: one-step transitions
   ASSERT_EQ(Wingman(cmd, dir / "compare.log"), 0) << Slurp(dir / "compare.log");
   const json report = json::parse(Slurp(out / "report.json"));
-  ASSERT_EQ(report["rows"].size(), 3u);  // dqn, ddqn, thesis
+  ASSERT_EQ(report["rows"].size(), 4u);  // dqn and thesis, each on two places
   std::set<std::string> labels;
   for (const auto& row : report["rows"]) {
-    labels.insert(row["label"].get<std::string>());
+    const std::string label = row["label"].get<std::string>();
+    labels.insert(label);
+    const std::string place = label.substr(label.find('-') + 1);
     EXPECT_EQ(row["transport"], "dds") << row["label"];
     EXPECT_EQ(row["runs"].size(), 2u);
     EXPECT_EQ(row["interval"], "t over 2 seeds");
@@ -249,6 +254,10 @@ TEST(ReportFromRealRuns, CompareOverDdsResumes) {
       rate += e["success_rate"].get<double>() / 2;
       const json summary = json::parse(Slurp(run / "summary.json"));
       EXPECT_GE(summary["env_steps"].get<double>(), 8000) << name;
+      // The run trained and was tested on its place alone.
+      EXPECT_NE(Slurp(run / "config.yaml").find("places: [" + place + "]"), std::string::npos) << name;
+      EXPECT_EQ(e["by_place"].size(), 1u) << name;
+      EXPECT_TRUE(e["by_place"].contains(place)) << name;
       EXPECT_EQ(summary["workers"].get<int>(), 2) << name;  // written by `wingman launch`
     }
     EXPECT_NEAR(row["success"]["centre"].get<double>(), rate, 1e-12) << row["label"];
@@ -256,8 +265,9 @@ TEST(ReportFromRealRuns, CompareOverDdsResumes) {
     EXPECT_TRUE(row["updates_per_s"].is_number());
     EXPECT_TRUE(row["policy_lag"].is_number()) << "measured by the DDS learner";
   }
-  EXPECT_EQ(labels, (std::set<std::string>{"dqn", "ddqn", "thesis"}));
-  const std::string thesis_config = Slurp(out / "runs" / "thesis-seed1" / "config.yaml");
+  EXPECT_EQ(labels, (std::set<std::string>{"dqn-near-start", "dqn-middle", "thesis-near-start",
+                                           "thesis-middle"}));
+  const std::string thesis_config = Slurp(out / "runs" / "thesis-middle-seed1" / "config.yaml");
   EXPECT_NE(thesis_config.find("observation: thesis"), std::string::npos);
   EXPECT_NE(report["reading"].get<std::string>().find("The thesis preset"), std::string::npos);
   ExpectFigures(out, report);
@@ -270,11 +280,13 @@ TEST(ReportFromRealRuns, CompareOverDdsResumes) {
        at = again_log.find("already evaluated, skipped", at + 1)) {
     ++skipped;
   }
-  EXPECT_EQ(skipped, 6u) << again_log;
+  EXPECT_EQ(skipped, 8u) << again_log;
   EXPECT_EQ(again_log.find("compare: training"), std::string::npos) << again_log;
   const json report2 = json::parse(Slurp(out / "report.json"));
-  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(report2["rows"][i]["success"], report["rows"][i]["success"]);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(report2["rows"][i]["success"], report["rows"][i]["success"]);
   EXPECT_EQ(Wingman("compare --algos nosuch --out '" + (dir / "x").string() + "'", dir / "bad.log"), 2);
+  EXPECT_EQ(Wingman("compare --preset nosuch --out '" + (dir / "x").string() + "'", dir / "bad.log"), 2);
+  EXPECT_NE(Slurp(dir / "bad.log").find("presets: thesis"), std::string::npos) << Slurp(dir / "bad.log");
   fs::remove_all(dir);
 }
 
