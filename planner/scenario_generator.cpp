@@ -274,6 +274,7 @@ std::vector<Scenario> Generate(MapContext& ctx, ConflictPlace place, int count, 
     const uint64_t setup_index = cycle ? (*only_setups)[visit % only_setups->size()] : visit;
     if (cycle && visit > 0 && visit % only_setups->size() == 0) {
       if (made_in_pass == 0 && ++empty_passes >= kEmptyPasses) {
+        if (o.held_out_at_most) break;  // every start cell of the setups is used
         throw ScenarioError("scenarios on '" + ctx.id + "': only " + std::to_string(out.size()) + " of " +
                             std::to_string(count) + " " + ToString(place) + " starts found on the " +
                             std::to_string(only_setups->size()) +

@@ -51,6 +51,7 @@ struct ScenarioOptions {
   std::vector<std::string> places = {"near-start", "middle", "near-goal"};
   int train_per_place = 250;       // training scenarios per place and training map (10 setups)
   int held_out = 1000;             // held-out starts over the training maps (the thesis' test)
+  bool held_out_at_most = false;   // held_out is an upper bound: the setups' held-out cells, up to it
   int held_out_map_per_place = 50; // scenarios per place and held-out map
   int starts_per_setup = 25;       // starts sharing one master and goal (one FM² wave)
   double band_min = 3.0;           // flight band: lowest z of start, goal and master end points
@@ -108,6 +109,9 @@ struct ScenarioOptions {
     v.Field("places", places, "conflict places to generate: near-start, middle, near-goal");
     v.Field("train_per_place", train_per_place, "training scenarios per place and training map", 0, 1000000);
     v.Field("held_out", held_out, "held-out starts over the training maps (disjoint from training)", 0, 1000000);
+    v.Field("held_out_at_most", held_out_at_most,
+            "held_out is an upper bound: as many held-out starts as the training setups have "
+            "start cells for (false: fewer is an error)");
     v.Field("held_out_map_per_place", held_out_map_per_place, "scenarios per place and held-out map", 0, 1000000);
     v.Field("starts_per_setup", starts_per_setup, "starts sharing one master path and slave goal", 1, 1000000);
     v.Field("band_min", band_min, "flight band: lowest z of the end points (cells)", 0.0, 1e4);

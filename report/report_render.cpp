@@ -274,27 +274,29 @@ void DrawAll(const std::vector<RunData>& runs, const std::vector<GroupRow>& rows
             "Fig. 6.8: outcome counts per group on the held-out set, with the thesis' 749 goal / 251 "
             "collision episodes as reference lines.");
 
-  // Figs. 6.9, 6.10: the evaluator's example flights of the best group's first run.
+  // Figs. 6.9, 6.10: one example flight per conflict place, from the best group that flew the
+  // place (its first run with examples): the best group's, unless groups ran places apart.
+  std::set<std::string> drawn;
   for (size_t i = 0; i < rows.size(); ++i) {
-    bool any = false;
     for (const RunData* r : by_row[i]) {
       auto it = r->eval_sets.find("held-out");
       if (it == r->eval_sets.end() || !it->second.contains("examples")) continue;
+      bool any = false;
       for (const json& ex : it->second["examples"]) {
         if (!ex.contains("svg")) continue;
         const fs::path svg = r->dir / "eval" / ex["svg"].get<std::string>();
-        if (!fs::exists(svg)) continue;
         const std::string place = ex.value("place", "");
+        if (!fs::exists(svg) || drawn.count(place)) continue;
         figs.Copy(svg, "paths_" + Slug(rows[i].key) + "_" + place + ".svg",
                   "Figs. 6.9/6.10: " + rows[i].key + " (" + r->name + "), conflict " + place + ": " +
                       ex.value("outcome", "") + ", flown " + Fixed(ex.value("flown_length", 0.0), 1) +
                       " cells against " + Fixed(ex.value("planned_length", 0.0), 1) +
                       " of the smoothed FM² path; master path in red.");
+        drawn.insert(place);
         any = true;
       }
-      if (any) break;
+      if (any) break;  // the group's first run with examples
     }
-    if (any) break;
   }
 }
 

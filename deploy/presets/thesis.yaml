@@ -39,10 +39,11 @@ launch:
 scenarios:                 # ch. 6: one map, one master path and goal, a random start every episode
   mode: library
   train_maps: ["city:seed=1"]
-  train_per_place: 120     # 120 training starts on the place's one setup ...
-  starts_per_setup: 120    # ... which share its master path and goal
-  max_attempts: 20000      # start samples of the setup (one setup has about 120 + 60 start cells)
-  held_out: 60             # the test starts (fig. 6.8): the setup's other start cells, each once
+  train_per_place: 60      # 60 training starts on the place's setup (a second setup only when
+  starts_per_setup: 60     # the first has fewer start cells), sharing its master path and goal
+  max_attempts: 20000      # start samples per setup
+  held_out: 1000           # the test starts (fig. 6.8): every other start cell of the setup,
+  held_out_at_most: true   # each once, up to 1000 (40 to 400 cells, by place and seed)
 compare:                   # the protocol `wingman compare --preset thesis` runs
   algos: []                # the preset's own row only (--algos adds rows through the same protocol)
   split_places: true       # one setup per conflict place, each trained and tested apart
@@ -50,6 +51,6 @@ compare:                   # the protocol `wingman compare --preset thesis` runs
   seeds: 5
   budget: 150000
   transport: inproc        # one agent acting and learning in one process, as the thesis' agent
-  eval_episodes: 1000      # at most the 60 test starts: the report scales 749 / 251 to them
+  eval_episodes: 1000      # all the test starts: the report scales 749 / 251 to their number
 eval:
   tiers: [T1]              # the thesis' test: the test starts of the training setup, with the baselines

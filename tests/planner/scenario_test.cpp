@@ -115,6 +115,34 @@ TEST(Scenarios, HeldOutStartsFlyTheTrainingSetups) {
   EXPECT_EQ(starts.size(), held.size());
 }
 
+// More held-out starts than the training setups have start cells for: an error, unless held_out
+// is an upper bound (held_out_at_most), which then takes every held-out cell of the setups: the
+// same set as a held_out just above it, each start once, none of them a training start.
+TEST(Scenarios, HeldOutAtMostTakesEveryHeldOutCellOfTheSetups) {
+  ScenarioOptions o = ScenarioOptions::Small();
+  o.places = {"middle"};
+  o.train_per_place = 3;   // one setup
+  o.starts_per_setup = 3;
+  o.max_attempts = 200;
+  o.held_out = 100000;
+  EXPECT_THROW(ScenarioLibrary(o, 1).HeldOut(), ScenarioError);
+  o.held_out_at_most = true;
+  ScenarioLibrary lib(o, 1);
+  const auto& held = lib.HeldOut();
+  ASSERT_GT(held.size(), 0u);
+  ASSERT_LT(held.size(), 100000u);
+  const auto cells = StartCells(held);
+  EXPECT_EQ(cells.size(), held.size());
+  for (const auto& c : StartCells(lib.Train())) EXPECT_EQ(cells.count(c), 0u);
+  for (const auto& s : held) CheckScenario(s, o);
+  // Asked for exactly that many, the error-raising mode finds the same starts.
+  ScenarioOptions exact = o;
+  exact.held_out_at_most = false;
+  exact.held_out = static_cast<int>(held.size());
+  ScenarioLibrary same(exact, 1);
+  EXPECT_EQ(StartCells(same.HeldOut()), cells);
+}
+
 TEST(Scenarios, EvenlySpreadCoversTheWholeList) {
   std::vector<Scenario> list(10);
   for (int i = 0; i < 10; ++i) list[i].conflict_arclength = i;

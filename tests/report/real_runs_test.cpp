@@ -66,7 +66,8 @@ const std::vector<std::string> kFixedFigures = {"curves_env_steps.svg", "curves_
 
 // Every figure of report.json exists as an SVG and is inlined in index.html; the fixed figures
 // and one example flight per conflict place are among them.
-void ExpectFigures(const fs::path& out, const json& report) {
+void ExpectFigures(const fs::path& out, const json& report,
+                   const std::vector<std::string>& places = {"near-start", "middle", "near-goal"}) {
   std::set<std::string> figures;
   for (const auto& f : report["figures"]) figures.insert(f.get<std::string>());
   const std::string html = Slurp(out / "index.html");
@@ -81,7 +82,7 @@ void ExpectFigures(const fs::path& out, const json& report) {
     EXPECT_NE(md.find("](figures/" + f + ")"), std::string::npos) << f << " is not linked in summary.md";
   }
   for (const std::string& f : kFixedFigures) EXPECT_TRUE(figures.count(f)) << f << " missing";
-  for (const char* place : {"near-start", "middle", "near-goal"}) {
+  for (const std::string& place : places) {
     int n = 0;
     for (const auto& f : figures) n += f.rfind("paths_", 0) == 0 && f.find(place) != std::string::npos;
     EXPECT_EQ(n, 1) << "example flight " << place;
@@ -270,7 +271,7 @@ TEST(ReportFromRealRuns, CompareOverDdsResumes) {
   const std::string thesis_config = Slurp(out / "runs" / "thesis-middle-seed1" / "config.yaml");
   EXPECT_NE(thesis_config.find("observation: thesis"), std::string::npos);
   EXPECT_NE(report["reading"].get<std::string>().find("The thesis preset"), std::string::npos);
-  ExpectFigures(out, report);
+  ExpectFigures(out, report, {"near-start", "middle"});  // one per place, from the groups apart
 
   // Resume: nothing is trained or evaluated again, the same table comes out.
   ASSERT_EQ(Wingman(cmd, dir / "again.log"), 0) << Slurp(dir / "again.log");
