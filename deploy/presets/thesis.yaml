@@ -41,7 +41,7 @@ scenarios:                 # ch. 6: one map, one master path and goal, a random 
   train_maps: ["city:seed=1"]
   train_per_place: 60      # 60 training starts on the place's setup (a second setup only when
   starts_per_setup: 60     # the first has fewer start cells), sharing its master path and goal
-  max_attempts: 20000      # start samples per setup
+  max_attempts: 3000       # start samples per setup (and per pass over it for the test starts)
   held_out: 1000           # the test starts (fig. 6.8): every other start cell of the setup,
   held_out_at_most: true   # each once, up to 1000 (40 to 400 cells, by place and seed)
 compare:                   # the protocol `wingman compare --preset thesis` runs
@@ -53,4 +53,5 @@ compare:                   # the protocol `wingman compare --preset thesis` runs
   transport: inproc        # one agent acting and learning in one process, as the thesis' agent
   eval_episodes: 1000      # all the test starts: the report scales 749 / 251 to their number
 eval:
+  set: train               # periodic evaluations on the training starts (the thesis has no validation set)
   tiers: [T1]              # the thesis' test: the test starts of the training setup, with the baselines
