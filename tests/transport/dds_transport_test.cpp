@@ -10,6 +10,7 @@
 #include <functional>
 #include <thread>
 
+#include "tests/transport/exchange_test.h"
 #include "tests/transport/test_batches.h"
 #include "tests/transport/test_doubles.h"
 #include "tests/transport/wait_for.h"
@@ -35,118 +36,12 @@ TransportOptions Options(uint32_t domain) {
 
 using testing::WaitFor;
 
-// Passes everything through to a worker transport, except that once `hold_after` transitions went
-// out and no weights came back yet, PollWeights waits (bounded by WaitFor, heartbeating with the
-// worker's last status) until weights arrive. A worker loop with a step budget then cannot finish
-// before it loaded weights from the learner, however slowly the learner gets to broadcasting them.
-class HoldUntilWeights final : public WorkerTransport {
- public:
-  HoldUntilWeights(WorkerTransport& inner, uint64_t hold_after)
-      : inner_(inner), hold_after_(hold_after) {}
-  bool PublishTransitions(const TransitionBatch& batch) override {
-    if (!inner_.PublishTransitions(batch)) return false;
-    sent_ += batch.count;
-    return true;
-  }
-  bool PublishSegment(const RolloutSegment& segment) override {
-    return inner_.PublishSegment(segment);
-  }
-  bool PublishEpisode(const EpisodeSummaryMessage& episode) override {
-    return inner_.PublishEpisode(episode);
-  }
-  bool PublishStatus(const WorkerStatusMessage& status) override {
-    last_status_ = status;
-    return inner_.PublishStatus(status);
-  }
-  bool PollWeights(uint64_t have_version, WeightsMessage* out) override {
-    if (inner_.PollWeights(have_version, out)) return got_weights_ = true;
-    if (got_weights_ || sent_ < hold_after_) return false;
-    auto last_beat = std::chrono::steady_clock::now();
-    got_weights_ = WaitFor([&] {
-      if (std::chrono::steady_clock::now() - last_beat > 100ms) {  // not lost while held
-        inner_.PublishStatus(last_status_);
-        last_beat = std::chrono::steady_clock::now();
-      }
-      return inner_.PollWeights(have_version, out);
-    });
-    return got_weights_;
-  }
-  uint64_t foreign_weights() const override { return inner_.foreign_weights(); }
-  bool LearnerConnected() override { return inner_.LearnerConnected(); }
-
- private:
-  WorkerTransport& inner_;
-  const uint64_t hold_after_;
-  uint64_t sent_ = 0;
-  bool got_weights_ = false;
-  WorkerStatusMessage last_status_;
-};
 
 TEST(DdsTransport, WorkersAndLearnerExchangeEverythingExactly) {
   const TransportOptions t = Options(161);
   auto learner = MakeDdsLearnerTransport(t, "run-dds", TransitionSpec{14, 5, 64});
-  constexpr int kWorkers = 2;
-  constexpr uint64_t kSteps = 6000;
-  std::atomic<bool> stop{false};
-  std::vector<WorkerLoopStats> stats(kWorkers);
-  std::vector<std::unique_ptr<CheckingPolicy>> policies;
-  std::vector<std::thread> threads;
-  for (int w = 0; w < kWorkers; ++w) {
-    policies.push_back(std::make_unique<CheckingPolicy>(5));
-    threads.emplace_back([&, w] {
-      auto transport = MakeDdsWorkerTransport(t, "run-dds");
-      DummyEnvOptions eo;
-      eo.num_envs = 8;
-      eo.seed = 7 * w;
-      DummyEnv env(eo);
-      WorkerLoopOptions o;
-      o.worker_id = w;
-      o.incarnation = 1;
-      o.run_id = "run-dds";
-      o.max_env_steps = kSteps;
-      o.seed = w;
-      // Wait until the learner matched, so that nothing is published into the void.
-      WeightsMessage first;
-      ASSERT_TRUE(WaitFor([&] { return transport->PollWeights(0, &first); }));
-      // Halfway through its budget the worker waits for weights newer than the first: the learner
-      // broadcasts them only after it trained on enough transitions, which a busy machine can
-      // delay until after a worker sent its last ones.
-      HoldUntilWeights held(*transport, kSteps / 2);
-      stats[w] = RunWorkerLoop(o, env, policies[w].get(), held, stop);
-      // Stay on the domain until the learner got everything (RELIABLE delivery needs the writer).
-      WaitFor([&] { return learner->inbox().Stats().transitions >= kWorkers * kSteps; });
-    });
-  }
-  CountingTrainer trainer;
-  LearnerServiceOptions lo;
-  lo.run_id = "run-dds";
-  lo.weights_every = 20;
-  lo.replay_ratio = 0.05;
-  lo.max_env_steps = kWorkers * kSteps;
-  lo.max_seconds = 60;  // a bound against hanging
-  const auto r = RunLearnerService(lo, &trainer, *learner, nullptr, nullptr, stop);
-  for (auto& th : threads) th.join();
-
-  EXPECT_EQ(r.stop_reason, "budget");
-  EXPECT_EQ(r.env_steps, kWorkers * kSteps);
-  EXPECT_EQ(trainer.transitions, kWorkers * kSteps);
-  uint64_t episodes = 0;
-  for (int w = 0; w < kWorkers; ++w) {
-    EXPECT_EQ(stats[w].publish_failures, 0u);
-    EXPECT_GT(policies[w]->loads.load(), 0);
-    episodes += stats[w].episodes;
-  }
-  EXPECT_TRUE(WaitFor([&] { return learner->inbox().Stats().episodes == episodes; }));
-  const InboxStats s = learner->inbox().Stats();
-  EXPECT_EQ(s.lost_batches, 0u);
-  EXPECT_EQ(s.rejected_total, 0u);
-  EXPECT_EQ(s.foreign_run, 0u);
-  const auto workers = learner->inbox().Workers();
-  ASSERT_EQ(workers.size(), 2u);
-  for (const auto& w : workers) {
-    EXPECT_EQ(w.transitions, kSteps);
-    EXPECT_GT(w.status.env_steps, 0u);
-  }
+  testing::ExpectExchangeIsExact({"run-dds", 2, 6000, 8, 20}, *learner,
+                                 [&] { return MakeDdsWorkerTransport(t, "run-dds"); });
 }
 
 TEST(DdsTransport, LearnerRejectsAndCountsBadAndForeignSamples) {

@@ -4,6 +4,7 @@
 
 #include <thread>
 
+#include "tests/transport/exchange_test.h"
 #include "tests/transport/test_doubles.h"
 #include "transport/dummy_env.h"
 #include "transport/learner_service.h"
@@ -68,71 +69,10 @@ TEST(InProcTransport, WorkersAndLearnerExchangeEverythingExactly) {
   TransportOptions t;
   t.inbox_batches = 8;  // small, so that back-pressure really happens
   InProcHub hub("run-1", TransitionSpec{14, 5, 64}, t);
-  constexpr uint64_t kStepsPerWorker = 4000;
-  constexpr int kWorkers = 3;
-  std::atomic<bool> stop{false};
-  std::vector<WorkerLoopStats> stats(kWorkers);
-  std::vector<std::unique_ptr<CheckingPolicy>> policies;
-  std::vector<std::thread> threads;
-  for (int w = 0; w < kWorkers; ++w) {
-    policies.push_back(std::make_unique<CheckingPolicy>(5));
-    threads.emplace_back([&, w] {
-      DummyEnvOptions eo;
-      eo.num_envs = 4;
-      eo.seed = 100 * w;
-      DummyEnv env(eo);
-      WorkerLoopOptions o;
-      o.worker_id = w;
-      o.incarnation = 1;
-      o.run_id = "run-1";
-      o.max_env_steps = kStepsPerWorker;
-      o.epsilon = {0.5f};
-      o.seed = w;
-      auto transport = hub.MakeWorker();
-      stats[w] = RunWorkerLoop(o, env, policies[w].get(), *transport, stop);
-    });
-  }
-  CountingTrainer trainer;
-  LearnerServiceOptions lo;
-  lo.run_id = "run-1";
-  lo.weights_every = 10;
-  lo.replay_ratio = 0.05;
-  lo.max_env_steps = kWorkers * kStepsPerWorker;
-  lo.metrics_period_s = 0.01;
-  int records = 0;
   auto learner = hub.MakeLearner();
-  const auto r = RunLearnerService(
-      lo, &trainer, *learner, nullptr,
-      [&](const nlohmann::json& j) { records += j["type"] == "learner"; }, stop);
-  for (auto& th : threads) th.join();
-
-  EXPECT_EQ(r.stop_reason, "budget");
-  EXPECT_EQ(r.env_steps, kWorkers * kStepsPerWorker);
-  EXPECT_EQ(trainer.transitions, kWorkers * kStepsPerWorker);
-  EXPECT_EQ(trainer.max_action, 4);
-  // The replay ratio holds: floor(0.05 * env steps) updates (the last pass may stop short).
-  EXPECT_LE(r.updates, static_cast<uint64_t>(0.05 * r.env_steps));
-  EXPECT_GE(r.updates + 64, static_cast<uint64_t>(0.05 * r.env_steps));
-  EXPECT_EQ(r.version, 2 + r.updates / 10);  // initial + every 10 updates + final
-  uint64_t episodes = 0;
-  for (int w = 0; w < kWorkers; ++w) {
-    EXPECT_EQ(stats[w].env_steps, kStepsPerWorker);
-    EXPECT_EQ(stats[w].publish_failures, 0u);
-    EXPECT_GT(stats[w].policy_version, 0u);
-    EXPECT_GT(policies[w]->loads.load(), 0);
-    episodes += stats[w].episodes;
-  }
-  EXPECT_EQ(r.episodes, episodes);
-  const InboxStats s = hub.inbox().Stats();
-  EXPECT_EQ(s.lost_batches, 0u);
-  EXPECT_EQ(s.rejected_total, 0u);
-  EXPECT_EQ(s.transitions, kWorkers * kStepsPerWorker);
-  EXPECT_GT(records, 0);
+  testing::ExpectExchangeIsExact({"run-1", 3, 4000, 4, 10}, *learner, [&] { return hub.MakeWorker(); });
   ASSERT_TRUE(hub.latest_metrics());
   EXPECT_EQ(hub.latest_metrics()->run_id, "run-1");
-  const auto workers = hub.inbox().Workers();
-  ASSERT_EQ(workers.size(), static_cast<size_t>(kWorkers));
-  for (const auto& w : workers) EXPECT_EQ(w.transitions, kStepsPerWorker);
 }
 
 TEST(InProcTransport, WorkerIgnoresWeightsOfAnotherRun) {
