@@ -1,7 +1,7 @@
 # wingman_transport: the transport interfaces, the learner inbox (validation, per-worker
 # bookkeeping, bounded queue), the in-process transport and the dummy environment. No DDS.
 add_library(wingman_transport STATIC learner_inbox.cpp inproc_transport.cpp dummy_env.cpp
-            worker_loop.cpp segment_worker_loop.cpp actor_reports.cpp learner_service.cpp segment_service.cpp
+            worker_loop.cpp segment_worker_loop.cpp actor_reports.cpp learner_service.cpp segment_service.cpp learner_run.cpp
             process.cpp weights_auth.cpp)
 target_include_directories(wingman_transport PUBLIC ${PROJECT_SOURCE_DIR})
 # OpenSSL (already there for Fast DDS's security plugins): the weights' HMAC.

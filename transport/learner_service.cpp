@@ -1,44 +1,13 @@
 #include "transport/learner_service.h"
 
-#include <spdlog/spdlog.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <deque>
-#include <sstream>
+
+#include "transport/learner_run.h"
 
 namespace wingman::transport {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-std::string ThresholdKey(double t) {
-  std::ostringstream os;
-  os << t;
-  return os.str();
-}
-
-// Success rate of the last `window` training episodes (exploring policy; the held-out evaluation
-// is the real measure).
-class EpisodeWindow {
- public:
-  void Add(const EpisodeSummaryMessage& e) {
-    goals_.push_back(e.outcome == "goal");
-    if (goals_.size() > kWindow) goals_.pop_front();
-  }
-  double rate() const {
-    if (goals_.empty()) return 0;
-    return static_cast<double>(std::count(goals_.begin(), goals_.end(), true)) / goals_.size();
-  }
-
- private:
-  static constexpr size_t kWindow = 200;
-  std::deque<bool> goals_;
-};
-
-}  // namespace
 
 nlohmann::json InboxJson(LearnerInbox& inbox) {
   const InboxStats s = inbox.Stats();
@@ -100,105 +69,23 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
     throw std::invalid_argument("RunLearnerService: training needs a trainer");
   LearnerInbox& inbox = transport.inbox();
   LearnerServiceResult r;
-  for (double t : o.success_thresholds) r.time_to_success[ThresholdKey(t)] = nullptr;
-  const auto start = Clock::now();
-  auto elapsed = [&] {
-    return o.resume.wall_s + std::chrono::duration<double>(Clock::now() - start).count();
-  };
-  r.env_steps = o.resume.env_steps;
-  r.updates = o.resume.updates;
-  r.version = o.resume.version;
-  r.episodes = o.resume.episodes;
-  double last_state = o.resume.wall_s;
-  auto save_state = [&] {
-    if (!o.save_state) return;
-    last_state = elapsed();
-    o.save_state({r.env_steps, r.updates, r.version, r.episodes, last_state});
-  };
-
+  LearnerRun run(o, transport, evaluate, on_record, &r);
   auto publish_weights = [&] {
-    WeightsMessage w;
-    w.run_id = o.run_id;
-    w.version = ++r.version;
-    w.architecture = trainer->Architecture();
-    w.params = trainer->Params();
-    if (!transport.PublishWeights(w))
-      spdlog::warn("learner: weights version {} not published", w.version);
-    inbox.SetLearnerVersion(r.version);
+    run.PublishWeights(r.version + 1, trainer->Architecture(), trainer->Params());
   };
-  auto evaluate_now = [&](const char* kind) {
-    nlohmann::json e = evaluate(trainer->Params());
-    const double t = elapsed();
-    const double rate = e.value("success_rate", 0.0);
-    for (double th : o.success_thresholds) {
-      auto& slot = r.time_to_success[ThresholdKey(th)];
-      if (slot.is_null() && rate >= th) slot = t;
-    }
-    nlohmann::json rec = {
-        {"type", "eval"},       {"kind", kind},         {"wall_s", t}, {"env_steps", r.env_steps},
-        {"updates", r.updates}, {"version", r.version}, {"eval", e}};
-    r.evaluations.push_back(rec);
-    if (on_record) on_record(rec);
-    return e;
+  auto family_metrics = [&] {
+    FamilyMetrics f;
+    if (o.train) f.train = trainer->TakeMetrics();
+    return f;
   };
+  auto params = [&] { return trainer->Params(); };
 
   if (o.train) publish_weights();  // version 1: late joiners get it (TRANSIENT_LOCAL)
-  EpisodeWindow window;
   std::vector<TransitionBatch> batches;
   std::vector<EpisodeSummaryMessage> episodes;
-  double last_metrics = o.resume.wall_s, last_eval = o.resume.wall_s;
-  uint64_t updates_at_metrics = r.updates, steps_at_metrics = r.env_steps;
-  auto emit_metrics = [&](double now) {
-    const double dt = std::max(now - last_metrics, 1e-9);
-    nlohmann::json rec = {{"type", "learner"},
-                          {"wall_s", now},
-                          {"env_steps", r.env_steps},
-                          {"updates", r.updates},
-                          {"version", r.version},
-                          {"episodes", r.episodes},
-                          {"env_steps_per_s", (r.env_steps - steps_at_metrics) / dt},
-                          {"updates_per_s", (r.updates - updates_at_metrics) / dt},
-                          {"train_success_rate", window.rate()},
-                          {"inbox", InboxJson(inbox)}};
-    LearnerMetricsMessage m;
-    m.run_id = o.run_id;
-    m.version = r.version;
-    m.updates = r.updates;
-    m.env_steps = r.env_steps;
-    m.wall_time = now;
-    if (o.train) {
-      for (auto& [name, value] : trainer->TakeMetrics()) {
-        rec["train"][name] = value;
-        m.names.push_back(name);
-        m.values.push_back(value);
-      }
-    }
-    m.names.insert(m.names.end(), {"env_steps_per_s", "updates_per_s", "train_success_rate",
-                                   "workers_alive", "workers_stalled", "lost_batches", "rejected"});
-    m.values.insert(
-        m.values.end(),
-        {rec["env_steps_per_s"].get<double>(), rec["updates_per_s"].get<double>(), window.rate(),
-         rec["inbox"]["workers_alive"].get<double>(), rec["inbox"]["workers_stalled"].get<double>(),
-         rec["inbox"]["lost_batches"].get<double>(), rec["inbox"]["rejected_total"].get<double>()});
-    transport.PublishMetrics(m);
-    if (on_record) on_record(rec);
-    last_metrics = now;
-    updates_at_metrics = r.updates;
-    steps_at_metrics = r.env_steps;
-  };
   while (true) {
-    if (stop.load(std::memory_order_relaxed)) {
-      r.stop_reason = "stopped";
-      break;
-    }
-    if (o.max_env_steps && r.env_steps >= o.max_env_steps) {
-      r.stop_reason = "budget";
-      break;
-    }
-    if (o.max_seconds > 0 && elapsed() >= o.max_seconds) {
-      r.stop_reason = "time";
-      break;
-    }
+    r.stop_reason = run.StopReason(stop);
+    if (!r.stop_reason.empty()) break;
 
     // While updates are owed (replay ratio) nothing more is taken in: the bounded queues fill
     // and hold the workers back, so that learning per env step does not depend on their speed
@@ -217,8 +104,7 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
     }
     episodes.clear();
     inbox.DrainEpisodes(&episodes);
-    for (const auto& e : episodes) window.Add(e);
-    r.episodes += episodes.size();
+    run.AddEpisodes(episodes);
 
     if (o.train && trainer->Ready()) {
       // Updates owed by the replay ratio; at most 64 per pass so the inbox keeps draining.
@@ -233,34 +119,23 @@ LearnerServiceResult RunLearnerService(const LearnerServiceOptions& o, Trainer* 
             r.updates % o.checkpoint_every == 0) {
           trainer->Checkpoint(o.checkpoint_dir, r.updates);
         }
-        if (o.state_every && r.updates % o.state_every == 0) save_state();
+        if (o.state_every && r.updates % o.state_every == 0) run.SaveState();
       }
     }
 
-    const double now = elapsed();
-    if (now - last_metrics >= o.metrics_period_s) emit_metrics(now);
-    if (o.train && o.state_every_s > 0 && r.updates > o.resume.updates &&
-        now - last_state >= o.state_every_s) {
-      save_state();
-    }
-    if (o.train && evaluate && o.eval_period_s > 0 && now - last_eval >= o.eval_period_s &&
-        r.updates > 0) {
-      const nlohmann::json e = evaluate_now("periodic");
-      last_eval = elapsed();
-      if (o.target_success > 0 && e.value("success_rate", 0.0) >= o.target_success) {
-        r.stop_reason = "target";
-        break;
-      }
+    if (run.Periodic(o.train, family_metrics, params)) {
+      r.stop_reason = "target";
+      break;
     }
   }
-  emit_metrics(elapsed());
+  run.Metrics(run.Elapsed(), family_metrics());
   if (o.train) {
     publish_weights();
     if (!o.checkpoint_dir.empty()) trainer->Checkpoint(o.checkpoint_dir, r.updates);
-    save_state();
-    if (evaluate) r.final_eval = evaluate_now("final");
+    run.SaveState();
+    if (evaluate) r.final_eval = run.Evaluate("final", trainer->Params());
   }
-  r.wall_s = elapsed();
+  r.wall_s = run.Elapsed();
   return r;
 }
 
