@@ -86,7 +86,7 @@ std::map<std::string, TierCell> TierCells(const Group& g) {
     TierCell c;
     c.runs = static_cast<int>(v.size());
     const auto [goal, n] = counts[name];
-    c.success = v.size() == 1 && n > 0 ? WilsonInterval(goal, n) : MeanInterval(v);
+    c.success = v.size() == 1 && n > 0 ? WilsonInterval(goal, n) : RateInterval(v);
     double sum = 0;
     for (double a : avoider[name]) sum += a;
     c.avoider = sum / static_cast<double>(avoider[name].size());
@@ -165,10 +165,7 @@ GroupRow MakeRow(const Group& g) {
     row.success = WilsonInterval(goals, episodes);
     row.interval_kind = "Wilson over " + std::to_string(episodes) + " episodes";
   } else if (rates.size() > 1) {
-    row.success = MeanInterval(rates);
-    // A rate lies in [0, 1]: the t interval of a few seeds can reach past either end.
-    row.success->lo = std::max(0.0, row.success->lo);
-    row.success->hi = std::min(1.0, row.success->hi);
+    row.success = RateInterval(rates);
     row.interval_kind = "t over " + std::to_string(rates.size()) + " seeds";
   }
   row.collision_rate = Mean(collisions);

@@ -45,6 +45,13 @@ Interval MeanInterval(const std::vector<double>& values) {
   return {mean, mean - half, mean + half, n};
 }
 
+Interval RateInterval(const std::vector<double>& rates) {
+  Interval i = MeanInterval(rates);
+  i.lo = std::max(0.0, i.lo);
+  i.hi = std::min(1.0, i.hi);
+  return i;
+}
+
 std::optional<double> FirstReach(const std::vector<double>& x, const std::vector<double>& y,
                                  double threshold) {
   for (size_t i = 0; i < x.size() && i < y.size(); ++i) {

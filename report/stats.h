@@ -32,6 +32,9 @@ double StudentT975(int df);
 // Mean and 95 % t interval of `values` (one per seed). One value: lo = hi = mean.
 // Throws std::invalid_argument for an empty vector.
 Interval MeanInterval(const std::vector<double>& values);
+// MeanInterval of rates (one per seed), its ends clipped to [0, 1]: the t interval of a few
+// seeds can reach past either end, a rate cannot.
+Interval RateInterval(const std::vector<double>& rates);
 
 // The first x at which y reaches `threshold` (series in x order), or nullopt.
 std::optional<double> FirstReach(const std::vector<double>& x, const std::vector<double>& y,

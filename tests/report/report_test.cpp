@@ -334,14 +334,16 @@ TEST_F(ReportTest, GeneralisationTableFromTestTiers) {
   ReportOptions o;
   o.out_dir = dir_ / "report";
   const ReportResult r = WriteReport({LoadRun(a), LoadRun(b), LoadRun(c)}, o);
-  const auto row = [&](const std::string& algo) {
+  const auto row = [&](const std::string& algo) -> const GroupRow& {
     return *std::find_if(r.rows.begin(), r.rows.end(), [&](const GroupRow& g) { return g.algo == algo; });
   };
   const TierCell& ddqn = row("ddqn").tiers.at("T3");
   EXPECT_EQ(ddqn.runs, 2);
   EXPECT_NEAR(ddqn.success.centre, 0.92, 1e-12);
-  // t interval of {0.90, 0.94}: mean 0.92, s = 0.02 * sqrt(2), half = 12.706 * s / sqrt(2) = 0.2541
-  EXPECT_NEAR(ddqn.success.hi - ddqn.success.centre, 12.7062 * 0.02, 1e-4);
+  // t interval of {0.90, 0.94}: mean 0.92, s = 0.02 * sqrt(2), half = 12.706 * s / sqrt(2) = 0.2541,
+  // its upper end clipped to 1.
+  EXPECT_NEAR(ddqn.success.centre - ddqn.success.lo, 12.7062 * 0.02, 1e-4);
+  EXPECT_DOUBLE_EQ(ddqn.success.hi, 1.0);
   EXPECT_NEAR(ddqn.avoider, 0.85, 1e-12);
   const TierCell& ppo = row("ppo").tiers.at("T3");
   const Interval w = WilsonInterval(950, 1000);

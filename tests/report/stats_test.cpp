@@ -59,6 +59,20 @@ TEST(MeanInterval, FiveSeedsAndOne) {
   EXPECT_THROW(MeanInterval({}), std::invalid_argument);
 }
 
+TEST(RateInterval, ClipsTheTIntervalToZeroOne) {
+  // {0, 1, 1}: mean 2/3, s = 0.57735, t_{0.975,2} = 4.3027, half = 1.4343: [-0.77, 2.10] unclipped.
+  const Interval i = RateInterval({0.0, 1.0, 1.0});
+  EXPECT_NEAR(i.centre, 2.0 / 3.0, 1e-12);
+  EXPECT_DOUBLE_EQ(i.lo, 0.0);
+  EXPECT_DOUBLE_EQ(i.hi, 1.0);
+  // Inside [0, 1] it is MeanInterval's.
+  const Interval m = MeanInterval({0.8, 0.9, 1.0}), r = RateInterval({0.8, 0.9, 1.0});
+  EXPECT_DOUBLE_EQ(r.lo, m.lo);
+  EXPECT_DOUBLE_EQ(r.hi, 1.0);
+  EXPECT_LT(m.hi, 1.2);
+  EXPECT_GT(m.hi, 1.0);
+}
+
 TEST(StudentT, TableAndLargeDf) {
   EXPECT_NEAR(StudentT975(1), 12.7062, 1e-4);
   EXPECT_NEAR(StudentT975(10), 2.2281, 1e-4);
