@@ -143,10 +143,7 @@ int RunLaunch(const LaunchArgs& args) {
         {config.train.algo, config.launch.workers, config.launch.envs_per_worker, Since(t0),
          g_stop, args.secure, run_id},
         supervised, learner);
-    if (!tiers.empty()) {
-      summary["test_tiers"] = tiers;
-      summary["test_tiers_checkpoint"] = fs::relative(tiers_checkpoint, dir.root()).string();
-    }
+    if (!tiers.empty()) AddTestTiers(dir, tiers, tiers_checkpoint, &summary);
     WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
     return summary;
   };
@@ -158,13 +155,10 @@ int RunLaunch(const LaunchArgs& args) {
     if (g_stop || !launch::ReadLearnerResult(dir.root() / "learner.json", &learner_json, &why)) {
       return;  // (a missing result is reported below)
     }
-    write_summary(supervisor.summary_so_far(), learner_json);
+    write_summary(supervisor.summary_so_far(), learner_json);  // while the tiers are flown
     tiers_checkpoint = report::TierCheckpoint(dir.root());
-    tiers = RunTestTiers(config, tiers_checkpoint);
-    if (tiers.empty()) return;
-    WriteFileAtomic(dir.root() / "test_tiers.json", tiers.dump(2) + "\n");
-    write_summary(supervisor.summary_so_far(), learner_json);
-    if (supervisor.dashboard_running()) {
+    tiers = WriteTestTiers(config, dir, tiers_checkpoint);
+    if (!tiers.empty() && supervisor.dashboard_running()) {
       std::this_thread::sleep_for(std::chrono::duration<double>(3 * config.dashboard.poll_s + 1.0));
     }
   };

@@ -171,11 +171,19 @@ inline nlohmann::json FeedJson(const worker::ScenarioFeed& feed) {
           {"skipped_refreshes", s.skipped}};
 }
 
+// A summary.json's record of the test tiers flown with `checkpoint`.
+inline void AddTestTiers(const RunDir& dir, const nlohmann::json& tiers,
+                         const std::filesystem::path& checkpoint, nlohmann::json* summary) {
+  (*summary)["test_tiers"] = tiers;
+  (*summary)["test_tiers_checkpoint"] = std::filesystem::relative(checkpoint, dir.root()).string();
+}
+
 // Flies the configured test tiers with `checkpoint` and adds them to the run's summary.json as
-// `test_tiers` (also written alone to test_tiers.json).
-inline void WriteTestTiers(const AppConfig& config, const RunDir& dir, const std::filesystem::path& checkpoint) {
+// `test_tiers` (also written alone to test_tiers.json). Returns them (empty: none configured).
+inline nlohmann::json WriteTestTiers(const AppConfig& config, const RunDir& dir,
+                                     const std::filesystem::path& checkpoint) {
   const nlohmann::json tiers = RunTestTiers(config, checkpoint);
-  if (tiers.empty()) return;
+  if (tiers.empty()) return tiers;
   WriteFileAtomic(dir.root() / "test_tiers.json", tiers.dump(2) + "\n");
   nlohmann::json summary = nlohmann::json::object();
   if (std::filesystem::exists(dir.summary_file())) {
@@ -183,9 +191,9 @@ inline void WriteTestTiers(const AppConfig& config, const RunDir& dir, const std
     summary = nlohmann::json::parse(in, nullptr, false);
     if (!summary.is_object()) summary = nlohmann::json::object();
   }
-  summary["test_tiers"] = tiers;
-  summary["test_tiers_checkpoint"] = std::filesystem::relative(checkpoint, dir.root()).string();
+  AddTestTiers(dir, tiers, checkpoint, &summary);
   WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
+  return tiers;
 }
 
 // The evaluation scenarios: config.eval.set, spread evenly (planner::EvenlySpread) to
