@@ -71,6 +71,14 @@ class HoldUntilWeights final : public WorkerTransport {
   WorkerStatusMessage last_status_;
 };
 
+// The env steps of worker `id`'s latest status the learner heard (0 when it heard none).
+inline uint64_t HeardSteps(LearnerTransport& learner, int id) {
+  for (const auto& w : learner.inbox().Workers()) {
+    if (w.worker_id == static_cast<uint32_t>(id)) return w.status.env_steps;
+  }
+  return 0;
+}
+
 struct Exchange {
   std::string run_id;
   int workers = 2;
@@ -111,8 +119,10 @@ inline void ExpectExchangeIsExact(
       // delay until after a worker sent its last ones.
       HoldUntilWeights held(*transport, x.steps_per_worker / 2);
       stats[w] = RunWorkerLoop(o, env, policies[w].get(), held, stop);
-      // Stay until the learner got everything (DDS: RELIABLE delivery needs the writer).
+      // Stay until the learner got everything, the worker's last status included (DDS:
+      // RELIABLE delivery needs the writer).
       WaitFor([&] { return learner.inbox().Stats().transitions >= total; });
+      WaitFor([&] { return HeardSteps(learner, w) >= x.steps_per_worker; });
     });
   }
   CountingTrainer trainer;
@@ -156,7 +166,8 @@ inline void ExpectExchangeIsExact(
   ASSERT_EQ(workers.size(), static_cast<size_t>(x.workers));
   for (const auto& w : workers) {
     EXPECT_EQ(w.transitions, x.steps_per_worker);
-    EXPECT_GT(w.status.env_steps, 0u);
+    // The last status a worker sends, after its last batch, counts all its env steps.
+    EXPECT_EQ(w.status.env_steps, x.steps_per_worker);
   }
 }
 
