@@ -36,6 +36,7 @@
 
 #include "learner/learner_state.h"
 #include "learner/nn/checkpoint.h"
+#include "tests/launch/launch_fixture.h"
 #include "tests/transport/kill_on_exit.h"
 #include "transport/process.h"
 
@@ -47,83 +48,16 @@ using nlohmann::json;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-fs::path TempDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("wingman-fault-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using namespace launch_testing;
 
-// The small fixture set of the launch and learning tests; one-step transitions over DDS.
+fs::path TempDir(const std::string& name) { return TestDir("fault", name); }
+
+// The small fixture set; one-step transitions over DDS.
 std::string WriteConfig(const fs::path& dir, uint32_t domain, const std::string& extra) {
-  const fs::path file = dir / "test.yaml";
-  std::ofstream out(file);
-  out << "seed: 1\n"
-         "scenarios: {mode: library, train_per_place: 10, held_out: 30, held_out_map_per_place: 1, "
-         "held_out_maps: ['city:seed=1001'], starts_per_setup: 5}\n"
-         "eval: {tiers: [], set: held_out, episodes: 30}\n"
-         "replay: {capacity: 50000, n_step: 1}\n"
-         "dashboard: {launch: false}\n"
-      << "run: {dir: '" << dir.string() << "', name: run}\n"
-      << "transport: {domain_id: " << domain << "}\n"
-      << extra;
-  return file.string();
-}
-
-std::vector<json> Records(const fs::path& metrics, const std::string& type = "") {
-  std::vector<json> out;
-  std::ifstream in(metrics);
-  std::string line;
-  while (std::getline(in, line)) {
-    try {
-      json j = json::parse(line);
-      if (type.empty() || j.value("type", "") == type) out.push_back(std::move(j));
-    } catch (const json::exception&) {  // the line being written
-    }
-  }
-  return out;
-}
-
-bool WaitFor(const std::function<bool()>& done, std::chrono::seconds limit) {
-  const auto deadline = Clock::now() + limit;
-  while (!done()) {
-    if (Clock::now() > deadline) return false;
-    std::this_thread::sleep_for(50ms);
-  }
-  return true;
-}
-
-int WaitExit(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-// The launcher's children with `role` ("learner" / "worker") as their sub-command.
-std::vector<pid_t> Children(pid_t parent, const std::string& role) {
-  std::vector<pid_t> out;
-  std::ifstream in("/proc/" + std::to_string(parent) + "/task/" + std::to_string(parent) +
-                   "/children");
-  pid_t pid;
-  while (in >> pid) {
-    std::ifstream cmd("/proc/" + std::to_string(pid) + "/cmdline");
-    std::string arg;
-    std::getline(cmd, arg, '\0');  // the executable
-    std::getline(cmd, arg, '\0');  // the sub-command
-    if (arg == role) out.push_back(pid);
-  }
-  return out;
-}
-
-uint64_t LastUpdates(const fs::path& metrics) {
-  const auto r = Records(metrics, "learner");
-  return r.empty() ? 0 : r.back()["updates"].get<uint64_t>();
-}
-
-json ReadJson(const fs::path& file) {
-  std::ifstream in(file);
-  return json::parse(in);
+  return WriteLaunchConfig(dir, domain,
+                           "replay: {capacity: 50000, n_step: 1}\n"
+                           "dashboard: {launch: false}\n" +
+                               extra);
 }
 
 double RssMb(pid_t pid) {
@@ -142,7 +76,7 @@ TEST(Faults, WorkersKilledAtRandomAreRestartedAndTrainingGoesOn) {
   const pid_t launch = transport::SpawnProcess({WINGMAN_BINARY, "launch", "--config", config},
                                                (dir / "launch.out").string());
   const transport::testing::KillOnExit stop_launch(launch);
-  ASSERT_TRUE(WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > 0; }, 120s));
+  ASSERT_TRUE(WaitUntil([&] { return LastUpdates(run / "metrics.jsonl") > 0; }, 120s));
   std::mt19937 rng(7);
   int kills = 0;
   const uint64_t updates_at_first_kill = LastUpdates(run / "metrics.jsonl");
@@ -216,7 +150,7 @@ TEST(Faults, AStalledWorkerIsReportedAndRestartedAndTrainingGoesOn) {
        "transport.stalled_after_lost=15"},
       (dir / "launch.out").string());
   const transport::testing::KillOnExit stop_launch(launch);
-  ASSERT_TRUE(WaitFor([&] { return LastUpdates(metrics) >= 5; }, 180s)) << "see " << dir;
+  ASSERT_TRUE(WaitUntil([&] { return LastUpdates(metrics) >= 5; }, 180s)) << "see " << dir;
   const std::vector<pid_t> workers = Children(launch, "worker");
   ASSERT_EQ(workers.size(), 2u);
   const pid_t stopped = workers[0];
@@ -224,7 +158,7 @@ TEST(Faults, AStalledWorkerIsReportedAndRestartedAndTrainingGoesOn) {
   ASSERT_EQ(::kill(stopped, SIGSTOP), 0);
 
   // The learner reports it stalled (its data stopped; it is the one the learner waits for).
-  ASSERT_TRUE(WaitFor(
+  ASSERT_TRUE(WaitUntil(
       [&] {
         const json w = WorkerInRecord(metrics, id);
         return !w.is_null() && w["state"] == "stalled";
@@ -234,12 +168,12 @@ TEST(Faults, AStalledWorkerIsReportedAndRestartedAndTrainingGoesOn) {
   const uint64_t steps_at_stall = Records(metrics, "learner").back()["env_steps"];
   // The launcher asks it to stop (SIGTERM, pending while it is stopped), then it may run on.
   ASSERT_TRUE(
-      WaitFor([&] { return LogHas(run / "logs" / "launch.log", "stopping it to restart"); }, 60s))
+      WaitUntil([&] { return LogHas(run / "logs" / "launch.log", "stopping it to restart"); }, 60s))
       << "see " << run / "logs" / "launch.log";
   ::kill(stopped, SIGCONT);
   // A new process with the same id, heard of by the learner, its data arriving again.
   pid_t replacement = -1;
-  ASSERT_TRUE(WaitFor(
+  ASSERT_TRUE(WaitUntil(
       [&] {
         for (pid_t p : Children(launch, "worker")) {
           if (p != stopped && ArgOf(p, "--id") == std::to_string(id)) replacement = p;
@@ -252,7 +186,7 @@ TEST(Faults, AStalledWorkerIsReportedAndRestartedAndTrainingGoesOn) {
       180s))
       << "see " << dir;
   // Training goes on with both workers: far more env steps than at the stall.
-  ASSERT_TRUE(WaitFor(
+  ASSERT_TRUE(WaitUntil(
       [&] {
         const auto l = Records(metrics, "learner");
         return !l.empty() && l.back()["env_steps"].get<uint64_t>() > steps_at_stall + 50000;
@@ -322,12 +256,12 @@ void KillLearnerRepeatedly(const std::string& name, uint32_t domain,
     // Training again, past two checkpoint intervals since the (re)start. A restart costs about
     // 20 s of stalled workers (their reliable writers wait for the dead learner's reader until
     // its participant's lease runs out); 120 s leave a wide margin on a loaded machine.
-    ASSERT_TRUE(WaitFor([&] { return LastUpdates(metrics) >= resumed_updates + 2 * every; }, 120s))
+    ASSERT_TRUE(WaitUntil([&] { return LastUpdates(metrics) >= resumed_updates + 2 * every; }, 120s))
         << "see " << dir;
     const std::vector<pid_t> learner = Children(launch, "learner");
     ASSERT_EQ(learner.size(), 1u);
     if (k % 2 == 1) {  // right while a checkpoint's temporary file is being written
-      const bool hit = WaitFor([&] { return TemporaryExists(checkpoints); }, 20s);
+      const bool hit = WaitUntil([&] { return TemporaryExists(checkpoints); }, 20s);
       ::kill(learner[0], SIGKILL);
       during_write += hit;
     } else {
@@ -336,7 +270,7 @@ void KillLearnerRepeatedly(const std::string& name, uint32_t domain,
     }
     const uint64_t before = LastUpdates(metrics);  // a lower bound of the updates at the kill
     const size_t resumes = Records(metrics, "resume").size();
-    ASSERT_TRUE(WaitFor([&] { return Records(metrics, "resume").size() > resumes; }, 120s));
+    ASSERT_TRUE(WaitUntil([&] { return Records(metrics, "resume").size() > resumes; }, 120s));
     const json r = Records(metrics, "resume").back();
     std::printf("kill %d (%s) at >= %lu updates: %s\n", k, k % 2 ? "during a write" : "random",
                 static_cast<unsigned long>(before), r.dump().c_str());
@@ -355,7 +289,7 @@ void KillLearnerRepeatedly(const std::string& name, uint32_t domain,
   // The workers reconnected to the last learner by themselves and took its weights (for PPO a
   // version above the ones they held, or they would wait forever): env steps went on growing.
   const uint64_t steps_at_last_resume = Records(metrics, "resume").back()["env_steps"];
-  ASSERT_TRUE(WaitFor(
+  ASSERT_TRUE(WaitUntil(
       [&] {
         const auto l = Records(metrics, "learner");
         return !l.empty() && l.back()["env_steps"].get<uint64_t>() > steps_at_last_resume + 20000;
@@ -509,7 +443,7 @@ TEST(Faults, NothingOutlivesAKilledLauncher) {
       (dir / "launch.out").string());
   const transport::testing::KillOnExit stop_launch(launch);
   std::vector<pid_t> run_processes;
-  ASSERT_TRUE(WaitFor(
+  ASSERT_TRUE(WaitUntil(
       [&] {
         if (LastUpdates(run / "metrics.jsonl") == 0) return false;
         const auto learner = Children(launch, "learner"), workers = Children(launch, "worker"),
@@ -525,7 +459,7 @@ TEST(Faults, NothingOutlivesAKilledLauncher) {
   ASSERT_EQ(::kill(launch, SIGKILL), 0);
   EXPECT_EQ(WaitExit(launch), 128 + SIGKILL);
   for (pid_t pid : run_processes) {
-    EXPECT_TRUE(WaitFor([&] { return Gone(pid); }, 60s)) << "process " << pid << " outlived it";
+    EXPECT_TRUE(WaitUntil([&] { return Gone(pid); }, 60s)) << "process " << pid << " outlived it";
   }
   fs::remove_all(dir);
 }
@@ -550,7 +484,7 @@ TEST(Faults, NothingOutlivesALauncherKilledWhileItsWorkersPlan) {
     const std::string text{std::istreambuf_iterator<char>(in), {}};
     return text.find("preparing its training scenarios") != std::string::npos;
   };
-  ASSERT_TRUE(WaitFor(
+  ASSERT_TRUE(WaitUntil(
       [&] {
         const auto learner = Children(launch, "learner"), workers = Children(launch, "worker");
         if (learner.size() != 1 || workers.size() != 2 || !planning(0) || !planning(1)) {
@@ -564,7 +498,7 @@ TEST(Faults, NothingOutlivesALauncherKilledWhileItsWorkersPlan) {
   ASSERT_EQ(::kill(launch, SIGKILL), 0);
   EXPECT_EQ(WaitExit(launch), 128 + SIGKILL);
   for (pid_t pid : run_processes) {
-    EXPECT_TRUE(WaitFor([&] { return Gone(pid); }, 60s)) << "process " << pid << " outlived it";
+    EXPECT_TRUE(WaitUntil([&] { return Gone(pid); }, 60s)) << "process " << pid << " outlived it";
   }
   fs::remove_all(dir);
 }
@@ -646,7 +580,7 @@ struct RogueTarget {
   std::string run_id, obs_dim, actions;
 };
 bool AwaitRogueTarget(const fs::path& run, RogueTarget* t) {
-  if (!WaitFor([&] { return LastUpdates(run / "metrics.jsonl") > 1000; }, 180s)) return false;
+  if (!WaitUntil([&] { return LastUpdates(run / "metrics.jsonl") > 1000; }, 180s)) return false;
   std::getline(std::ifstream(run / "run_id"), t->run_id);
   return NetworkShape(run, &t->obs_dim, &t->actions);
 }
@@ -694,7 +628,7 @@ TEST(Faults, EveryRogueAttackIsRefusedAndTrainingGoesOn) {
   ASSERT_EQ(attack.out["workers"].size(), 2u) << "the rogue heard both workers";
   const double rss_bad = RssMb(learner);
   const uint64_t updates_after_attack = LastUpdates(run / "metrics.jsonl");
-  ASSERT_TRUE(WaitFor(
+  ASSERT_TRUE(WaitUntil(
       [&] { return LastUpdates(run / "metrics.jsonl") > updates_after_attack + 500; }, 180s))
       << "training did not go on after the attacks";
   const json last = Records(run / "metrics.jsonl", "learner").back();

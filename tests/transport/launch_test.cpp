@@ -21,6 +21,7 @@
 
 #include "app/learner_env.h"
 #include "learner/on_policy_trainer.h"
+#include "tests/launch/launch_fixture.h"
 #include "tests/transport/kill_on_exit.h"
 #include "transport/process.h"
 
@@ -31,41 +32,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-fs::path TempRunDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("wingman-launch-test-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using namespace launch_testing;
 
-// The learning set of the in-process learning tests (ppo_uav_fixture.h: LearningSetConfig): the
-// default scenario library on its one training city, 300 training scenarios (100 per place, not
-// the default 250), 200 held-out starts
-// on the same setups, disjoint from the training starts; no held-out maps.
-constexpr const char* kLearningSet =
-    "seed: 1\n"
-    "scenarios: {mode: library, train_per_place: 100, held_out: 200, held_out_maps: []}\n"
-    "env: {observation: sensing}\n"
-    "randomize: {master_speed_scale: [1, 1], timing_jitter: 0, sensing_noise: 0, sensing_miss: 0}\n"
-    "eval: {tiers: [], set: held_out, episodes: 200}\n";
-
-// The small fixture set as YAML (ScenarioOptions::Small() with the learning tests' sizes).
-constexpr const char* kSmallSet =
-    "seed: 1\n"
-    "scenarios: {mode: library, train_per_place: 10, held_out: 30, held_out_map_per_place: 1, "
-    "held_out_maps: ['city:seed=1001'], starts_per_setup: 5}\n"
-    "eval: {tiers: [], set: held_out, episodes: 30}\n";
-
-std::string WriteConfig(const fs::path& dir, uint32_t domain, const std::string& extra,
-                        const std::string& transport_extra = "", const char* set = kSmallSet) {
-  const fs::path file = dir / "test.yaml";
-  std::ofstream out(file);
-  out << set << "run: {dir: '" << dir.string() << "', name: run}\n"
-      << "transport: {domain_id: " << domain << transport_extra << "}\n"
-      << extra;
-  return file.string();
-}
+fs::path TempRunDir(const std::string& name) { return TestDir("launch-test", name); }
 
 // kLearningSet in this process, for the untrained baselines.
 AppConfig LearningSetConfig() {
@@ -105,44 +74,8 @@ double UntrainedPolicySuccess() {
   return learner::EvaluatePolicy(net, env, 200).success_rate();
 }
 
-json LastLearnerRecord(const fs::path& metrics) {
-  std::ifstream in(metrics);
-  std::string line;
-  json last;
-  while (std::getline(in, line)) {
-    try {
-      json j = json::parse(line);
-      if (j.value("type", "") == "learner") last = std::move(j);
-    } catch (const json::exception&) {  // a line being written
-    }
-  }
-  return last;
-}
-
-// Polls until `done` holds; false after `limit` (a bound against hanging, not a timing test).
-bool WaitFor(const std::function<bool()>& done, std::chrono::seconds limit) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(250ms);
-  }
-  return true;
-}
-
-int WaitExit(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
 json RunLaunch(const fs::path& dir, const std::string& config) {
-  const pid_t launch =
-      SpawnProcess({WINGMAN_BINARY, "launch", "--config", config}, (dir / "launch.out").string());
-  EXPECT_EQ(WaitExit(launch), 0) << "see " << (dir / "launch.out");
-  std::ifstream in(dir / "run" / "summary.json");
-  json s = json::parse(in);
-  std::printf("%s\n", s.dump().c_str());
-  return s;
+  return launch_testing::RunLaunch(WINGMAN_BINARY, dir, config);
 }
 
 void ExpectCleanTransport(const json& s, int eval_episodes = 30) {
@@ -162,7 +95,7 @@ void ExpectCleanTransport(const json& s, int eval_episodes = 30) {
 TEST(Launch, DdqnWithTwoWorkerProcessesReachesNinetyPercent) {
   const double untrained = UntrainedQSuccess();
   const fs::path dir = TempRunDir("ddqn");
-  const std::string config = WriteConfig(
+  const std::string config = WriteLaunchConfig(
       dir, 171,
       "train: {algo: ddqn, budget: 600000}\n"
       "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 1000000, target_success: 0, "
@@ -187,7 +120,7 @@ TEST(Launch, DdqnWithTwoWorkerProcessesReachesNinetyPercent) {
 // the workers rejected every weight broadcast.
 TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
   const fs::path dir = TempRunDir("dueling");
-  const std::string config = WriteConfig(
+  const std::string config = WriteLaunchConfig(
       dir, 174,
       "replay: {capacity: 100000}\n"
       "train: {algo: dueling, budget: 60000, replay_ratio: 0.25, learning_starts: 2000}\n"
@@ -235,7 +168,7 @@ TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
 TEST(Launch, PpoWithTwoWorkerProcessesReachesNinetyPercent) {
   const double untrained = UntrainedPolicySuccess();
   const fs::path dir = TempRunDir("ppo");
-  const std::string config = WriteConfig(
+  const std::string config = WriteLaunchConfig(
       dir, 173,
       "train: {algo: ppo, budget: 3000000}\n"
       "ppo: {segments_per_update: 2}\n"
@@ -369,7 +302,7 @@ TEST(Launch, TheWorkerProgramRunsOnlyScenariosPlannedForIt) {
 
 TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
   const fs::path dir = TempRunDir("kill");
-  const std::string config = WriteConfig(
+  const std::string config = WriteLaunchConfig(
       dir, 172,
       "replay: {capacity: 200000, n_step: 1}\n"
       "train: {algo: ddqn, budget: 100000000, replay_ratio: 0.25, learning_starts: 2000}\n"
@@ -387,7 +320,7 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
     }
     return json();
   };
-  ASSERT_TRUE(WaitFor(
+  ASSERT_TRUE(WaitUntil(
       [&] {
         rec = LastLearnerRecord(metrics);
         // A worker's pid comes with its first status heartbeat, which may trail its first
@@ -407,7 +340,7 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
   // alive -> lost: silent for lost_after_s. The learner counts every such silence (times_lost),
   // also one that ends before a metrics record sampled the state "lost": on a busy machine the
   // launcher's restart can come back between two records.
-  ASSERT_TRUE(WaitFor(
+  ASSERT_TRUE(WaitUntil(
       [&] {
         rec = LastLearnerRecord(metrics);
         const json w = worker(0);
@@ -416,7 +349,7 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
       120s))
       << rec.dump();
   // lost -> back: a new process (a new incarnation) of worker 0, and its transitions arrive.
-  ASSERT_TRUE(WaitFor(
+  ASSERT_TRUE(WaitUntil(
       [&] {
         rec = LastLearnerRecord(metrics);
         const json w = worker(0);
@@ -428,7 +361,7 @@ TEST(Launch, AKilledWorkerIsSeenLostThenBackAndTrainingGoesOn) {
   ExpectRunsInTheWorkerProgram(worker(0)["pid"].get<pid_t>(), 5);  // the relaunched one too
   const uint64_t worker0_transitions = worker(0)["transitions"];
   const uint64_t steps_after_restart = rec["env_steps"];
-  ASSERT_TRUE(WaitFor(
+  ASSERT_TRUE(WaitUntil(
       [&] {
         rec = LastLearnerRecord(metrics);
         return rec["env_steps"].get<uint64_t>() > steps_after_restart + 20000 &&
