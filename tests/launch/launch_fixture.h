@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -42,6 +43,13 @@ constexpr const char* kLearningSet =
     "env: {observation: sensing}\n"
     "randomize: {master_speed_scale: [1, 1], timing_jitter: 0, sensing_noise: 0, sensing_miss: 0}\n"
     "eval: {tiers: [], set: held_out, episodes: 200}\n";
+
+// `set` (one of the above) with its master seed `seed`.
+inline std::string WithSeed(const std::string& set, int seed) {
+  const std::string first = "seed: 1\n";
+  if (set.rfind(first, 0) != 0) throw std::invalid_argument("WithSeed: the set does not start with " + first);
+  return "seed: " + std::to_string(seed) + "\n" + set.substr(first.size());
+}
 
 // A fresh, empty folder for one test: TMPDIR/wingman-SUITE-NAME-PID.
 inline fs::path TestDir(const std::string& suite, const std::string& name) {

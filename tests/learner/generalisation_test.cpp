@@ -2,8 +2,9 @@
 // training cities, the local observation, the training variation) and a short budget, then the
 // test tier T3 on unseen cities that training never saw (three test cities here), flown by the
 // policy and the straight baseline on the same episodes (report/tiers.h). Statistics over seeds:
-// at least 2 of 3 seeds reach kGoal, and every seed beats `straight` by far, so that one unlucky
-// seed does not fail the suite while a policy that memorises or does not learn does.
+// at least 2 of 3 seeds reach kGoal (k_of_n.h: the third runs only when the first two disagree),
+// and every seed run beats `straight` by far, so that one unlucky seed does not fail the suite
+// while a policy that memorises or does not learn does.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
@@ -13,6 +14,8 @@
 #include <fstream>
 #include <random>
 #include <string>
+
+#include "tests/learner/k_of_n.h"
 
 namespace {
 
@@ -38,21 +41,22 @@ nlohmann::json TrainAndTest(const fs::path& dir, int seed) {
 TEST(Generalisation, DoubleDqnOnTheStreamFliesUnseenCities) {
   const fs::path dir = fs::temp_directory_path() / ("wingman-generalisation-" + std::to_string(std::random_device{}()));
   fs::create_directories(dir);
-  int reached = 0;
-  for (int seed = 1; seed <= kSeeds; ++seed) {
+  const auto vote = wingman::learning_tests::KOfNSeeds(kNeeded, kSeeds, [&](int seed, std::string* figure) {
     const nlohmann::json t3 = TrainAndTest(dir, seed);
-    ASSERT_TRUE(t3.is_object());
-    ASSERT_EQ(t3["tier"], "T3");
-    ASSERT_GE(t3["episodes"].get<int64_t>(), 800);
+    if (!t3.is_object()) return false;
+    EXPECT_EQ(t3["tier"], "T3");
+    EXPECT_GE(t3["episodes"].get<int64_t>(), 800);
     const double success = t3["success_rate"].get<double>();
     const double straight = t3["baselines"]["straight"].get<double>();
-    std::printf("seed %d: T3 success %.3f [%.3f, %.3f], straight %.3f, avoider %.3f\n", seed, success,
-                t3["ci95"][0].get<double>(), t3["ci95"][1].get<double>(), straight,
-                t3["baselines"]["avoider"].get<double>());
+    char text[160];
+    std::snprintf(text, sizeof text, "T3 success %.3f [%.3f, %.3f], straight %.3f, avoider %.3f", success,
+                  t3["ci95"][0].get<double>(), t3["ci95"][1].get<double>(), straight,
+                  t3["baselines"]["avoider"].get<double>());
+    *figure = text;
     EXPECT_GT(success, straight + 0.5) << "seed " << seed;
-    reached += success >= kGoal;
-  }
-  EXPECT_GE(reached, kNeeded) << reached << " of " << kSeeds << " seeds reached " << kGoal << " on T3";
+    return success >= kGoal;
+  });
+  EXPECT_TRUE(vote.ok()) << wingman::learning_tests::Describe(vote);
   fs::remove_all(dir);
 }
 

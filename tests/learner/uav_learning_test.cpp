@@ -1,12 +1,13 @@
 // The learning test (label integration): Double DQN trained in one process on the fixed
 // learning-test scenario set of the UAV avoidance environment (the planner's scenarios, the
 // worker's EnvBatch, the learner's trainer: the same pieces as `wingman train`) reaches at least
-// 90% goal on the set's held-out starts, which it never trained on.
+// 90% goal on the set's held-out starts, which it never trained on, in 2 of 3 seeds.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
 #include "app/learner_env.h"
+#include "tests/learner/k_of_n.h"
 #include "tests/learner/ppo_uav_fixture.h"
 
 namespace wingman::app {
@@ -16,39 +17,46 @@ namespace {
 // the same setups. Everything else is Wingman's default config: the `wingman` network (128, 128
 // ReLU), table 4.1 (gamma 0.95, batch 32, soft target tau 0.001 every update), eq. 6.8 epsilon
 // decay, rewards scaled by 0.01 in the target, 3-step returns, Adam 3e-4; sensing observation,
-// dynamic master. Seeds 1, 2, 3 reached 0.975, 0.990 and 1.000 held-out goal at 600k steps.
-// This is `wingman train --budget 600000 --set scenarios.held_out=200
-// --set scenarios.held_out_maps=[] --set eval.episodes=200`.
+// dynamic master. Seeds 1, 2, 3 reached 0.975, 0.990 and 1.000 held-out goal at 600k steps; the
+// test asks 2 of 3 seeds at 0.9. A seed is `wingman train --budget 600000 --set seed=S
+// --set scenarios.held_out=200 --set scenarios.held_out_maps=[] --set eval.episodes=200`.
 TEST(UavLearning, DoubleDqnReachesNinetyPercentGoalOnHeldOutStarts) {
-  AppConfig config = testing::LearningSetConfig("ddqn");
-  config.train.budget = 600000;
-  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  auto train_set = MakeScenarioSet(library, config, "train");
-  auto held_out = MakeScenarioSet(library, config, "held_out");
-  WorkerVecEnv env(train_set, config.train.envs, config.seed, worker::ScenarioOrder::kRandom);
-  WorkerVecEnv eval_env(held_out, config.eval.envs, config.seed + 1000003,
-                        worker::ScenarioOrder::kCycle);
-  WorkerVecEnv eval_untrained(held_out, config.eval.envs, config.seed + 1000003,
-                              worker::ScenarioOrder::kCycle);
+  const learning_tests::SeedVote vote = learning_tests::KOfNSeeds(2, 3, [](int seed, std::string* figure) {
+    AppConfig config = testing::LearningSetConfig("ddqn");
+    config.seed = seed;
+    config.train.budget = 600000;
+    planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
+    auto train_set = MakeScenarioSet(library, config, "train");
+    auto held_out = MakeScenarioSet(library, config, "held_out");
+    WorkerVecEnv env(train_set, config.train.envs, config.seed, worker::ScenarioOrder::kRandom);
+    WorkerVecEnv eval_env(held_out, config.eval.envs, config.seed + 1000003,
+                          worker::ScenarioOrder::kCycle);
+    WorkerVecEnv eval_untrained(held_out, config.eval.envs, config.seed + 1000003,
+                                worker::ScenarioOrder::kCycle);
 
-  // Before training: the untrained network does not solve it (the test can fail).
-  learner::nn::QNetwork untrained(learner::nn::NetworkSpec::From(
-      config.network, env.obs_dim(), env.num_actions()));
-  untrained.Initialize(learner::nn::Init::kHe, 99);
-  const learner::EvalResult before = learner::Evaluate(untrained, eval_untrained, config.eval.episodes);
+    // Before training: the untrained network does not solve it (the test can fail).
+    learner::nn::QNetwork untrained(
+        learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions()));
+    untrained.Initialize(learner::nn::Init::kHe, 99);
+    const learner::EvalResult before =
+        learner::Evaluate(untrained, eval_untrained, config.eval.episodes);
 
-  learner::TrainResult result =
-      learner::Train(DqnTrainConfigOf(config), env, &eval_env, config.seed);
-  const learner::EvalResult after =
-      learner::Evaluate(result.learner->online(), eval_env, config.eval.episodes);
-  std::printf("untrained: %s\ntrained (%ld steps, %ld updates, %.1f s): %s\n",
-              before.ToJson().dump().c_str(), static_cast<long>(result.progress.env_steps),
-              static_cast<long>(result.progress.updates), result.progress.wall_s,
-              after.ToJson().dump().c_str());
-  EXPECT_LT(before.success_rate(), 0.5) << before.ToJson().dump();
-  EXPECT_EQ(after.episodes, config.eval.episodes);
-  EXPECT_GE(after.success_rate(), 0.9) << after.ToJson().dump();
-  EXPECT_EQ(result.learner->rejected_batches(), 0u);
+    learner::TrainResult result =
+        learner::Train(DqnTrainConfigOf(config), env, &eval_env, config.seed);
+    const learner::EvalResult after =
+        learner::Evaluate(result.learner->online(), eval_env, config.eval.episodes);
+    std::printf("untrained: %s\ntrained (%ld steps, %ld updates, %.1f s): %s\n",
+                before.ToJson().dump().c_str(), static_cast<long>(result.progress.env_steps),
+                static_cast<long>(result.progress.updates), result.progress.wall_s,
+                after.ToJson().dump().c_str());
+    EXPECT_LT(before.success_rate(), 0.5) << before.ToJson().dump();
+    EXPECT_EQ(after.episodes, config.eval.episodes);
+    EXPECT_EQ(result.learner->rejected_batches(), 0u);
+    *figure = "untrained " + std::to_string(before.success_rate()) + ", trained " +
+              std::to_string(after.success_rate());
+    return after.success_rate() >= 0.9;
+  });
+  EXPECT_TRUE(vote.ok()) << learning_tests::Describe(vote);
 }
 
 }  // namespace

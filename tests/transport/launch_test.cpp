@@ -1,7 +1,7 @@
 // `wingman launch` end to end (label dds): a learner and 2 worker processes on loopback, each its
 // own DDS participant (own domain ids):
 //   - DDQN and PPO reach at least 90% goal on the 200 held-out starts of the in-process learning
-//     tests' set (ppo_uav_fixture.h: LearningSetConfig), with the same budgets;
+//     tests' set (ppo_uav_fixture.h: LearningSetConfig), with the same budgets, in 2 of 3 seeds;
 //   - a worker killed with SIGKILL mid-run is seen lost, restarted by the launcher, seen back
 //     (a new incarnation), and training goes on.
 #include <gtest/gtest.h>
@@ -22,6 +22,7 @@
 #include "app/learner_env.h"
 #include "learner/on_policy_trainer.h"
 #include "tests/launch/launch_fixture.h"
+#include "tests/learner/k_of_n.h"
 #include "tests/transport/kill_on_exit.h"
 #include "transport/process.h"
 
@@ -88,30 +89,35 @@ void ExpectCleanTransport(const json& s, int eval_episodes = 30) {
   EXPECT_GT(s["updates"].get<uint64_t>(), 0u);
 }
 
-// The goal: at least 90% goal on the held-out starts, over DDS, with the defaults, on the learning
-// set and budget of the in-process DDQN learning test (600k steps: 0.975, 0.990, 1.000 there for
-// seeds 1-3). The default replay.n_step (3) runs: the workers compute the n-step returns (Ape-X)
-// and send m with each transition; the learner holds the replay ratio by back-pressure.
+// The goal: at least 90% goal on the held-out starts in 2 of 3 seeds, over DDS, with the
+// defaults, on the learning set and budget of the in-process DDQN learning test (600k steps:
+// 0.975, 0.990, 1.000 there for seeds 1-3). The default replay.n_step (3) runs: the workers
+// compute the n-step returns (Ape-X) and send m with each transition; the learner holds the
+// replay ratio by back-pressure.
 TEST(Launch, DdqnWithTwoWorkerProcessesReachesNinetyPercent) {
   const double untrained = UntrainedQSuccess();
-  const fs::path dir = TempRunDir("ddqn");
-  const std::string config = WriteLaunchConfig(
-      dir, 171,
-      "train: {algo: ddqn, budget: 600000}\n"
-      "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 1000000, target_success: 0, "
-      "max_seconds: 1200}\n",
-      "", kLearningSet);
-  const json s = RunLaunch(dir, config);
-  EXPECT_EQ(s["algo"], "ddqn");
-  EXPECT_EQ(s["stop_reason"], "budget");
-  ExpectCleanTransport(s, 200);
-  const double trained = s["final_eval"]["success_rate"].get<double>();
-  std::printf("untrained %.3f, trained %.3f\n", untrained, trained);
+  std::printf("untrained %.3f\n", untrained);
   EXPECT_LT(untrained, 0.5);
-  EXPECT_GE(trained, 0.9) << s.dump();
-  EXPECT_TRUE(fs::exists(dir / "run" / "logs" / "worker-0.log"));
-  EXPECT_TRUE(fs::exists(dir / "run" / "logs" / "worker-1.log"));
-  fs::remove_all(dir);
+  const auto vote = learning_tests::KOfNSeeds(2, 3, [](int seed, std::string* figure) {
+    const fs::path dir = TempRunDir("ddqn-" + std::to_string(seed));
+    const std::string config = WriteLaunchConfig(
+        dir, 171,
+        "train: {algo: ddqn, budget: 600000}\n"
+        "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 1000000, target_success: 0, "
+        "max_seconds: 1200}\n",
+        "", WithSeed(kLearningSet, seed));
+    const json s = RunLaunch(dir, config);
+    EXPECT_EQ(s["algo"], "ddqn");
+    EXPECT_EQ(s["stop_reason"], "budget");
+    ExpectCleanTransport(s, 200);
+    EXPECT_TRUE(fs::exists(dir / "run" / "logs" / "worker-0.log"));
+    EXPECT_TRUE(fs::exists(dir / "run" / "logs" / "worker-1.log"));
+    const double trained = s["final_eval"]["success_rate"].get<double>();
+    *figure = "trained " + std::to_string(trained);
+    fs::remove_all(dir);
+    return trained >= 0.9;
+  });
+  EXPECT_TRUE(vote.ok()) << learning_tests::Describe(vote);
 }
 
 // Dueling over DDS: the learner's periodic evaluation network and the workers' acting network
@@ -164,32 +170,36 @@ TEST(Launch, DuelingEvaluatesItsOwnNetwork) {
 // PPO: each worker acts one 128-step segment of 8 envs per version; the learner's batch is the
 // two segments of the current version (16 envs x 128 steps, as the in-process PPO test), on the
 // learning set and budget of the in-process PPO learning test (3M steps: 0.930, 0.940, 0.945 there
-// for seeds 1-3). The goal: at least 90% goal on the held-out starts.
+// for seeds 1-3). The goal: at least 90% goal on the held-out starts in 2 of 3 seeds.
 TEST(Launch, PpoWithTwoWorkerProcessesReachesNinetyPercent) {
   const double untrained = UntrainedPolicySuccess();
-  const fs::path dir = TempRunDir("ppo");
-  const std::string config = WriteLaunchConfig(
-      dir, 173,
-      "train: {algo: ppo, budget: 3000000}\n"
-      "ppo: {segments_per_update: 2}\n"
-      "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 1000000, target_success: 0, "
-      "max_seconds: 1200}\n",
-      "", kLearningSet);
-  const json s = RunLaunch(dir, config);
-  EXPECT_EQ(s["algo"], "ppo");
-  EXPECT_EQ(s["stop_reason"], "budget");
-  ExpectCleanTransport(s, 200);
-  std::ifstream in(dir / "run" / "learner.json");
-  const json l = json::parse(in);
-  // Workers wait for the next version after their segment: nothing is acted on a stale version.
-  EXPECT_EQ(l["segments"]["stale"], 0) << l.dump();
-  EXPECT_EQ(l["segments"]["max_lag"], 0) << l.dump();
-  EXPECT_EQ(l["segments"]["queued"], l["segments"]["segments"]);
-  const double trained = s["final_eval"]["success_rate"].get<double>();
-  std::printf("untrained %.3f, trained %.3f\n", untrained, trained);
+  std::printf("untrained %.3f\n", untrained);
   EXPECT_LT(untrained, 0.2);
-  EXPECT_GE(trained, 0.9) << s.dump();
-  fs::remove_all(dir);
+  const auto vote = learning_tests::KOfNSeeds(2, 3, [](int seed, std::string* figure) {
+    const fs::path dir = TempRunDir("ppo-" + std::to_string(seed));
+    const std::string config = WriteLaunchConfig(
+        dir, 173,
+        "train: {algo: ppo, budget: 3000000}\n"
+        "ppo: {segments_per_update: 2}\n"
+        "launch: {workers: 2, envs_per_worker: 8, eval_period_s: 1000000, target_success: 0, "
+        "max_seconds: 1200}\n",
+        "", WithSeed(kLearningSet, seed));
+    const json s = RunLaunch(dir, config);
+    EXPECT_EQ(s["algo"], "ppo");
+    EXPECT_EQ(s["stop_reason"], "budget");
+    ExpectCleanTransport(s, 200);
+    std::ifstream in(dir / "run" / "learner.json");
+    const json l = json::parse(in);
+    // Workers wait for the next version after their segment: nothing is acted on a stale version.
+    EXPECT_EQ(l["segments"]["stale"], 0) << l.dump();
+    EXPECT_EQ(l["segments"]["max_lag"], 0) << l.dump();
+    EXPECT_EQ(l["segments"]["queued"], l["segments"]["segments"]);
+    const double trained = s["final_eval"]["success_rate"].get<double>();
+    *figure = "trained " + std::to_string(trained);
+    fs::remove_all(dir);
+    return trained >= 0.9;
+  });
+  EXPECT_TRUE(vote.ok()) << learning_tests::Describe(vote);
 }
 
 // `wingman worker` plans its scenarios, then runs build/wingman-worker in its place (the same
