@@ -308,6 +308,7 @@ int RunWorker(const WorkerArgs& args) {
       "{} weights loaded ({} rejected, {} refused), policy version {}",
       args.id, s.env_steps, s.episodes, s.batches_sent, s.publish_retries, s.publish_failures,
       s.weights_loaded, s.weights_rejected, transport->refused_weights(), s.policy_version);
+  LogFeed(args.id, *train_set);
   return kExitOk;
 }
 

@@ -464,6 +464,7 @@ inline int RunOnPolicyWorkerProcess(const AppConfig& config, uint32_t id,
                id, s.env_steps, s.episodes, s.segments_sent, s.publish_retries, s.publish_failures,
                s.weights_loaded, s.weights_rejected, s.policy_version, s.version_waits,
                s.version_wait_s);
+  LogFeed(id, *train_set);
   return 0;
 }
 

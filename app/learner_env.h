@@ -6,6 +6,8 @@
 #pragma once
 
 
+#include <time.h>
+
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -167,8 +169,24 @@ inline nlohmann::json RunTestTiers(const AppConfig& config, const std::filesyste
 inline nlohmann::json FeedJson(const worker::ScenarioFeed& feed) {
   const worker::FeedStats s = feed.stats();
   return {{"streaming", feed.streaming()}, {"cities", s.cities},   {"scenarios", s.scenarios},
-          {"plan_s", s.plan_s},            {"wait_s", s.wait_s},   {"windows", s.windows},
+          {"plan_s", s.plan_s},            {"plan_cpu_s", s.plan_cpu_s},
+          {"wait_s", s.wait_s},            {"windows", s.windows},
           {"skipped_refreshes", s.skipped}};
+}
+
+// A worker's closing line on its scenario stream: cities planned, and the CPU planning took
+// against the whole process' (the stream's cost to acting on a busy machine).
+inline void LogFeed(uint32_t worker_id, const worker::ScenarioFeed& feed) {
+  if (!feed.streaming()) return;
+  const worker::FeedStats s = feed.stats();
+  timespec t{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  const double process_cpu_s = static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  spdlog::info(
+      "worker {} stream: {} cities ({} scenarios), planning {:.1f} s CPU of the process' {:.1f} s "
+      "({:.1f}%), {} refreshes skipped (no new city ready), {:.1f} s waited",
+      worker_id, s.cities, s.scenarios, s.plan_cpu_s, process_cpu_s,
+      process_cpu_s > 0 ? 100.0 * s.plan_cpu_s / process_cpu_s : 0.0, s.skipped, s.wait_s);
 }
 
 // A summary.json's record of the test tiers flown with `checkpoint`.

@@ -1,5 +1,7 @@
 #include "worker/scenario_feed.h"
 
+#include <time.h>
+
 #include <chrono>
 #include <stdexcept>
 
@@ -8,6 +10,13 @@ namespace {
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// CPU seconds of the calling thread: what planning took from the process, whatever else ran.
+double ThreadCpuSeconds() {
+  timespec t{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 constexpr uint64_t kAhead = 2;      // windows planned ahead of the newest asked for
@@ -30,8 +39,10 @@ ScenarioFeed::ScenarioFeed(PlanCity plan, EnvOptions env, int window, int64_t re
   state_->env = std::move(env);
   state_->window = window;
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = ThreadCpuSeconds();
   auto first = state_->Build(0);
   state_->stats.plan_s += Seconds(t0);
+  state_->stats.plan_cpu_s += ThreadCpuSeconds() - cpu0;
   state_->windows[0] = std::move(first);
   std::thread(Run, state_).detach();
 }
@@ -70,6 +81,7 @@ void ScenarioFeed::Run(std::shared_ptr<State> s) {
       if (s->stop) return;
     }
     const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = ThreadCpuSeconds();
     std::shared_ptr<const EnvScenarios> w;
     try {
       w = s->Build(k);
@@ -81,6 +93,7 @@ void ScenarioFeed::Run(std::shared_ptr<State> s) {
     }
     std::lock_guard<std::mutex> lock(s->mutex);
     s->stats.plan_s += Seconds(t0);
+    s->stats.plan_cpu_s += ThreadCpuSeconds() - cpu0;
     s->windows[k] = std::move(w);
     while (s->windows.size() > kKeptWindows) s->windows.erase(s->windows.begin());
     s->changed.notify_all();

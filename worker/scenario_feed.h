@@ -31,6 +31,7 @@ struct FeedStats {
   uint64_t cities = 0;       // cities planned
   uint64_t scenarios = 0;    // scenarios planned
   double plan_s = 0;         // seconds spent planning and preparing (the background thread)
+  double plan_cpu_s = 0;     // CPU seconds of that: what planning took from the process
   double wait_s = 0;         // seconds the environment batches waited for a window
   uint64_t windows = 0;      // windows handed out
   uint64_t skipped = 0;      // refresh points where no new window was ready (wait = false)
