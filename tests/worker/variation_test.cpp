@@ -8,6 +8,8 @@
 #include <mutex>
 #include <thread>
 
+#include <time.h>
+
 #include "tests/worker/fixtures.h"
 #include "worker/env_batch.h"
 #include "worker/scenario_feed.h"
@@ -320,6 +322,32 @@ TEST(ScenarioFeed, WindowsHoldTheNewestCitiesAndBatchesMoveOnAtTheirSteps) {
   for (int t = 0; t < 16; ++t) batch.Step(actions);
   EXPECT_EQ(batch.window(), 2u);
   EXPECT_GE(replay->stats().cities, 3u);
+}
+
+// The planning thread's CPU is counted apart from its wall time: a city that takes 20 ms of CPU
+// and sleeps 50 ms counts at least the 20 ms in plan_cpu_s, and the sleep only in plan_s.
+TEST(ScenarioFeed, CountsThePlanningThreadsCpuApartFromItsWallTime) {
+  auto thread_cpu = [] {
+    timespec t{};
+    ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  };
+  auto plan = [thread_cpu](uint64_t k) {  // by value: the planning thread may outlive the test
+    const double until = thread_cpu() + 0.02;
+    volatile double x = 0;
+    while (thread_cpu() < until) x = x + 1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    planner::Scenario s = BaseScenario();
+    s.masters = {Crossing()};
+    s.map_id = "city-" + std::to_string(k);
+    return std::vector<planner::Scenario>{s};
+  };
+  auto feed = std::make_shared<ScenarioFeed>(plan, EnvOptions{}, 1, 8);
+  ASSERT_TRUE(feed->Window(2));  // cities 0 (in the constructor), 1 and 2 (the planning thread)
+  const FeedStats s = feed->stats();
+  ASSERT_GE(s.cities, 3u);
+  EXPECT_GE(s.plan_cpu_s, 0.02 * 3);
+  EXPECT_GE(s.plan_s, s.plan_cpu_s + 0.05 * 3);
 }
 
 // stream_wait = false: a batch whose next window is not planned yet keeps flying its own and
