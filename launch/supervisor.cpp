@@ -67,7 +67,8 @@ std::string ShortLogName(const std::string& log_file) {
 Supervisor::Supervisor(SupervisorOptions options, ChildFactory children, Clock* clock)
     : options_(std::move(options)),
       children_(std::move(children)),
-      clock_(clock ? clock : &steady_) {}
+      clock_(clock ? clock : &steady_),
+      shm_(options_.shm_grace_s) {}
 
 double Supervisor::elapsed_s() const { return clock_->NowS() - t0_; }
 
@@ -121,8 +122,20 @@ std::string Supervisor::TakeLogName(pid_t pid) {
   return name;
 }
 
-int Supervisor::CleanSharedMemory() const {
-  return options_.clean_shared_memory ? transport::CleanDdsSharedMemory() : -1;
+void Supervisor::CleanSharedMemory(bool all_stopped) {
+  if (!options_.clean_shared_memory) return;
+  if (summary_.shm_cleaned < 0) summary_.shm_cleaned = 0;
+  if (!all_stopped && elapsed_s() - observed_at_s_ >= 1.0) {
+    observed_at_s_ = elapsed_s();
+    if (learner_ > 0) shm_.Observe(learner_);
+    if (dashboard_ > 0) shm_.Observe(dashboard_);
+    for (const auto& [pid, id] : workers_) shm_.Observe(pid);
+  }
+  summary_.shm_cleaned += shm_.Sweep(elapsed_s(), all_stopped);
+}
+
+void Supervisor::ChildDied(pid_t pid) {
+  if (options_.clean_shared_memory) shm_.Died(pid, elapsed_s());
 }
 
 Summary Supervisor::Run(const RunHooks& hooks) {
@@ -151,12 +164,13 @@ Summary Supervisor::Run(const RunHooks& hooks) {
     }
     RestartDueWorkers();
     KillOverdueStops();
+    CleanSharedMemory();
     if (hooks.on_poll) hooks.on_poll();
     clock_->SleepS(options_.poll_period_s);
   }
   if (hooks.on_stopping) hooks.on_stopping(summary_.termination);
   Shutdown(summary_.termination != Termination::kLearnerExited, hooks);
-  summary_.shm_cleaned = CleanSharedMemory();
+  CleanSharedMemory(/*all_stopped=*/true);
   summary_.message = std::string("run ended: ") + ToString(summary_.termination) + "; " +
                      std::to_string(summary_.worker_restarts) + " worker restarts, " +
                      std::to_string(summary_.learner_restarts) + " learner restarts";
@@ -164,6 +178,7 @@ Summary Supervisor::Run(const RunHooks& hooks) {
 }
 
 bool Supervisor::OnExit(pid_t pid, int status) {
+  ChildDied(pid);
   if (pid == learner_) return OnLearnerExit(pid, status);
   if (pid == dashboard_) {  // training goes on without it
     spdlog::warn("the dashboard (pid {}) exited ({}); see {}", pid, DescribeStatus(status),
@@ -205,7 +220,6 @@ bool Supervisor::OnLearnerExit(pid_t pid, int status) {
       summary_.learner_restarts < options_.max_restarts) {
     spdlog::warn("learner (pid {}) died ({}): resuming it from its last checkpoint", pid,
                  DescribeStatus(status));
-    CleanSharedMemory();
     learner_ = Start(kLearnerRole, children_.learner(true));
     ++summary_.learner_restarts;
     return true;
@@ -221,11 +235,9 @@ void Supervisor::RestartDueWorkers() {
       ++it;
       continue;
     }
-    const int cleaned = CleanSharedMemory();  // the dead process's segments
     StartWorker(it->first);
     ++summary_.worker_restarts;
-    spdlog::info("worker {} restarted (pid {}, {} shared-memory leftovers cleaned)", it->first,
-                 summary_.starts.back().pid, cleaned);
+    spdlog::info("worker {} restarted (pid {})", it->first, summary_.starts.back().pid);
     it = restart_at_.erase(it);
   }
 }
@@ -255,6 +267,7 @@ void Supervisor::Stop(std::map<pid_t, std::string> children, double grace_s) {
       int status = 0;
       const pid_t r = ::waitpid(it->first, &status, WNOHANG);
       if (r == it->first || (r < 0 && errno == ECHILD)) {
+        ChildDied(it->first);
         summary_.exits.push_back({it->second, it->first, r == it->first ? status : -1, elapsed_s(),
                                   /*in_shutdown=*/true, /*killed=*/false});
         it = children.erase(it);
@@ -269,6 +282,7 @@ void Supervisor::Stop(std::map<pid_t, std::string> children, double grace_s) {
     ::kill(pid, SIGKILL);
     int status = 0;
     const pid_t r = ::waitpid(pid, &status, 0);
+    ChildDied(pid);
     summary_.exits.push_back({role, pid, r == pid ? status : -1, elapsed_s(),
                               /*in_shutdown=*/true, /*killed=*/true});
   }

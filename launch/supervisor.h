@@ -79,8 +79,10 @@ struct SupervisorOptions {
   double worker_grace_s = 10;        // SIGTERM to SIGKILL, workers
   double learner_grace_s = 600;      // SIGTERM to SIGKILL, learner: its final evaluation takes time
   double dashboard_grace_s = 10;     // SIGTERM to SIGKILL, dashboard
-  // `fastdds shm clean` before every restart (the dead process's segments) and at the end.
+  // Remove the Fast DDS shared-memory files of dead children (transport::DdsShmJanitor): a dead
+  // child's shm_grace_s after its death, all of them once every child has stopped.
   bool clean_shared_memory = true;
+  double shm_grace_s = 10;
 
   bool IsValid(std::string* why) const;
 };
@@ -123,7 +125,7 @@ struct Summary {
   std::vector<uint32_t> workers_given_up;  // died and not restarted (restart_workers, max_restarts)
   std::vector<ChildStart> starts;          // every child started, in order
   std::vector<ChildExit> exits;            // every child reaped, in order
-  int shm_cleaned = -1;  // segments `fastdds shm clean` removed at the end; -1: not run or failed
+  int shm_cleaned = -1;  // shared-memory segments and ports of dead children removed; -1: off
 };
 
 // How a waitpid status reads in a log: "signal 9", "exit status 1".
@@ -175,7 +177,10 @@ class Supervisor {
   void Shutdown(bool learner_running, const RunHooks& hooks);
   // SIGTERM to each, up to `grace_s` for them to exit, then SIGKILL. Waits for these pids only.
   void Stop(std::map<pid_t, std::string> children, double grace_s);
-  int CleanSharedMemory() const;
+  // The janitor's pass: records the live children's shared-memory files (every second), removes
+  // those of children dead for shm_grace_s (all of them with all_stopped).
+  void CleanSharedMemory(bool all_stopped = false);
+  void ChildDied(pid_t pid);
   std::string TakeLogName(pid_t pid);  // the child's log file for messages, forgotten after
 
   const SupervisorOptions options_;
@@ -196,6 +201,8 @@ class Supervisor {
   std::map<pid_t, StopRequest> stopping_;  // workers asked to stop for a restart
   std::map<uint32_t, double> restart_at_;  // worker id -> when to restart it
   std::map<pid_t, std::string> logs_;      // live child pid -> its log file, for messages
+  transport::DdsShmJanitor shm_;
+  double observed_at_s_ = -1e9;  // the last time the live children's files were recorded
 };
 
 }  // namespace wingman::launch

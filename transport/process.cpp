@@ -4,12 +4,15 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/file.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -240,6 +243,63 @@ int CleanDdsSharedMemory() {
     if (std::sscanf(line, "%d zombie", &n) == 1) cleaned += n;
   }
   return ::pclose(pipe) == 0 ? cleaned : -1;
+}
+
+DdsShmJanitor::DdsShmJanitor(double grace_s, std::string dir) : grace_s_(grace_s), dir_(std::move(dir)) {}
+
+void DdsShmJanitor::Observe(pid_t pid) {
+  const std::string prefix = dir_ + "/fastrtps_";
+  std::vector<std::string>& files = live_[pid];
+  std::error_code ec;
+  for (const auto& fd : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
+    std::error_code link_ec;
+    const std::string target = std::filesystem::read_symlink(fd.path(), link_ec).string();
+    if (link_ec || target.rfind(prefix, 0) != 0 || target.size() < 3 ||
+        target.compare(target.size() - 3, 3, "_el") != 0) {
+      continue;
+    }
+    const std::string name = target.substr(dir_.size() + 1, target.size() - dir_.size() - 4);
+    if (std::find(files.begin(), files.end(), name) == files.end()) files.push_back(name);
+  }
+}
+
+void DdsShmJanitor::Died(pid_t pid, double now_s) {
+  const auto it = live_.find(pid);
+  if (it == live_.end()) return;
+  if (!it->second.empty()) dead_.emplace_back(now_s, std::move(it->second));
+  live_.erase(it);
+}
+
+size_t DdsShmJanitor::owned(pid_t pid) const {
+  const auto it = live_.find(pid);
+  return it == live_.end() ? 0 : it->second.size();
+}
+
+int DdsShmJanitor::Sweep(double now_s, bool all_stopped) {
+  int removed = 0;
+  std::error_code ec;
+  for (auto it = dead_.begin(); it != dead_.end();) {
+    if (!all_stopped && now_s - it->first < grace_s_) {
+      ++it;
+      continue;
+    }
+    for (const std::string& name : it->second) {
+      const std::string data = dir_ + "/" + name, lock = data + "_el";
+      const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd < 0) continue;  // gone already
+      const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;  // held again: not the dead child's
+      if (free) {
+        std::filesystem::remove(data, ec);
+        std::filesystem::remove(lock, ec);
+        if (name.rfind("fastrtps_port", 0) == 0) std::filesystem::remove(dir_ + "/sem." + name + "_mutex", ec);
+        ++removed;
+        ::flock(fd, LOCK_UN);
+      }
+      ::close(fd);
+    }
+    it = dead_.erase(it);
+  }
+  return removed;
 }
 
 std::string SelfExecutable() {

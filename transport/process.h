@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -81,8 +82,36 @@ class IdleCpuMeter {
 
 // Removes the Fast DDS shared-memory ports and segments (/dev/shm/fastrtps_*) that no live
 // process holds, with `fastdds shm clean` (fastdds-tools); returns how many it removed, or -1 if
-// the tool is missing or failed. Segments of live processes are never touched.
+// the tool is missing or failed. Segments of live processes are never touched, but a segment of
+// a process that died a moment ago is, while a reader may still hold descriptors into it: not
+// for use beside running participants (DdsShmSweeper is).
 int CleanDdsSharedMemory();
+
+// Removes the Fast DDS shared-memory files (segments fastrtps_<hex>, ports fastrtps_portN, in
+// /dev/shm) of a launcher's own children once they are dead, and nobody else's. Observe(pid)
+// records the files whose lock (<name>_el) a child holds open: those it created. When the child
+// has died (Died), its files are removed by a Sweep at least grace_s later, so that a reader
+// still holding descriptors into a dead writer's segment (a learner's port after a worker was
+// SIGKILLed) reads them first: a Fast DDS listener that finds a descriptor's segment gone retries
+// it forever and its reader hears nothing more, which is what `fastdds shm clean` at a worker's
+// restart did to a run's learner. Once every child has stopped, nothing of the run reads any of
+// them, and Sweep(now, true) removes them at once. A file whose lock is held again is kept.
+class DdsShmJanitor {
+ public:
+  explicit DdsShmJanitor(double grace_s = 10, std::string dir = "/dev/shm");
+  void Observe(pid_t pid);
+  void Died(pid_t pid, double now_s);
+  // Removes the files of children dead for at least grace_s (every dead child's when
+  // all_stopped); returns how many segments and ports it removed.
+  int Sweep(double now_s, bool all_stopped = false);
+  size_t owned(pid_t pid) const;  // files recorded for a live child
+
+ private:
+  double grace_s_;
+  std::string dir_;
+  std::map<pid_t, std::vector<std::string>> live_;               // child -> its files
+  std::vector<std::pair<double, std::vector<std::string>>> dead_;  // death time, files
+};
 
 // The second line of defence against orphans, for a process started by SpawnProcess with a
 // parent-death signal: a thread that sets `stop` as soon as the parent named by

@@ -65,6 +65,23 @@ double RssMb(pid_t pid) {
   return transport::ReadProcessUsage(pid, &u) ? u.rss_mb : -1;
 }
 
+// The Fast DDS shared-memory files (segment or port) whose lock `pid` holds: those it created.
+std::vector<std::string> HeldShmFiles(pid_t pid) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& fd : fs::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
+    std::error_code link_ec;
+    const std::string target = fs::read_symlink(fd.path(), link_ec).string();
+    if (!link_ec && target.rfind("/dev/shm/fastrtps_", 0) == 0 && target.size() > 3 &&
+        target.compare(target.size() - 3, 3, "_el") == 0) {
+      out.push_back(target.substr(0, target.size() - 3));
+    }
+  }
+  return out;
+}
+
+// Workers SIGKILLed at random: restarted, training goes on, and the launcher removes the
+// shared-memory files each dead worker created (transport::DdsShmJanitor).
 TEST(Faults, WorkersKilledAtRandomAreRestartedAndTrainingGoesOn) {
   const fs::path dir = TempDir("workers");
   const std::string config = WriteConfig(
@@ -79,15 +96,24 @@ TEST(Faults, WorkersKilledAtRandomAreRestartedAndTrainingGoesOn) {
   ASSERT_TRUE(WaitUntil([&] { return LastUpdates(run / "metrics.jsonl") > 0; }, 120s));
   std::mt19937 rng(7);
   int kills = 0;
+  std::vector<std::string> left_behind;  // the killed workers' shared-memory files
   const uint64_t updates_at_first_kill = LastUpdates(run / "metrics.jsonl");
   const auto until = Clock::now() + 30s;
   while (Clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2000 + rng() % 2000));
     const std::vector<pid_t> workers = Children(launch, "worker");
     if (workers.empty()) continue;
-    if (::kill(workers[rng() % workers.size()], SIGKILL) == 0) ++kills;
+    const pid_t victim = workers[rng() % workers.size()];
+    const std::vector<std::string> files = HeldShmFiles(victim);
+    if (::kill(victim, SIGKILL) == 0) {
+      ++kills;
+      left_behind.insert(left_behind.end(), files.begin(), files.end());
+    }
   }
   EXPECT_EQ(WaitExit(launch), 0) << "see " << dir / "launch.out";
+  // The launcher removed the shared-memory segments and ports the killed workers had created.
+  EXPECT_FALSE(left_behind.empty());
+  for (const std::string& f : left_behind) EXPECT_FALSE(fs::exists(f)) << f << " left behind";
   const json s = ReadJson(run / "summary.json");
   std::printf("worker kills %d: %s\n", kills, s.dump().c_str());
   EXPECT_GE(kills, 7);
@@ -96,7 +122,7 @@ TEST(Faults, WorkersKilledAtRandomAreRestartedAndTrainingGoesOn) {
   EXPECT_EQ(s["learner_restarts"], 0);
   EXPECT_EQ(s["stop_reason"], "time");
   for (const auto& [reason, n] : s["rejected"].items()) EXPECT_EQ(n, 0) << reason;
-  EXPECT_GE(s["shm_cleaned"].get<int>(), 0) << "fastdds shm clean missing";
+  EXPECT_GE(s["shm_cleaned"].get<int>(), static_cast<int>(left_behind.size()) / 2);
   // Training went on through the kills: far more updates than at the first kill.
   EXPECT_GT(s["updates"].get<uint64_t>(), updates_at_first_kill + 10000);
   EXPECT_EQ(s["final_eval"]["episodes"], 30);

@@ -2,11 +2,15 @@
 
 #include <gtest/gtest.h>
 #include <stdlib.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <thread>
 
@@ -66,6 +70,83 @@ TEST(SpawnProcess, HandsTheChildItsParentAndItsEnvironment) {
   EXPECT_EQ(parent, std::to_string(::getpid()));
   EXPECT_EQ(entry, "42");
   std::remove(out.c_str());
+}
+
+// A child that holds `lock` (flock, as a Fast DDS participant holds its segment's _el file)
+// until it is killed.
+pid_t HoldLock(const std::string& lock) {
+  int ready[2];
+  EXPECT_EQ(::pipe(ready), 0);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(lock.c_str(), O_RDONLY);
+    if (fd < 0 || ::flock(fd, LOCK_EX) != 0) ::_exit(1);
+    char c = 1;
+    if (::write(ready[1], &c, 1) != 1) ::_exit(1);
+    for (;;) ::pause();
+  }
+  char c = 0;
+  EXPECT_EQ(::read(ready[0], &c, 1), 1);
+  ::close(ready[0]);
+  ::close(ready[1]);
+  return pid;
+}
+
+void Touch(const std::filesystem::path& file) { std::ofstream(file) << "x"; }
+
+// The janitor removes what a dead child created, grace_s after its death (at once when every
+// child has stopped), and never a file it did not see a child hold, nor one held again.
+TEST(DdsShmJanitor, RemovesADeadChildsFilesAfterTheGraceAndNothingElse) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::canonical(fs::temp_directory_path()) / ("wingman-shm-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string seg = "fastrtps_0123456789abcdef", port = "fastrtps_port40910",
+                    stranger = "fastrtps_fedcba9876543210", again = "fastrtps_port40912";
+  for (const auto& n : {seg, port, stranger, again}) {
+    Touch(dir / n);
+    Touch(dir / (n + "_el"));
+  }
+  Touch(dir / ("sem." + port + "_mutex"));
+  DdsShmJanitor janitor(10, dir.string());
+  const pid_t child = HoldLock((dir / (seg + "_el")).string());
+  const pid_t child_port = HoldLock((dir / (port + "_el")).string());
+  const pid_t child_again = HoldLock((dir / (again + "_el")).string());
+  janitor.Observe(child);
+  janitor.Observe(child_port);
+  janitor.Observe(child_again);
+  EXPECT_EQ(janitor.owned(child), 1u);
+  EXPECT_EQ(janitor.owned(child_port), 1u);
+  for (pid_t p : {child, child_port, child_again}) {
+    ::kill(p, SIGKILL);
+    ::waitpid(p, nullptr, 0);
+  }
+  janitor.Died(child, 100);
+  janitor.Died(child_port, 100);
+  janitor.Died(child_again, 100);
+  const pid_t successor = HoldLock((dir / (again + "_el")).string());  // the name is in use again
+  EXPECT_EQ(janitor.Sweep(109), 0);  // within the grace: a reader may still read the segment
+  EXPECT_TRUE(fs::exists(dir / seg));
+  EXPECT_EQ(janitor.Sweep(110), 2);
+  EXPECT_FALSE(fs::exists(dir / seg));
+  EXPECT_FALSE(fs::exists(dir / (seg + "_el")));
+  EXPECT_FALSE(fs::exists(dir / port));
+  EXPECT_FALSE(fs::exists(dir / ("sem." + port + "_mutex")));
+  EXPECT_TRUE(fs::exists(dir / stranger));  // never held by a child: not ours
+  EXPECT_TRUE(fs::exists(dir / again));     // held again
+  ::kill(successor, SIGKILL);
+  ::waitpid(successor, nullptr, 0);
+
+  // Once every child has stopped, a dead child's files go at once.
+  const pid_t last = HoldLock((dir / (stranger + "_el")).string());
+  janitor.Observe(last);
+  ::kill(last, SIGKILL);
+  ::waitpid(last, nullptr, 0);
+  janitor.Died(last, 200);
+  EXPECT_EQ(janitor.Sweep(200), 0);
+  EXPECT_EQ(janitor.Sweep(200, /*all_stopped=*/true), 1);
+  EXPECT_FALSE(fs::exists(dir / stranger));
+  fs::remove_all(dir);
 }
 
 }  // namespace
