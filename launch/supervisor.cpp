@@ -68,7 +68,7 @@ Supervisor::Supervisor(SupervisorOptions options, ChildFactory children, Clock* 
     : options_(std::move(options)),
       children_(std::move(children)),
       clock_(clock ? clock : &steady_),
-      shm_(options_.shm_grace_s) {}
+      shm_() {}
 
 double Supervisor::elapsed_s() const { return clock_->NowS() - t0_; }
 
@@ -125,17 +125,18 @@ std::string Supervisor::TakeLogName(pid_t pid) {
 void Supervisor::CleanSharedMemory(bool all_stopped) {
   if (!options_.clean_shared_memory) return;
   if (summary_.shm_cleaned < 0) summary_.shm_cleaned = 0;
-  if (!all_stopped && elapsed_s() - observed_at_s_ >= 1.0) {
-    observed_at_s_ = elapsed_s();
-    if (learner_ > 0) shm_.Observe(learner_);
-    if (dashboard_ > 0) shm_.Observe(dashboard_);
-    for (const auto& [pid, id] : workers_) shm_.Observe(pid);
+  if (all_stopped) {
+    summary_.shm_cleaned += shm_.Sweep();
+    return;
   }
-  summary_.shm_cleaned += shm_.Sweep(elapsed_s(), all_stopped);
+  // Every poll: a child killed right after making its files is seen too.
+  if (learner_ > 0) shm_.Observe(learner_);
+  if (dashboard_ > 0) shm_.Observe(dashboard_);
+  for (const auto& [pid, id] : workers_) shm_.Observe(pid);
 }
 
 void Supervisor::ChildDied(pid_t pid) {
-  if (options_.clean_shared_memory) shm_.Died(pid, elapsed_s());
+  if (options_.clean_shared_memory) shm_.Died(pid);
 }
 
 Summary Supervisor::Run(const RunHooks& hooks) {

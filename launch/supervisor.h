@@ -79,10 +79,9 @@ struct SupervisorOptions {
   double worker_grace_s = 10;        // SIGTERM to SIGKILL, workers
   double learner_grace_s = 600;      // SIGTERM to SIGKILL, learner: its final evaluation takes time
   double dashboard_grace_s = 10;     // SIGTERM to SIGKILL, dashboard
-  // Remove the Fast DDS shared-memory files of dead children (transport::DdsShmJanitor): a dead
-  // child's shm_grace_s after its death, all of them once every child has stopped.
+  // Remove the Fast DDS shared-memory files of the children (transport::DdsShmJanitor) once all
+  // of them have stopped.
   bool clean_shared_memory = true;
-  double shm_grace_s = 10;
 
   bool IsValid(std::string* why) const;
 };
@@ -177,8 +176,8 @@ class Supervisor {
   void Shutdown(bool learner_running, const RunHooks& hooks);
   // SIGTERM to each, up to `grace_s` for them to exit, then SIGKILL. Waits for these pids only.
   void Stop(std::map<pid_t, std::string> children, double grace_s);
-  // The janitor's pass: records the live children's shared-memory files (every second), removes
-  // those of children dead for shm_grace_s (all of them with all_stopped).
+  // The janitor's pass: records the live children's shared-memory files (every poll); with
+  // all_stopped, removes those of every child.
   void CleanSharedMemory(bool all_stopped = false);
   void ChildDied(pid_t pid);
   std::string TakeLogName(pid_t pid);  // the child's log file for messages, forgotten after
@@ -202,7 +201,6 @@ class Supervisor {
   std::map<uint32_t, double> restart_at_;  // worker id -> when to restart it
   std::map<pid_t, std::string> logs_;      // live child pid -> its log file, for messages
   transport::DdsShmJanitor shm_;
-  double observed_at_s_ = -1e9;  // the last time the live children's files were recorded
 };
 
 }  // namespace wingman::launch

@@ -245,7 +245,7 @@ int CleanDdsSharedMemory() {
   return ::pclose(pipe) == 0 ? cleaned : -1;
 }
 
-DdsShmJanitor::DdsShmJanitor(double grace_s, std::string dir) : grace_s_(grace_s), dir_(std::move(dir)) {}
+DdsShmJanitor::DdsShmJanitor(std::string dir) : dir_(std::move(dir)) {}
 
 void DdsShmJanitor::Observe(pid_t pid) {
   const std::string prefix = dir_ + "/fastrtps_";
@@ -263,10 +263,12 @@ void DdsShmJanitor::Observe(pid_t pid) {
   }
 }
 
-void DdsShmJanitor::Died(pid_t pid, double now_s) {
+void DdsShmJanitor::Died(pid_t pid) {
   const auto it = live_.find(pid);
   if (it == live_.end()) return;
-  if (!it->second.empty()) dead_.emplace_back(now_s, std::move(it->second));
+  for (std::string& name : it->second) {
+    if (std::find(dead_.begin(), dead_.end(), name) == dead_.end()) dead_.push_back(std::move(name));
+  }
   live_.erase(it);
 }
 
@@ -275,30 +277,25 @@ size_t DdsShmJanitor::owned(pid_t pid) const {
   return it == live_.end() ? 0 : it->second.size();
 }
 
-int DdsShmJanitor::Sweep(double now_s, bool all_stopped) {
+size_t DdsShmJanitor::pending() const { return dead_.size(); }
+
+int DdsShmJanitor::Sweep() {
   int removed = 0;
   std::error_code ec;
-  for (auto it = dead_.begin(); it != dead_.end();) {
-    if (!all_stopped && now_s - it->first < grace_s_) {
-      ++it;
-      continue;
+  for (const std::string& name : dead_) {
+    const std::string data = dir_ + "/" + name, lock = data + "_el";
+    const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) continue;  // gone already
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {  // held by nobody: not in use again
+      std::filesystem::remove(data, ec);
+      std::filesystem::remove(lock, ec);
+      if (name.rfind("fastrtps_port", 0) == 0) std::filesystem::remove(dir_ + "/sem." + name + "_mutex", ec);
+      ++removed;
+      ::flock(fd, LOCK_UN);
     }
-    for (const std::string& name : it->second) {
-      const std::string data = dir_ + "/" + name, lock = data + "_el";
-      const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
-      if (fd < 0) continue;  // gone already
-      const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;  // held again: not the dead child's
-      if (free) {
-        std::filesystem::remove(data, ec);
-        std::filesystem::remove(lock, ec);
-        if (name.rfind("fastrtps_port", 0) == 0) std::filesystem::remove(dir_ + "/sem." + name + "_mutex", ec);
-        ++removed;
-        ::flock(fd, LOCK_UN);
-      }
-      ::close(fd);
-    }
-    it = dead_.erase(it);
+    ::close(fd);
   }
+  dead_.clear();
   return removed;
 }
 

@@ -88,29 +88,29 @@ class IdleCpuMeter {
 int CleanDdsSharedMemory();
 
 // Removes the Fast DDS shared-memory files (segments fastrtps_<hex>, ports fastrtps_portN, in
-// /dev/shm) of a launcher's own children once they are dead, and nobody else's. Observe(pid)
-// records the files whose lock (<name>_el) a child holds open: those it created. When the child
-// has died (Died), its files are removed by a Sweep at least grace_s later, so that a reader
-// still holding descriptors into a dead writer's segment (a learner's port after a worker was
-// SIGKILLed) reads them first: a Fast DDS listener that finds a descriptor's segment gone retries
-// it forever and its reader hears nothing more, which is what `fastdds shm clean` at a worker's
-// restart did to a run's learner. Once every child has stopped, nothing of the run reads any of
-// them, and Sweep(now, true) removes them at once. A file whose lock is held again is kept.
+// /dev/shm) of a launcher's children once all of them have stopped, and nobody else's.
+// Observe(pid) records the files whose lock (<name>_el) a child holds open: those it created and
+// the shared ports it listens on. While any child of the run lives, nothing is removed: a port
+// may still hold descriptors into a dead child's segment, and a Fast DDS listener that finds a
+// descriptor's segment gone retries it forever, so that its reader hears nothing more. Removing
+// a SIGKILLed worker's segment during the run (with `fastdds shm clean` at once, 10 s later, or
+// once every process alive at its death had gone) left a run's learner deaf to every worker.
+// A file whose lock is held again at the end is kept.
 class DdsShmJanitor {
  public:
-  explicit DdsShmJanitor(double grace_s = 10, std::string dir = "/dev/shm");
+  explicit DdsShmJanitor(std::string dir = "/dev/shm");
   void Observe(pid_t pid);
-  void Died(pid_t pid, double now_s);
-  // Removes the files of children dead for at least grace_s (every dead child's when
-  // all_stopped); returns how many segments and ports it removed.
-  int Sweep(double now_s, bool all_stopped = false);
+  void Died(pid_t pid);
+  // Removes the recorded files of every dead child (call once no child runs); returns how many
+  // segments and ports it removed.
+  int Sweep();
   size_t owned(pid_t pid) const;  // files recorded for a live child
+  size_t pending() const;         // files of dead children not removed yet
 
  private:
-  double grace_s_;
   std::string dir_;
-  std::map<pid_t, std::vector<std::string>> live_;               // child -> its files
-  std::vector<std::pair<double, std::vector<std::string>>> dead_;  // death time, files
+  std::map<pid_t, std::vector<std::string>> live_;  // child -> its files
+  std::vector<std::string> dead_;                   // files of dead children
 };
 
 // The second line of defence against orphans, for a process started by SpawnProcess with a

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <thread>
 
 namespace wingman::transport {
@@ -94,9 +95,9 @@ pid_t HoldLock(const std::string& lock) {
 
 void Touch(const std::filesystem::path& file) { std::ofstream(file) << "x"; }
 
-// The janitor removes what a dead child created, grace_s after its death (at once when every
-// child has stopped), and never a file it did not see a child hold, nor one held again.
-TEST(DdsShmJanitor, RemovesADeadChildsFilesAfterTheGraceAndNothingElse) {
+// The janitor removes, at the end, what its dead children created, and never a file it did not
+// see a child hold, nor one held again.
+TEST(DdsShmJanitor, RemovesItsDeadChildrensFilesAtTheEndAndNothingElse) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::canonical(fs::temp_directory_path()) / ("wingman-shm-" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -108,11 +109,12 @@ TEST(DdsShmJanitor, RemovesADeadChildsFilesAfterTheGraceAndNothingElse) {
     Touch(dir / (n + "_el"));
   }
   Touch(dir / ("sem." + port + "_mutex"));
-  DdsShmJanitor janitor(10, dir.string());
+  DdsShmJanitor janitor(dir.string());
   const pid_t child = HoldLock((dir / (seg + "_el")).string());
   const pid_t child_port = HoldLock((dir / (port + "_el")).string());
   const pid_t child_again = HoldLock((dir / (again + "_el")).string());
   janitor.Observe(child);
+  janitor.Observe(child);  // seen again: recorded once
   janitor.Observe(child_port);
   janitor.Observe(child_again);
   EXPECT_EQ(janitor.owned(child), 1u);
@@ -120,14 +122,13 @@ TEST(DdsShmJanitor, RemovesADeadChildsFilesAfterTheGraceAndNothingElse) {
   for (pid_t p : {child, child_port, child_again}) {
     ::kill(p, SIGKILL);
     ::waitpid(p, nullptr, 0);
+    janitor.Died(p);
   }
-  janitor.Died(child, 100);
-  janitor.Died(child_port, 100);
-  janitor.Died(child_again, 100);
+  EXPECT_EQ(janitor.pending(), 3u);
+  EXPECT_TRUE(fs::exists(dir / seg));  // nothing goes before Sweep
   const pid_t successor = HoldLock((dir / (again + "_el")).string());  // the name is in use again
-  EXPECT_EQ(janitor.Sweep(109), 0);  // within the grace: a reader may still read the segment
-  EXPECT_TRUE(fs::exists(dir / seg));
-  EXPECT_EQ(janitor.Sweep(110), 2);
+  EXPECT_EQ(janitor.Sweep(), 2);
+  EXPECT_EQ(janitor.pending(), 0u);
   EXPECT_FALSE(fs::exists(dir / seg));
   EXPECT_FALSE(fs::exists(dir / (seg + "_el")));
   EXPECT_FALSE(fs::exists(dir / port));
@@ -136,16 +137,7 @@ TEST(DdsShmJanitor, RemovesADeadChildsFilesAfterTheGraceAndNothingElse) {
   EXPECT_TRUE(fs::exists(dir / again));     // held again
   ::kill(successor, SIGKILL);
   ::waitpid(successor, nullptr, 0);
-
-  // Once every child has stopped, a dead child's files go at once.
-  const pid_t last = HoldLock((dir / (stranger + "_el")).string());
-  janitor.Observe(last);
-  ::kill(last, SIGKILL);
-  ::waitpid(last, nullptr, 0);
-  janitor.Died(last, 200);
-  EXPECT_EQ(janitor.Sweep(200), 0);
-  EXPECT_EQ(janitor.Sweep(200, /*all_stopped=*/true), 1);
-  EXPECT_FALSE(fs::exists(dir / stranger));
+  EXPECT_EQ(janitor.Sweep(), 0);  // forgotten once swept
   fs::remove_all(dir);
 }
 
