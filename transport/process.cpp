@@ -6,6 +6,7 @@
 #include <sys/prctl.h>
 #include <sys/file.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -247,6 +248,33 @@ int CleanDdsSharedMemory() {
 
 DdsShmJanitor::DdsShmJanitor(std::string dir) : dir_(std::move(dir)) {}
 
+DdsShmJanitor::~DdsShmJanitor() {
+  for (const auto& [name, fd] : held_) ::close(fd);
+}
+
+void DdsShmJanitor::Hold(pid_t pid, int child_fd, const std::string& name) {
+  if (held_.count(name) != 0) return;
+  // Keep well below the descriptor limit: a held lock per child start.
+  struct rlimit limit {};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
+      held_.size() + 64 > limit.rlim_cur / 2) {
+    ++hold_failures_;
+    return;
+  }
+  const int pidfd = static_cast<int>(::syscall(SYS_pidfd_open, pid, 0));
+  if (pidfd < 0) {
+    ++hold_failures_;
+    return;
+  }
+  const int fd = static_cast<int>(::syscall(SYS_pidfd_getfd, pidfd, child_fd, 0));
+  ::close(pidfd);
+  if (fd < 0) {
+    ++hold_failures_;
+    return;
+  }
+  held_[name] = fd;  // pidfd_getfd sets FD_CLOEXEC: the launcher's other children do not get it
+}
+
 void DdsShmJanitor::Observe(pid_t pid) {
   const std::string prefix = dir_ + "/fastrtps_";
   std::vector<std::string>& files = live_[pid];
@@ -259,7 +287,13 @@ void DdsShmJanitor::Observe(pid_t pid) {
       continue;
     }
     const std::string name = target.substr(dir_.size() + 1, target.size() - dir_.size() - 4);
-    if (std::find(files.begin(), files.end(), name) == files.end()) files.push_back(name);
+    if (std::find(files.begin(), files.end(), name) != files.end()) continue;
+    files.push_back(name);
+    if (name.rfind("fastrtps_port", 0) != 0) {
+      char* end = nullptr;
+      const long child_fd = std::strtol(fd.path().filename().c_str(), &end, 10);
+      if (end && *end == '\0' && child_fd >= 0) Hold(pid, static_cast<int>(child_fd), name);
+    }
   }
 }
 
@@ -283,6 +317,10 @@ int DdsShmJanitor::Sweep() {
   int removed = 0;
   std::error_code ec;
   for (const std::string& name : dead_) {
+    if (const auto h = held_.find(name); h != held_.end()) {
+      ::close(h->second);  // the last descriptor of the dead child's lock: the flock goes with it
+      held_.erase(h);
+    }
     const std::string data = dir_ + "/" + name, lock = data + "_el";
     const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) continue;  // gone already

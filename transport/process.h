@@ -87,30 +87,49 @@ class IdleCpuMeter {
 // for use beside running participants (DdsShmSweeper is).
 int CleanDdsSharedMemory();
 
-// Removes the Fast DDS shared-memory files (segments fastrtps_<hex>, ports fastrtps_portN, in
-// /dev/shm) of a launcher's children once all of them have stopped, and nobody else's.
-// Observe(pid) records the files whose lock (<name>_el) a child holds open: those it created and
-// the shared ports it listens on. While any child of the run lives, nothing is removed: a port
-// may still hold descriptors into a dead child's segment, and a Fast DDS listener that finds a
-// descriptor's segment gone retries it forever, so that its reader hears nothing more. Removing
-// a SIGKILLed worker's segment during the run (with `fastdds shm clean` at once, 10 s later, or
-// once every process alive at its death had gone) left a run's learner deaf to every worker.
-// A file whose lock is held again at the end is kept.
+// Keeps the Fast DDS shared-memory segments of a launcher's dead children in place while the run
+// lives, and removes the files (segments fastrtps_<hex>, ports fastrtps_portN, in /dev/shm) of its
+// children once all of them have stopped, and nobody else's.
+//
+// Why: a writer pushes descriptors of its samples (segment, offset) into its readers' ports. In
+// Fast DDS 2.9.1 a listener that pops a descriptor whose segment no longer exists throws before it
+// takes the descriptor off the port, and retries it forever: its reader hears nothing more (fixed
+// upstream in 2.12.1, "SHM transport: ignore non-existing segment on pop"). And every live
+// participant that has a peer's segment mapped removes it itself about 5 s after the peer's lock
+// (<segment>_el, a flock) is released, that is, after the peer died. A SIGKILLed worker whose last
+// descriptors still waited in the learner's port therefore left the learner deaf to every worker.
+//
+// So Observe(pid) records the files whose lock a child holds open (those it created and the ports
+// it listens on) and takes a duplicate of the child's descriptor of each of its segments' locks
+// (pidfd_getfd): the flock belongs to that open file, which outlives the child, so the peers see
+// the segment's owner as alive and keep the segment until Sweep. Ports are not held: Fast DDS
+// recreates a dead listener's port, and the launcher never gives a dead process's participant id
+// (its port numbers) to another. Sweep releases the held locks and removes the recorded files of
+// the dead children, except any whose lock is held again.
 class DdsShmJanitor {
  public:
   explicit DdsShmJanitor(std::string dir = "/dev/shm");
+  ~DdsShmJanitor();
+  DdsShmJanitor(const DdsShmJanitor&) = delete;
+  DdsShmJanitor& operator=(const DdsShmJanitor&) = delete;
   void Observe(pid_t pid);
   void Died(pid_t pid);
-  // Removes the recorded files of every dead child (call once no child runs); returns how many
-  // segments and ports it removed.
+  // Releases the held locks and removes the recorded files of every dead child (call once no
+  // child runs); returns how many segments and ports it removed.
   int Sweep();
   size_t owned(pid_t pid) const;  // files recorded for a live child
   size_t pending() const;         // files of dead children not removed yet
+  size_t held() const { return held_.size(); }  // segment locks held for children
+  // The locks that could not be duplicated (pidfd_getfd refused, or the descriptor limit near).
+  size_t hold_failures() const { return hold_failures_; }
 
  private:
+  void Hold(pid_t pid, int child_fd, const std::string& name);
   std::string dir_;
   std::map<pid_t, std::vector<std::string>> live_;  // child -> its files
   std::vector<std::string> dead_;                   // files of dead children
+  std::map<std::string, int> held_;                 // segment -> the duplicate of its lock's descriptor
+  size_t hold_failures_ = 0;
 };
 
 // The second line of defence against orphans, for a process started by SpawnProcess with a

@@ -80,6 +80,10 @@ pid_t HoldLock(const std::string& lock) {
   EXPECT_EQ(::pipe(ready), 0);
   const pid_t pid = ::fork();
   if (pid == 0) {
+    // As after an exec: none of the parent's close-on-exec descriptors (the janitor's held locks).
+    for (int fd = 3; fd < 1024; ++fd) {
+      if (fd != ready[1] && (::fcntl(fd, F_GETFD) & FD_CLOEXEC)) ::close(fd);
+    }
     const int fd = ::open(lock.c_str(), O_RDONLY);
     if (fd < 0 || ::flock(fd, LOCK_EX) != 0) ::_exit(1);
     char c = 1;
@@ -138,6 +142,53 @@ TEST(DdsShmJanitor, RemovesItsDeadChildrensFilesAtTheEndAndNothingElse) {
   ::kill(successor, SIGKILL);
   ::waitpid(successor, nullptr, 0);
   EXPECT_EQ(janitor.Sweep(), 0);  // forgotten once swept
+  fs::remove_all(dir);
+}
+
+// Whether a Fast DDS peer would see the lock's owner alive (RobustExclusiveLock::is_locked).
+bool Locked(const std::string& lock) {
+  const int fd = ::open(lock.c_str(), O_RDONLY);
+  if (fd < 0) return false;
+  const bool locked = ::flock(fd, LOCK_EX | LOCK_NB) != 0;
+  if (!locked) ::flock(fd, LOCK_UN);
+  ::close(fd);
+  return locked;
+}
+
+// Every Fast DDS participant with a peer's segment mapped removes it once the peer's lock is free,
+// and a listener left with a descriptor into a removed segment hears nothing more (Fast DDS
+// 2.9.1). So the lock of a dead child's segment stays held until the sweep; no port's is.
+TEST(DdsShmJanitor, KeepsADeadChildsSegmentLockedUntilTheSweep) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::canonical(fs::temp_directory_path()) / ("wingman-shm-held-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string seg = "fastrtps_00112233445566ff", port = "fastrtps_port40920";
+  for (const auto& n : {seg, port}) {
+    Touch(dir / n);
+    Touch(dir / (n + "_el"));
+  }
+  const std::string seg_lock = (dir / (seg + "_el")).string(), port_lock = (dir / (port + "_el")).string();
+  DdsShmJanitor janitor(dir.string());
+  const pid_t child = HoldLock(seg_lock);
+  const pid_t child_port = HoldLock(port_lock);
+  janitor.Observe(child);
+  janitor.Observe(child_port);
+  janitor.Observe(child);
+  EXPECT_EQ(janitor.held(), 1u);
+  EXPECT_EQ(janitor.hold_failures(), 0u);
+  for (pid_t p : {child, child_port}) {
+    ::kill(p, SIGKILL);
+    ::waitpid(p, nullptr, 0);
+    janitor.Died(p);
+  }
+  EXPECT_TRUE(Locked(seg_lock));    // the peers see the segment's owner alive and keep it
+  EXPECT_FALSE(Locked(port_lock));  // a dead listener's port is free, for Fast DDS to recreate
+  EXPECT_EQ(janitor.Sweep(), 2);
+  EXPECT_EQ(janitor.held(), 0u);
+  EXPECT_FALSE(fs::exists(dir / seg));
+  EXPECT_FALSE(fs::exists(seg_lock));
+  EXPECT_FALSE(fs::exists(dir / port));
   fs::remove_all(dir);
 }
 
