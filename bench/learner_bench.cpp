@@ -1,14 +1,23 @@
 // Learner benchmarks (one core): a full Double DQN update of the thesis network (fig. 6.3:
 // obs -> 84 -> ReLU -> 32 -> ReLU -> 5 actions), batch 32, Adam, Huber loss, gradient clipping
-// and the soft target update (tau = 0.001, every step): the same update as bench/peers/torch_ddqn.py.
-// Counters: updates_per_s. Also the batched forward pass (acting) and replay sampling.
+// and the soft target update (tau = 0.001, every step): the same update as
+// bench/peers/torch_ddqn.py. Counters: updates_per_s. Also the batched forward pass (acting) and
+// replay sampling, and the DDS learner's update with the defaults (BM_LearnerDefaultUpdate).
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "learner/double_dqn.h"
 #include "learner/ppo.h"
 #include "learner/replay.h"
+#include "learner/trainer.h"
+#include "transport/transport.h"
+#include "worker/env_options.h"
+#include "worker/observation.h"
+#include "worker/uav_env.h"
 
 namespace wingman::learner {
 namespace {
@@ -79,6 +88,87 @@ void BM_DdqnSampleAndUpdate(benchmark::State& state) {
   state.counters["replay_MB"] = static_cast<double>(replay.memory_bytes()) / 1e6;
 }
 BENCHMARK(BM_DdqnSampleAndUpdate)->Arg(0)->Arg(1)->MinTime(1.0);
+
+// ---- the DDS learner's update with the defaults ------------------------------------------------
+// `wingman learner` (app/cmd_learner.cpp, DqnTrainer::Update) samples train.algo's batch from its
+// replay and updates; its objects come from the config sections network, dqn, replay and train,
+// whose defaults are those of the structs below (`wingman train --print-config`): the wingman
+// network (128-128 ReLU) on the local observation (50 values), Double DQN, batch 32, Adam, Huber,
+// soft target update tau 0.001 every update, and a uniform replay of 1,000,000 3-step
+// transitions. Only the network preset is set here, so the update is the learner's by
+// construction. Rates are per CPU second of the one thread, like every benchmark in this file.
+
+int ObservationDim(const std::string& observation) {
+  if (observation == "thesis") return worker::kThesisObsDim;
+  if (observation == "sensing") return worker::kSensingObsDim;
+  if (observation == "local") return worker::kLocalObsDim;
+  throw std::invalid_argument("learner bench: unknown env.observation '" + observation + "'");
+}
+
+// A replay of the default capacity, full, filled as the DDS learner fills it: batches of
+// transport.batch_transitions n-step transitions (m = 1..n) of random observations. Built once
+// (400 MB with the defaults) and shared by every run of the benchmark.
+ReplayBuffer& FullDefaultReplay() {
+  static std::unique_ptr<ReplayBuffer> replay;
+  if (replay) return *replay;
+  const DqnTrainConfig config;
+  const int obs_dim = ObservationDim(worker::EnvOptions{}.observation);
+  replay = std::make_unique<ReplayBuffer>(obs_dim, config.replay);
+  const uint32_t count = transport::TransportOptions{}.batch_transitions;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  TransitionBatch b;
+  b.obs_dim = static_cast<uint32_t>(obs_dim);
+  b.count = count;
+  b.obs.resize(size_t{count} * obs_dim);
+  b.next_obs.resize(b.obs.size());
+  b.actions.resize(count);
+  b.rewards.resize(count);
+  b.terminal.resize(count);
+  b.truncated.assign(count, 0);
+  b.steps.resize(count);
+  for (int64_t i = 0; i < replay->capacity(); i += count) {
+    for (float& x : b.obs) x = n(rng);
+    for (float& x : b.next_obs) x = n(rng);
+    for (uint32_t j = 0; j < count; ++j) {
+      const int64_t k = i + j;
+      b.actions[j] = static_cast<int32_t>(k % worker::kNumActions);
+      b.rewards[j] = n(rng);
+      b.terminal[j] = k % 50 == 0;
+      b.steps[j] = static_cast<uint8_t>(1 + k % config.replay.n_step);
+    }
+    replay->Add(b);
+  }
+  return *replay;
+}
+
+// args: 0 = network.preset wingman (the default), 1 = thesis (fig. 6.3, 84-32)
+void BM_LearnerDefaultUpdate(benchmark::State& state) {
+  DqnTrainConfig config;
+  config.network.preset = state.range(0) ? "thesis" : "wingman";
+  ReplayBuffer& replay = FullDefaultReplay();
+  const auto spec = nn::NetworkSpec::From(config.network, replay.obs_dim(), worker::kNumActions);
+  const uint64_t seed = 1;  // the config's master seed; the learner derives seed + 1 and seed + 3
+  auto learner = MakeQLearner(config.train.algo, config.dqn, spec,
+                              nn::ParseInit(config.network.init), seed + 1);
+  std::mt19937_64 rng(seed + 3);
+  Batch batch;
+  MetricsWindow window;
+  for (auto _ : state) {
+    replay.Sample(config.dqn.batch_size, config.replay.beta0, rng, &batch);
+    const UpdateMetrics m = learner->Update(batch);
+    window.Add(m);
+    if (m.accepted && replay.prioritized())
+      replay.UpdatePriorities(batch.indices, learner->td_abs());
+    benchmark::DoNotOptimize(m);
+  }
+  state.SetLabel(config.network.preset + " " + spec.ToString());
+  state.counters["updates_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["params"] = static_cast<double>(learner->online().parameter_count());
+  state.counters["replay_size"] = static_cast<double>(replay.size());
+}
+BENCHMARK(BM_LearnerDefaultUpdate)->Arg(0)->Arg(1)->MinTime(1.0);
 
 // Batched greedy acting: Q(s, .) and argmax for E observations (what a worker does per step).
 void BM_GreedyActions(benchmark::State& state) {
