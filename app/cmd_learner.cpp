@@ -220,7 +220,8 @@ int RunLearner(const LearnerArgs& args) {
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
   auto eval_set = MakeEvalScenarioSet(library, config);
   const int eval_envs = static_cast<int>(std::min<int64_t>(config.eval.envs, config.eval.episodes));
-  WorkerVecEnv eval_env(eval_set, eval_envs, config.seed + 1000003, worker::ScenarioOrder::kCycle);
+  worker::EnvBatch eval_env(eval_set, eval_envs, config.seed + 1000003,
+                            worker::ScenarioOrder::kCycle);
   const auto spec =
       learner::nn::NetworkSpec::From(config.network, eval_set->obs_dim(), worker::kNumActions);
   DqnTrainer trainer(config, spec);

@@ -68,12 +68,12 @@ int RunTrain(const TrainArgs& args) {
                config.scenarios.mode == "stream" ? "a stream of fresh cities" : "the library",
                train_set->Window(0)->size(), eval_set->size(), config.eval.set, config.train.envs,
                config.train.algo, config.train.budget);
-  WorkerVecEnv eval_env(eval_set, std::min(config.eval.envs, config.eval.episodes),
-                        config.seed + 1000003, worker::ScenarioOrder::kCycle);
+  worker::EnvBatch eval_env(eval_set, std::min(config.eval.envs, config.eval.episodes),
+                            config.seed + 1000003, worker::ScenarioOrder::kCycle);
   if (IsOnPolicyAlgo(config.train.algo)) {  // A2C / A3C / PPO: app/train_on_policy.h
     return RunOnPolicyTrain(config, dir, metrics, train_set, eval_env);
   }
-  WorkerVecEnv env(train_set, config.train.envs, config.seed);
+  worker::EnvBatch env(train_set, config.train.envs, config.seed);
 
   learner::TrainHooks hooks;
   hooks.metrics = [&](const nlohmann::json& j) { metrics.Write(j); };
@@ -110,8 +110,7 @@ int RunTrain(const TrainArgs& args) {
   eval_json["set"] = config.eval.set;
   eval_json["checkpoint"] = final_ckpt.string();
   WriteFileAtomic(dir.root() / "eval.json", eval_json.dump(2) + "\n");
-  nlohmann::json train_outcomes;
-  for (int k = 1; k < learner::kNumOutcomes; ++k) train_outcomes[learner::kOutcomeNames[k]] = result.outcomes[k];
+  const nlohmann::json train_outcomes = result.outcomes.ToJson();
   const nlohmann::json summary = {
       {"algo", config.train.algo},   {"transport", "inproc"},     {"envs", config.train.envs},
       {"env_steps", p.env_steps},    {"updates", p.updates},      {"episodes", p.episodes},
@@ -122,10 +121,11 @@ int RunTrain(const TrainArgs& args) {
       {"train_outcomes", train_outcomes}, {"final_eval", eval_json},
       {"scenario_stream", FeedJson(*train_set)}};
   WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
-  spdlog::info("done: {} steps, {} updates in {:.1f} s; {} success {:.3f} ({} of {}), "
-               "checkpoint {}",
-               p.env_steps, p.updates, p.wall_s, config.eval.set, eval.success_rate(),
-               eval.outcomes[learner::kOutcomeGoal], eval.episodes, final_ckpt.string());
+  spdlog::info(
+      "done: {} steps, {} updates in {:.1f} s; {} success {:.3f} ({} of {}), "
+      "checkpoint {}",
+      p.env_steps, p.updates, p.wall_s, config.eval.set, eval.success_rate(), eval.successes,
+      eval.episodes, final_ckpt.string());
   WriteTestTiers(config, dir, final_ckpt);
   return kExitOk;
 }

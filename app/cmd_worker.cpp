@@ -40,59 +40,6 @@ void OnSignal(int) { g_stop = true; }
 // How long a stopping worker may take (its DDS teardown waits up to 5 s for acknowledgements).
 constexpr double kStopGraceS = 15;
 
-// worker::EnvBatch as the worker loop's VectorEnv, keeping each finished episode's flown path.
-class UavVectorEnv final : public transport::VectorEnv {
- public:
-  UavVectorEnv(std::shared_ptr<worker::ScenarioFeed> feed, int num_envs, uint64_t seed)
-      : batch_(std::move(feed), num_envs, seed, worker::ScenarioOrder::kRandom) {}
-  int num_envs() const override { return batch_.num_envs(); }
-  int obs_dim() const override { return batch_.obs_dim(); }
-  int num_actions() const override { return worker::kNumActions; }
-  void Reset(float* obs) override {
-    batch_.Reset();
-    std::memcpy(obs, batch_.obs(), sizeof(float) * batch_.num_envs() * batch_.obs_dim());
-  }
-  void Step(const int32_t* actions, float* obs, float* next_obs, float* reward, uint8_t* terminal,
-            uint8_t* truncated, std::vector<transport::EpisodeEnd>* ended) override {
-    const int E = batch_.num_envs(), D = batch_.obs_dim();
-    batch_.Step({actions, static_cast<size_t>(E)});
-    std::memcpy(obs, batch_.obs(), sizeof(float) * E * D);
-    for (int e = 0; e < E; ++e) std::memcpy(next_obs + e * D, batch_.NextObs(e), sizeof(float) * D);
-    std::memcpy(reward, batch_.reward(), sizeof(float) * E);
-    std::memcpy(terminal, batch_.terminal(), E);
-    std::memcpy(truncated, batch_.truncated(), E);
-    // EnvBatch records the finished episodes of a step in environment order.
-    std::vector<worker::EpisodeRecord> records = batch_.TakeFinished();
-    size_t k = 0;
-    for (int e = 0; e < E && k < records.size(); ++e) {
-      if (!(terminal[e] || truncated[e])) continue;
-      worker::EpisodeRecord& r = records[k++];
-      transport::EpisodeEnd end;
-      end.env = e;
-      end.outcome = worker::ToString(r.outcome);
-      end.scenario = planner::ToString(r.place);
-      end.episode_return = r.episode_return;
-      end.length = r.length;
-      end.min_separation = r.min_separation;
-      end.path = std::move(r.path);
-      const planner::Scenario& sc = *r.source;
-      end.planned_path = Flat(sc.slave_path);
-      if (!sc.masters.empty()) end.master_path = Flat(sc.masters.front().path);
-      ended->push_back(std::move(end));
-    }
-  }
-
- private:
-  static std::vector<float> Flat(const planner::Path& path) {  // [n, 3]
-    std::vector<float> out;
-    out.reserve(3 * path.size());
-    for (const auto& p : path) out.insert(out.end(), {float(p.x()), float(p.y()), float(p.z())});
-    return out;
-  }
-
-  worker::EnvBatch batch_;
-};
-
 // The acting copy of the Q-network; accepts only weights of its own architecture.
 class GreedyQPolicy final : public transport::ActingPolicy {
  public:
@@ -258,7 +205,7 @@ int RunWorker(const WorkerArgs& args) {
     return RunOnPolicyWorkerProcess(config, args.id, args.run_id, train_set, t0, g_stop);
   }
   const int E = static_cast<int>(config.launch.envs_per_worker);
-  UavVectorEnv env(train_set, E, config.seed + 1000 * (uint64_t{args.id} + 1));
+  worker::EnvBatch env(train_set, E, config.seed + 1000 * (uint64_t{args.id} + 1));
   auto spec = learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions());
   // The learner's network (learner::MakeQLearner): dueling is Double DQN with the dueling head.
   // Built from config.network alone, a dueling run's worker rejected every broadcast and acted

@@ -1,5 +1,5 @@
 // The on-policy family (A3C, A2C, PPO) over the transport: the learning core's pieces behind the
-// transport's SegmentActor / SegmentTrainer (transport/vector_env.h), used by `wingman worker`
+// transport's SegmentActor / SegmentTrainer (transport/actor_learner.h), used by `wingman worker`
 // and `wingman learner` when train.algo is a2c, a3c or ppo. The maths stays in learner/a3c.h,
 // learner/ppo.h and learner/rollout.h; only the wiring is here.
 //
@@ -22,18 +22,18 @@
 
 #include "app/app_config.h"
 #include "app/learner_env.h"
-#include "learner/best_checkpoint.h"
-#include "launch/learner_cpus_dds.h"
 #include "app/learner_resume.h"
 #include "app/train_on_policy.h"
+#include "launch/learner_cpus_dds.h"
 #include "learner/a3c.h"
+#include "learner/best_checkpoint.h"
 #include "learner/learner_state.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/ppo.h"
 #include "learner/rollout.h"
+#include "transport/actor_learner.h"
 #include "transport/segment_service.h"
 #include "transport/transport_dds.h"
-#include "transport/vector_env.h"
 #include "transport/worker_loop.h"
 
 namespace wingman::app {
@@ -62,57 +62,12 @@ inline int RolloutStepsOf(const AppConfig& config) {
   return config.train.algo == "ppo" ? config.ppo.rollout_steps : config.a3c.rollout_steps;
 }
 
-// worker::EnvBatch as learner::VecEnv that keeps each finished episode's scenario and flown path
-// for the episode summaries (WorkerVecEnv drops them).
-class RecordingVecEnv final : public learner::VecEnv {
- public:
-  RecordingVecEnv(std::shared_ptr<worker::ScenarioFeed> feed, int num_envs, uint64_t seed)
-      : batch_(std::move(feed), num_envs, seed, worker::ScenarioOrder::kRandom) {}
-  int num_envs() const override { return batch_.num_envs(); }
-  int obs_dim() const override { return batch_.obs_dim(); }
-  int num_actions() const override { return worker::kNumActions; }
-  void Reset() override { batch_.Reset(); }
-  void Step(std::span<const int32_t> actions) override { batch_.Step(actions); }
-  const float* obs() const override { return batch_.obs(); }
-  const float* next_obs(int e) const override { return batch_.NextObs(e); }
-  const float* reward() const override { return batch_.reward(); }
-  const uint8_t* terminal() const override { return batch_.terminal(); }
-  const uint8_t* truncated() const override { return batch_.truncated(); }
-  // EnvBatch records the episodes of a step in environment order.
-  void TakeEnded(std::vector<learner::EpisodeEnd>* out) override {
-    std::vector<worker::EpisodeRecord> records = batch_.TakeFinished();
-    size_t k = 0;
-    for (int e = 0; e < batch_.num_envs() && k < records.size(); ++e) {
-      if (!(batch_.terminal()[e] || batch_.truncated()[e])) continue;
-      worker::EpisodeRecord& r = records[k++];
-      out->push_back({e, static_cast<int>(r.outcome), r.episode_return, r.length, r.min_separation});
-      transport::EpisodeEnd end;
-      end.env = e;
-      end.outcome = worker::ToString(r.outcome);
-      end.scenario = planner::ToString(r.place);
-      end.episode_return = r.episode_return;
-      end.length = r.length;
-      end.min_separation = r.min_separation;
-      end.path = std::move(r.path);
-      ended_.push_back(std::move(end));
-    }
-  }
-  // The episodes TakeEnded saw since the last call, with scenario and path.
-  void MoveEnded(std::vector<transport::EpisodeEnd>* out) {
-    for (auto& e : ended_) out->push_back(std::move(e));
-    ended_.clear();
-  }
-
- private:
-  worker::EnvBatch batch_;
-  std::vector<transport::EpisodeEnd> ended_;
-};
-
-// learner::OnPolicyActor as the worker loop's SegmentActor.
+// learner::OnPolicyActor on its environments (a worker's EnvBatch) as the worker loop's
+// SegmentActor.
 class OnPolicySegmentActor final : public transport::SegmentActor {
  public:
-  OnPolicySegmentActor(const learner::nn::ActorCriticSpec& spec, RecordingVecEnv* env,
-                       uint64_t seed, uint32_t worker_id)
+  OnPolicySegmentActor(const learner::nn::ActorCriticSpec& spec, VecEnv* env, uint64_t seed,
+                       uint32_t worker_id)
       : env_(env), actor_(spec, env, seed, worker_id), arch_(spec.ToString()) {}
   bool Load(const WeightsMessage& w, std::string* why) override {
     const size_t want = actor_.network().parameters().size();
@@ -124,18 +79,15 @@ class OnPolicySegmentActor final : public transport::SegmentActor {
     actor_.SetWeights(w.params, w.version);
     return true;
   }
-  void Collect(int steps, RolloutSegment* segment,
-               std::vector<transport::EpisodeEnd>* ended) override {
-    actor_.Collect(steps, segment, &scratch_);
-    scratch_.clear();
-    env_->MoveEnded(ended);
+  void Collect(int steps, RolloutSegment* segment, std::vector<EpisodeEnd>* ended) override {
+    actor_.Collect(steps, segment, ended);
   }
+  std::span<const char* const> outcome_names() const override { return env_->outcome_names(); }
 
  private:
-  RecordingVecEnv* env_;
+  VecEnv* env_;
   learner::OnPolicyActor actor_;
   std::string arch_;
-  std::vector<learner::EpisodeEnd> scratch_;
 };
 
 // Concatenates segments of equal T along the environment axis ([T, E] arrays: per step t the
@@ -363,7 +315,8 @@ inline int RunOnPolicyLearnerProcess(const AppConfig& config, const RunDir& dir,
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
   auto eval_set = MakeEvalScenarioSet(library, config);
   const int eval_envs = static_cast<int>(std::min<int64_t>(config.eval.envs, config.eval.episodes));
-  WorkerVecEnv eval_env(eval_set, eval_envs, config.seed + 1000003, worker::ScenarioOrder::kCycle);
+  worker::EnvBatch eval_env(eval_set, eval_envs, config.seed + 1000003,
+                            worker::ScenarioOrder::kCycle);
   const learner::nn::ActorCriticSpec spec = learner::OnPolicySpec(
       OnPolicyConfigOf(config), eval_set->obs_dim(), worker::kNumActions);
   OnPolicySegmentTrainer trainer(config, spec);
@@ -438,7 +391,7 @@ inline int RunOnPolicyWorkerProcess(const AppConfig& config, uint32_t id,
                                     std::chrono::steady_clock::time_point t0,
                                     const std::atomic<bool>& stop) {
   const int E = static_cast<int>(config.launch.envs_per_worker);
-  RecordingVecEnv env(train_set, E, config.seed + 1000 * (uint64_t{id} + 1));
+  worker::EnvBatch env(train_set, E, config.seed + 1000 * (uint64_t{id} + 1));
   const learner::nn::ActorCriticSpec spec =
       learner::OnPolicySpec(OnPolicyConfigOf(config), env.obs_dim(), env.num_actions());
   OnPolicySegmentActor actor(spec, &env, config.seed + 7919 * (uint64_t{id} + 1), id);

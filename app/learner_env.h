@@ -1,10 +1,10 @@
-// The wiring between the worker's EnvBatch and the learner's in-process trainer and evaluator
-// (learner/vec_env.h), shared by `wingman train`, `wingman eval` and the learning test:
-//   - WorkerVecEnv adapts worker::EnvBatch to learner::VecEnv;
+// The wiring between the worker's EnvBatch (a wingman::VecEnv, common/vec_env.h) and the
+// learner's in-process trainer and evaluator, shared by `wingman train`, `wingman eval` and the
+// learning test:
 //   - MakeScenarioSet builds a prepared scenario set (train, held-out starts, held-out maps);
+//   - MakeTrainingFeed gives a process's training scenarios (library or stream);
 //   - DqnTrainConfigOf picks the learner's sections out of the config tree.
 #pragma once
-
 
 #include <time.h>
 
@@ -23,7 +23,6 @@
 #include "app/app_config.h"
 #include "common/run_dir.h"
 #include "learner/trainer.h"
-#include "learner/vec_env.h"
 #include "planner/scenario_generator.h"
 #include "planner/scenario_stream.h"
 #include "report/set_cache.h"
@@ -33,52 +32,6 @@
 #include "worker/scenario_feed.h"
 
 namespace wingman::app {
-
-static_assert(static_cast<int>(worker::Outcome::kGoal) == learner::kOutcomeGoal);
-static_assert(static_cast<int>(worker::Outcome::kCollisionBuilding) == 2);
-static_assert(static_cast<int>(worker::Outcome::kCollisionMaster) == 3);
-static_assert(static_cast<int>(worker::Outcome::kOutOfMap) == 4);
-static_assert(static_cast<int>(worker::Outcome::kTimeout) == 5);
-static_assert(worker::kNumOutcomes == learner::kNumOutcomes);
-
-class WorkerVecEnv final : public learner::VecEnv {
- public:
-  WorkerVecEnv(std::shared_ptr<const worker::EnvScenarios> scenarios, int num_envs, uint64_t seed,
-               worker::ScenarioOrder order)
-      : batch_(std::move(scenarios), num_envs, seed, order) {}
-  WorkerVecEnv(std::shared_ptr<worker::ScenarioFeed> feed, int num_envs, uint64_t seed)
-      : batch_(std::move(feed), num_envs, seed, worker::ScenarioOrder::kRandom) {}
-
-  int num_envs() const override { return batch_.num_envs(); }
-  int obs_dim() const override { return batch_.obs_dim(); }
-  int num_actions() const override { return worker::kNumActions; }
-  void Reset() override { batch_.Reset(); }
-  void Step(std::span<const int32_t> actions) override { batch_.Step(actions); }
-  const float* obs() const override { return batch_.obs(); }
-  const float* next_obs(int e) const override { return batch_.NextObs(e); }
-  const float* reward() const override { return batch_.reward(); }
-  const uint8_t* terminal() const override { return batch_.terminal(); }
-  const uint8_t* truncated() const override { return batch_.truncated(); }
-  // EnvBatch records the episodes of a step in environment order, so the k-th record of this
-  // step belongs to the k-th environment whose episode ended.
-  void TakeEnded(std::vector<learner::EpisodeEnd>* out) override {
-    std::vector<worker::EpisodeRecord> records = batch_.TakeFinished();
-    size_t k = 0;
-    for (int e = 0; e < batch_.num_envs() && k < records.size(); ++e) {
-      if (!(batch_.terminal()[e] || batch_.truncated()[e])) continue;
-      const worker::EpisodeRecord& r = records[k++];
-      out->push_back({e, static_cast<int>(r.outcome), r.episode_return, r.length, r.min_separation});
-    }
-    if (k != records.size()) {
-      throw std::logic_error("WorkerVecEnv: " + std::to_string(records.size()) +
-                             " finished episodes for " + std::to_string(k) + " ended environments");
-    }
-  }
-  worker::EnvBatch& batch() { return batch_; }
-
- private:
-  worker::EnvBatch batch_;
-};
 
 inline planner::ScenarioSet ParseScenarioSet(const std::string& name) {
   if (name == "train") return planner::ScenarioSet::kTrain;

@@ -1,7 +1,7 @@
 // `wingman train --algo a2c|a3c|ppo [--memory lstm] --transport inproc`: the on-policy family's
 // part of the train command. cmd_train.cpp prepares the run folder, the scenario sets and the
 // evaluation environment as for the DQN family and hands over here; this file builds the
-// actors' environments (worker::EnvBatch through WorkerVecEnv), runs learner::TrainOnPolicy and
+// actors' environments (worker::EnvBatch), runs learner::TrainOnPolicy and
 // writes the same run folder layout: metrics.jsonl rows, checkpoints/*.wnet (actor-critic
 // architecture "ac-v1 ..."), eval.json (the keys of `wingman eval --json`) and summary.json.
 #pragma once
@@ -36,8 +36,8 @@ inline learner::OnPolicyConfig OnPolicyConfigOf(const AppConfig& config) {
 
 // Environments of actor k: its own EnvBatch on the training scenarios, seeded apart.
 inline learner::VecEnvFactory TrainEnvFactory(std::shared_ptr<worker::ScenarioFeed> feed) {
-  return [feed](int, int num_envs, uint64_t seed) -> std::unique_ptr<learner::VecEnv> {
-    return std::make_unique<WorkerVecEnv>(feed, num_envs, seed);
+  return [feed](int, int num_envs, uint64_t seed) -> std::unique_ptr<VecEnv> {
+    return std::make_unique<worker::EnvBatch>(feed, num_envs, seed);
   };
 }
 
@@ -54,8 +54,7 @@ inline std::string OnPolicyCheckpointMetadata(const AppConfig& config,
 
 // Trains, checkpoints, evaluates on eval_env and writes eval.json and summary.json into `dir`.
 inline int RunOnPolicyTrain(const AppConfig& config, const RunDir& dir, JsonlWriter& metrics,
-                            std::shared_ptr<worker::ScenarioFeed> train_set,
-                            learner::VecEnv& eval_env) {
+                            std::shared_ptr<worker::ScenarioFeed> train_set, VecEnv& eval_env) {
   namespace fs = std::filesystem;
   const learner::OnPolicyConfig c = OnPolicyConfigOf(config);
   learner::OnPolicyHooks hooks;
@@ -90,10 +89,7 @@ inline int RunOnPolicyTrain(const AppConfig& config, const RunDir& dir, JsonlWri
   eval_json["set"] = config.eval.set;
   eval_json["checkpoint"] = final_ckpt.string();
   WriteFileAtomic(dir.root() / "eval.json", eval_json.dump(2) + "\n");
-  nlohmann::json train_outcomes;
-  for (int k = 1; k < learner::kNumOutcomes; ++k) {
-    train_outcomes[learner::kOutcomeNames[k]] = result.outcomes[k];
-  }
+  const nlohmann::json train_outcomes = result.outcomes.ToJson();
   const nlohmann::json summary = {{"algo", config.train.algo},
                                   {"transport", "inproc"},
                                   {"architecture", result.policy->spec().ToString()},
@@ -112,10 +108,11 @@ inline int RunOnPolicyTrain(const AppConfig& config, const RunDir& dir, JsonlWri
                                   {"final_eval", eval_json},
                                   {"scenario_stream", FeedJson(*train_set)}};
   WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
-  spdlog::info("done: {} steps, {} updates in {:.1f} s; {} success {:.3f} ({} of {}), "
-               "checkpoint {}",
-               p.env_steps, p.updates, p.wall_s, config.eval.set, eval.success_rate(),
-               eval.outcomes[learner::kOutcomeGoal], eval.episodes, final_ckpt.string());
+  spdlog::info(
+      "done: {} steps, {} updates in {:.1f} s; {} success {:.3f} ({} of {}), "
+      "checkpoint {}",
+      p.env_steps, p.updates, p.wall_s, config.eval.set, eval.success_rate(), eval.successes,
+      eval.episodes, final_ckpt.string());
   WriteTestTiers(config, dir, final_ckpt);
   return 0;
 }

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <deque>
 #include <stdexcept>
 #include <vector>
 
@@ -60,13 +59,8 @@ class Bookkeeping {
     ++r_.segments;
     for (const EpisodeEnd& end : *ended) {
       ++r_.progress.episodes;
-      ++r_.outcomes[end.outcome];
-      recent_.push_back(end.outcome);
-      recent_goals_ += end.outcome == kOutcomeGoal;
-      if (recent_.size() > 100) {
-        recent_goals_ -= recent_.front() == kOutcomeGoal;
-        recent_.pop_front();
-      }
+      r_.outcomes.Add(end.outcome);
+      recent_.Add(end.success);
     }
     ended->clear();
   }
@@ -125,7 +119,7 @@ class Bookkeeping {
     p.steps_per_s = p.wall_s > 0 ? p.env_steps / p.wall_s : 0;
     p.updates_per_s = p.wall_s > 0 ? p.updates / p.wall_s : 0;
     p.epsilon = 0;
-    p.success_rate = recent_.empty() ? 0.0 : double(recent_goals_) / recent_.size();
+    p.success_rate = recent_.rate();
   }
 
  private:
@@ -135,8 +129,7 @@ class Bookkeeping {
   OnPolicyResult& r_;
   Clock::time_point start_, last_progress_;
   int64_t next_checkpoint_, next_eval_;
-  std::deque<int> recent_;  // outcomes of the last 100 training episodes
-  int recent_goals_ = 0;
+  RecentSuccess recent_;  // the last 100 training episodes
 };
 
 void TrainPpo(const OnPolicyConfig& config, Actor& a, const nn::ActorCriticSpec& spec,
@@ -240,6 +233,7 @@ OnPolicyResult TrainOnPolicy(const OnPolicyConfig& config, const VecEnvFactory& 
         std::make_unique<OnPolicyActor>(spec, pool[k].env.get(), seed + 7919 * (k + 1), k);
   }
   OnPolicyResult result;
+  result.outcomes = OutcomeTally(pool[0].env->outcome_names());
   Bookkeeping book(config, hooks, eval_env, &result);
   if (algo == "ppo") {
     TrainPpo(config, pool[0], spec, seed, book, &result);
@@ -264,6 +258,7 @@ EvalResult EvaluatePolicy(const nn::ActorCritic& policy, VecEnv& env, int64_t ep
   std::vector<int32_t> actions(E);
   std::vector<EpisodeEnd> ended;
   EvalResult result;
+  result.outcomes = OutcomeTally(env.outcome_names());
   double return_sum = 0;
   env.Reset();
   while (result.episodes < episodes) {
@@ -276,7 +271,8 @@ EvalResult EvaluatePolicy(const nn::ActorCritic& policy, VecEnv& env, int64_t ep
       if (done[end.env] >= quota[end.env]) continue;  // beyond this env's share
       ++done[end.env];
       ++result.episodes;
-      ++result.outcomes[end.outcome];
+      result.successes += end.success;
+      result.outcomes.Add(end.outcome);
       return_sum += end.episode_return;
       if (end.min_separation >= 0) {
         result.min_separation = result.min_separation < 0

@@ -14,7 +14,6 @@
 //        The loop is synchronous, so no segment is stale here (the learner still checks).
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -25,7 +24,6 @@
 #include "learner/ppo.h"
 #include "learner/rollout.h"
 #include "learner/trainer.h"
-#include "learner/vec_env.h"
 
 namespace wingman::learner {
 
@@ -51,7 +49,7 @@ struct OnPolicyHooks {
 struct OnPolicyResult {
   std::unique_ptr<nn::ActorCritic> policy;
   TrainProgress progress;
-  std::array<int64_t, kNumOutcomes> outcomes{};  // training episodes
+  OutcomeTally outcomes;  // training episodes
   uint64_t segments = 0;
   uint64_t stale_segments = 0;     // PPO: acted with an older version, counted and dropped
   uint64_t rejected_segments = 0;  // malformed

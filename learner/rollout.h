@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "common/messages.h"
+#include "common/vec_env.h"
 #include "learner/nn/actor_critic.h"
-#include "learner/vec_env.h"
 
 namespace wingman::learner {
 

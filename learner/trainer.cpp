@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <deque>
 #include <limits>
 #include <stdexcept>
 
@@ -27,9 +26,36 @@ nlohmann::json MetricsJson(const MetricsWindow& window, const TrainProgress& p, 
 
 }  // namespace
 
+OutcomeTally::OutcomeTally(std::span<const char* const> outcome_names)
+    : names(outcome_names.begin(), outcome_names.end()), counts(outcome_names.size(), 0) {}
+
+void OutcomeTally::Add(int outcome) {
+  if (outcome < 0 || outcome >= static_cast<int>(counts.size())) {
+    throw std::out_of_range("episode outcome " + std::to_string(outcome) +
+                            ": the environment names " + std::to_string(counts.size()) +
+                            " outcome codes");
+  }
+  ++counts[outcome];
+}
+
+nlohmann::json OutcomeTally::ToJson() const {
+  nlohmann::json j = nlohmann::json::object();
+  for (size_t k = 1; k < counts.size(); ++k) j[names[k]] = counts[k];
+  return j;
+}
+
+void RecentSuccess::Add(bool success) {
+  recent_.push_back(success);
+  successes_ += success;
+  if (recent_.size() > window_) {
+    successes_ -= recent_.front();
+    recent_.pop_front();
+  }
+}
+
 nlohmann::json EvalResult::ToJson() const {
   nlohmann::json j = {{"episodes", episodes}};
-  for (int k = 1; k < kNumOutcomes; ++k) j[kOutcomeNames[k]] = outcomes[k];
+  j.update(outcomes.ToJson());
   j["success_rate"] = success_rate();
   j["mean_return"] = mean_return;
   if (min_separation >= 0) j["min_separation"] = min_separation;
@@ -49,6 +75,7 @@ EvalResult Evaluate(nn::QNetwork& net, VecEnv& env, int64_t episodes) {
   std::vector<int32_t> actions(E);
   std::vector<EpisodeEnd> ended;
   EvalResult result;
+  result.outcomes = OutcomeTally(env.outcome_names());
   double return_sum = 0;
   env.Reset();
   while (result.episodes < episodes) {
@@ -60,7 +87,8 @@ EvalResult Evaluate(nn::QNetwork& net, VecEnv& env, int64_t episodes) {
       if (done[end.env] >= quota[end.env]) continue;  // beyond this env's share
       ++done[end.env];
       ++result.episodes;
-      ++result.outcomes[end.outcome];
+      result.successes += end.success;
+      result.outcomes.Add(end.outcome);
       return_sum += end.episode_return;
       if (end.min_separation >= 0) {
         result.min_separation = result.min_separation < 0
@@ -79,6 +107,7 @@ TrainResult Train(const DqnTrainConfig& config, VecEnv& env, VecEnv* eval_env, u
   const int E = env.num_envs(), obs_dim = env.obs_dim();
   const nn::NetworkSpec spec = nn::NetworkSpec::From(config.network, obs_dim, env.num_actions());
   TrainResult result;
+  result.outcomes = OutcomeTally(env.outcome_names());
   result.learner = MakeQLearner(opt.algo, config.dqn, spec, nn::ParseInit(config.network.init), seed + 1);
   QLearner& learner = *result.learner;
   ReplayBuffer replay(obs_dim, config.replay);
@@ -100,8 +129,7 @@ TrainResult Train(const DqnTrainConfig& config, VecEnv& env, VecEnv* eval_env, u
   std::vector<int32_t> actions(E);
   nn::AlignedFloats obs(static_cast<size_t>(E) * obs_dim);  // s_t, kept across the step
   std::vector<EpisodeEnd> ended;
-  std::deque<int> recent;  // outcomes of the last 100 training episodes
-  int recent_goals = 0;
+  RecentSuccess recent;
   MetricsWindow window;
   Batch batch;
   double credit = 0;
@@ -116,7 +144,7 @@ TrainResult Train(const DqnTrainConfig& config, VecEnv& env, VecEnv* eval_env, u
     p.steps_per_s = p.wall_s > 0 ? p.env_steps / p.wall_s : 0;
     p.updates_per_s = p.wall_s > 0 ? p.updates / p.wall_s : 0;
     p.epsilon = apex ? epsilon[0] : decay.value();
-    p.success_rate = recent.empty() ? 0.0 : double(recent_goals) / recent.size();
+    p.success_rate = recent.rate();
   };
 
   env.Reset();
@@ -137,13 +165,8 @@ TrainResult Train(const DqnTrainConfig& config, VecEnv& env, VecEnv* eval_env, u
     env.TakeEnded(&ended);
     for (const EpisodeEnd& end : ended) {
       ++p.episodes;
-      ++result.outcomes[end.outcome];
-      recent.push_back(end.outcome);
-      recent_goals += end.outcome == kOutcomeGoal;
-      if (recent.size() > 100) {
-        recent_goals -= recent.front() == kOutcomeGoal;
-        recent.pop_front();
-      }
+      result.outcomes.Add(end.outcome);
+      recent.Add(end.success);
       if (!apex) decay.OnEpisodeEnd();  // eq. 6.8, once per finished episode
     }
     if (!apex) std::fill(epsilon.begin(), epsilon.end(), static_cast<float>(decay.value()));

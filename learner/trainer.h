@@ -12,17 +12,44 @@
 
 #include <nlohmann/json.hpp>
 
-#include <array>
+#include <deque>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
+#include <vector>
 
+#include "common/vec_env.h"
 #include "learner/exploration.h"
 #include "learner/q_learning.h"
 #include "learner/replay.h"
-#include "learner/vec_env.h"
 
 namespace wingman::learner {
+
+// Finished episodes per outcome code, under the environment's names (VecEnv::outcome_names).
+struct OutcomeTally {
+  std::vector<std::string> names;  // [K] names[0]: "not ended"
+  std::vector<int64_t> counts;     // [K] episodes per outcome code
+  OutcomeTally() = default;
+  explicit OutcomeTally(std::span<const char* const> outcome_names);
+  // Throws std::out_of_range for a code the environment did not name.
+  void Add(int outcome);
+  // {name: episodes} for codes 1 .. K - 1.
+  nlohmann::json ToJson() const;
+};
+
+// The success rate of the last `window` episodes (the progress lines' "success (last 100)").
+class RecentSuccess {
+ public:
+  explicit RecentSuccess(size_t window = 100) : window_(window) {}
+  void Add(bool success);
+  double rate() const { return recent_.empty() ? 0.0 : double(successes_) / recent_.size(); }
+
+ private:
+  size_t window_;
+  std::deque<bool> recent_;
+  int64_t successes_ = 0;
+};
 
 struct TrainOptions {
   std::string algo = "ddqn";       // dqn | ddqn | dueling | a2c | a3c | ppo
@@ -100,12 +127,14 @@ struct DqnTrainConfig {
 
 struct EvalResult {
   int64_t episodes = 0;
-  std::array<int64_t, kNumOutcomes> outcomes{};  // indexed like kOutcomeNames
+  int64_t successes = 0;  // episodes with EpisodeEnd::success
+  OutcomeTally outcomes;
   double mean_return = 0;
   double min_separation = -1;  // smallest over the episodes (< 0: not reported)
-  double success_rate() const { return episodes ? double(outcomes[kOutcomeGoal]) / episodes : 0; }
-  // {"episodes", "goal", "collision_building", "collision_master", "out_of_map", "timeout",
-  //  "success_rate", "mean_return", ["min_separation"]}
+  double success_rate() const { return episodes ? double(successes) / episodes : 0; }
+  // {"episodes", one count per outcome name (the UAV env: "goal", "collision_building",
+  //  "collision_master", "out_of_map", "timeout"), "success_rate", "mean_return",
+  //  ["min_separation"]}
   nlohmann::json ToJson() const;
 };
 
@@ -118,7 +147,7 @@ struct TrainProgress {
   int64_t env_steps = 0, updates = 0, episodes = 0;
   double wall_s = 0, steps_per_s = 0, updates_per_s = 0;
   double epsilon = 0;
-  double success_rate = 0;  // goal fraction of the last 100 training episodes
+  double success_rate = 0;  // success fraction of the last 100 training episodes
 };
 
 struct TrainHooks {
@@ -131,7 +160,7 @@ struct TrainHooks {
 struct TrainResult {
   std::unique_ptr<QLearner> learner;
   TrainProgress progress;
-  std::array<int64_t, kNumOutcomes> outcomes{};  // training episodes
+  OutcomeTally outcomes;  // training episodes
   int64_t replay_rejected = 0;
   int64_t replay_memory_bytes = 0;
 };

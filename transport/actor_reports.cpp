@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <stdexcept>
+
 #include "transport/worker_loop.h"
 
 namespace wingman::transport {
@@ -38,8 +40,12 @@ std::vector<float> DownsamplePath(const std::vector<float>& path, uint32_t max_p
   return out;
 }
 
-ActorReports::ActorReports(const ActorIdentity& id, WorkerTransport& transport)
-    : id_(id), transport_(transport), rate_(id.heartbeat_s, Clock::now()),
+ActorReports::ActorReports(const ActorIdentity& id, std::span<const char* const> outcome_names,
+                           WorkerTransport& transport)
+    : id_(id),
+      outcome_names_(outcome_names),
+      transport_(transport),
+      rate_(id.heartbeat_s, Clock::now()),
       last_status_(Clock::now()) {}
 
 void ActorReports::Status(WorkerLoopStats& s) {
@@ -71,6 +77,11 @@ bool ActorReports::StatusIfDue(WorkerLoopStats& s) {
 }
 
 void ActorReports::Episode(EpisodeEnd& end, uint64_t policy_version, WorkerLoopStats& s) {
+  if (end.outcome < 0 || static_cast<size_t>(end.outcome) >= outcome_names_.size()) {
+    throw std::out_of_range("episode outcome " + std::to_string(end.outcome) +
+                            ": the environment names " + std::to_string(outcome_names_.size()) +
+                            " outcome codes");
+  }
   ++s.episodes;
   EpisodeSummaryMessage m;
   m.run_id = id_.run_id;
@@ -78,7 +89,7 @@ void ActorReports::Episode(EpisodeEnd& end, uint64_t policy_version, WorkerLoopS
   m.policy_version = policy_version;
   m.env_steps = s.env_steps;
   m.scenario = std::move(end.scenario);
-  m.outcome = std::move(end.outcome);
+  m.outcome = outcome_names_[end.outcome];
   m.episode_return = end.episode_return;
   m.length = end.length;
   m.min_separation = end.min_separation;

@@ -5,11 +5,12 @@
 
 #include <chrono>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "transport/actor_learner.h"
 #include "transport/transport.h"
-#include "transport/vector_env.h"
 
 namespace wingman::transport {
 
@@ -44,16 +45,20 @@ struct ActorIdentity {
 class ActorReports {
  public:
   using Clock = StepRate::Clock;
-  ActorReports(const ActorIdentity& id, WorkerTransport& transport);
+  // outcome_names: the environment's (VecEnv::outcome_names); they name the summaries' outcomes.
+  ActorReports(const ActorIdentity& id, std::span<const char* const> outcome_names,
+               WorkerTransport& transport);
   // A status now (counted in stats.publish_failures when it cannot be written).
   void Status(WorkerLoopStats& stats);
   // A status when a heartbeat period has passed since the last one; true when one was sent.
   bool StatusIfDue(WorkerLoopStats& stats);
-  // One summary per finished episode; the episode's paths are moved out of `end`.
+  // One summary per finished episode; the episode's scenario and paths are moved out of `end`.
+  // Throws std::out_of_range for an outcome code the environment did not name.
   void Episode(EpisodeEnd& end, uint64_t policy_version, WorkerLoopStats& stats);
 
  private:
   ActorIdentity id_;
+  std::span<const char* const> outcome_names_;
   WorkerTransport& transport_;
   StepRate rate_;
   Clock::time_point last_status_;

@@ -2,7 +2,7 @@
 // into the trainer's replay, runs updates at a replay ratio (updates per received transition) so
 // that learning speed does not depend on how fast the workers are, broadcasts versioned weights
 // every K updates, publishes metrics, evaluates periodically on the held-out starts and stops at
-// the budget or the target success rate. Transport- and algorithm-agnostic (see vector_env.h).
+// the budget or the target success rate. Transport- and algorithm-agnostic (see actor_learner.h).
 #pragma once
 
 #include <atomic>
@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "transport/actor_learner.h"
 #include "transport/transport.h"
-#include "transport/vector_env.h"
 
 namespace wingman::transport {
 

@@ -27,7 +27,7 @@ WorkerLoopStats RunSegmentWorkerLoop(const SegmentLoopOptions& o, SegmentActor& 
   RolloutSegment segment;
   std::vector<EpisodeEnd> ended;
   ActorReports reports({o.run_id, o.worker_id, o.incarnation, o.heartbeat_s, o.path_points},
-                       transport);
+                       actor.outcome_names(), transport);
   // Loads the newest weights if a newer version arrived; true when the version changed.
   auto poll_weights = [&] {
     if (!transport.PollWeights(have_weights ? s.policy_version : 0, &weights)) return false;

@@ -59,7 +59,7 @@ class BatchBuilder {
 
 }  // namespace
 
-WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, ActingPolicy* policy,
+WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VecEnv& env, ActingPolicy* policy,
                               WorkerTransport& transport, const std::atomic<bool>& stop) {
   if (!policy && !o.act_randomly) {
     throw std::invalid_argument("RunWorkerLoop: a policy is needed unless act_randomly is set");
@@ -72,11 +72,8 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
   }
   std::vector<float> epsilon(E);  // [E]
   for (int e = 0; e < E; ++e) epsilon[e] = o.epsilon.size() == 1 ? o.epsilon[0] : o.epsilon[e];
-  std::vector<float> obs(static_cast<size_t>(E) * D), next_obs(obs.size());  // [E, D]
-  std::vector<float> reward(E);                                              // [E]
-  std::vector<uint8_t> terminal(E), truncated(E);                            // [E]
-  std::vector<int32_t> actions(E);                                           // [E]
-  std::vector<float> acted_obs(obs.size());                                  // [E, D]
+  std::vector<int32_t> actions(E);                           // [E]
+  std::vector<float> acted_obs(static_cast<size_t>(E) * D);  // [E, D] s_t, kept across the step
   std::vector<EpisodeEnd> ended;
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
@@ -94,7 +91,7 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
   bool have_weights = false;
   WeightsMessage weights;
   ActorReports reports({o.run_id, o.worker_id, o.incarnation, o.heartbeat_s, o.path_points},
-                       transport);
+                       env.outcome_names(), transport);
   // Transitions written while no learner listens are lost: wait (heartbeating) until one is there.
   auto wait_for_learner = [&] {
     if (transport.LearnerConnected()) return;
@@ -124,7 +121,7 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
     ++s.batches_sent;
   };
   wait_for_learner();
-  env.Reset(obs.data());
+  env.Reset();
   reports.Status(s);
   while (!stop.load(std::memory_order_relaxed) &&
          (o.max_env_steps == 0 || s.env_steps < o.max_env_steps)) {
@@ -141,19 +138,22 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VectorEnv& env, Acting
       }
     }
     // Until the first weights arrive the actor explores uniformly (Ape-X actors start likewise).
-    if (!o.act_randomly && have_weights) policy->Greedy(obs.data(), E, actions.data());
+    if (!o.act_randomly && have_weights) policy->Greedy(env.obs(), E, actions.data());
     for (int e = 0; e < E; ++e) {
       if (o.act_randomly || !have_weights || uniform(rng) < epsilon[e])
         actions[e] = random_action(rng);
     }
-    acted_obs = obs;
+    std::copy(env.obs(), env.obs() + acted_obs.size(), acted_obs.begin());
+    env.Step(actions);
     ended.clear();
-    env.Step(actions.data(), obs.data(), next_obs.data(), reward.data(), terminal.data(),
-             truncated.data(), &ended);
+    env.TakeEnded(&ended);
     s.env_steps += E;
+    const float* reward = env.reward();
+    const uint8_t* terminal = env.terminal();
+    const uint8_t* truncated = env.truncated();
     for (int e = 0; e < E; ++e) {
       const float* acted = &acted_obs[static_cast<size_t>(e) * D];
-      const float* next = &next_obs[static_cast<size_t>(e) * D];
+      const float* next = env.next_obs(e);
       if (nstep) {
         // Finished n-step transitions (m <= n steps; flushed at episode ends) go out as they come.
         nstep->Push(e, {acted, static_cast<size_t>(D)}, actions[e], reward[e],

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "transport/actor_learner.h"
 #include "transport/actor_reports.h"
 #include "transport/transport.h"
-#include "transport/vector_env.h"
 
 namespace wingman::transport {
 
@@ -65,9 +65,8 @@ struct SegmentLoopOptions {
 };
 
 // Runs until `stop` is set or max_env_steps is reached. `policy` may be null when act_randomly.
-WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& options, VectorEnv& env,
-                              ActingPolicy* policy, WorkerTransport& transport,
-                              const std::atomic<bool>& stop);
+WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& options, VecEnv& env, ActingPolicy* policy,
+                              WorkerTransport& transport, const std::atomic<bool>& stop);
 
 // Runs until `stop` is set or max_env_steps is reached; acts only once weights arrived.
 WorkerLoopStats RunSegmentWorkerLoop(const SegmentLoopOptions& options, SegmentActor& actor,

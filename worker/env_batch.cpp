@@ -67,12 +67,44 @@ void EnvBatch::Step(std::span<const int32_t> actions) {
     if (r.outcome != Outcome::kNone) {
       std::copy(row, row + obs_dim_, final_obs_.data() + static_cast<size_t>(e) * obs_dim_);
       counts_.Add(r.outcome);
-      if (keep_episodes_) finished_.push_back(envs_[e].TakeLastEpisode());
+      finished_.push_back(envs_[e].TakeLastEpisode());
+      finished_.back().env = e;
       envs_[e].Reset(row);
     }
   }
   env_steps_ += n;
   if (next_refresh_ > 0 && env_steps_ >= next_refresh_) Refresh();
+}
+
+namespace {
+
+std::vector<float> Flat(const planner::Path& path) {  // [n, 3]
+  std::vector<float> out;
+  out.reserve(3 * path.size());
+  for (const auto& p : path) out.insert(out.end(), {float(p.x()), float(p.y()), float(p.z())});
+  return out;
+}
+
+}  // namespace
+
+void EnvBatch::TakeEnded(std::vector<EpisodeEnd>* out) {
+  for (EpisodeRecord& r : finished_) {
+    EpisodeEnd end;
+    end.env = r.env;
+    end.outcome = static_cast<int>(r.outcome);
+    end.success = r.outcome == Outcome::kGoal;
+    end.episode_return = r.episode_return;
+    end.length = r.length;
+    end.min_separation = r.min_separation;
+    end.scenario = planner::ToString(r.place);
+    end.path = std::move(r.path);
+    if (r.source) {
+      end.planned_path = Flat(r.source->slave_path);
+      if (!r.source->masters.empty()) end.master_path = Flat(r.source->masters.front().path);
+    }
+    out->push_back(std::move(end));
+  }
+  finished_.clear();
 }
 
 std::vector<EpisodeRecord> EnvBatch::TakeFinished() {

@@ -1,12 +1,17 @@
 // E environments stepped at once (EnvPool-style vectorised environment): actions [E] in,
 // structure-of-arrays out: observations [E, obs_dim], rewards [E], terminal [E], truncated [E],
-// so that one batched policy forward pass serves all E.
+// so that one batched policy forward pass serves all E. It is the UAV task's wingman::VecEnv
+// (common/vec_env.h), which the trainers, the evaluators and the worker loops drive.
 //
 // Auto-reset: an environment whose episode ends in a Step is reset in that same Step. Its row of
 // obs() then holds the first observation of the new episode (what the policy acts on next), and
 // its row of final_obs() holds the last observation of the finished episode (the s' of the
 // transition, needed to bootstrap a truncated episode). reward/terminal/truncated describe the
-// finished step. NextObs(e) gives the transition's s' for either case.
+// finished step. next_obs(e) gives the transition's s' for either case.
+//
+// Finished episodes are kept until taken, either as the contract's EpisodeEnd (TakeEnded: outcome
+// code = worker::Outcome, success = goal, scenario = conflict place, flown, planned and first
+// master path) or as the full EpisodeRecord (TakeFinished); both take the same episodes.
 #pragma once
 
 #include <cstdint>
@@ -14,6 +19,7 @@
 #include <span>
 #include <vector>
 
+#include "common/vec_env.h"
 #include "worker/episode.h"
 #include "worker/scenario_feed.h"
 #include "worker/uav_env.h"
@@ -25,7 +31,7 @@ enum class ScenarioOrder {
   kCycle,   // env e flies scenarios e, e + E, e + 2E, ... (evaluation: each scenario in turn)
 };
 
-class EnvBatch {
+class EnvBatch final : public VecEnv {
  public:
   // Env e is seeded from seed + e. Throws std::invalid_argument for num_envs < 1 or a null set.
   EnvBatch(std::shared_ptr<const EnvScenarios> scenarios, int num_envs, uint64_t seed,
@@ -35,29 +41,31 @@ class EnvBatch {
   EnvBatch(std::shared_ptr<ScenarioFeed> feed, int num_envs, uint64_t seed,
            ScenarioOrder order = ScenarioOrder::kRandom);
 
-  int num_envs() const { return static_cast<int>(envs_.size()); }
-  int obs_dim() const { return obs_dim_; }
+  int num_envs() const override { return static_cast<int>(envs_.size()); }
+  int obs_dim() const override { return obs_dim_; }
+  int num_actions() const override { return kNumActions; }
+  // worker::Outcome's names: "none", "goal", "collision_building", ...
+  std::span<const char* const> outcome_names() const override { return OutcomeNames(); }
 
   // Resets every environment (writes obs()).
-  void Reset();
+  void Reset() override;
   // actions: [E], each in [0, 5). Throws std::invalid_argument for a wrong size,
   // std::out_of_range for a bad action.
-  void Step(std::span<const int32_t> actions);
+  void Step(std::span<const int32_t> actions) override;
 
-  const float* obs() const { return obs_.data(); }                // [E, obs_dim]
-  const float* final_obs() const { return final_obs_.data(); }    // [E, obs_dim], rows where done
-  const float* reward() const { return reward_.data(); }          // [E]
-  const uint8_t* terminal() const { return terminal_.data(); }    // [E]
-  const uint8_t* truncated() const { return truncated_.data(); }  // [E]
+  const float* obs() const override { return obs_.data(); }        // [E, obs_dim]
+  const float* final_obs() const { return final_obs_.data(); }     // [E, obs_dim], rows where done
+  const float* reward() const override { return reward_.data(); }  // [E]
+  const uint8_t* terminal() const override { return terminal_.data(); }    // [E]
+  const uint8_t* truncated() const override { return truncated_.data(); }  // [E]
   // The s' of env e's last transition: final_obs row if its episode ended, else obs row.
-  const float* NextObs(int e) const {
+  const float* next_obs(int e) const override {
     return (terminal_[e] | truncated_[e] ? final_obs_.data() : obs_.data()) +
            static_cast<size_t>(e) * obs_dim_;
   }
 
-  // Finished episodes are kept (with their flown paths) until taken, if keep_episodes is on
-  // (default); the counts are always kept.
-  void set_keep_episodes(bool keep) { keep_episodes_ = keep; }
+  // The episodes finished since the last TakeEnded or TakeFinished, in the order they ended.
+  void TakeEnded(std::vector<EpisodeEnd>* out) override;
   std::vector<EpisodeRecord> TakeFinished();
   const OutcomeCounts& counts() const { return counts_; }
   uint64_t env_steps() const { return env_steps_; }
@@ -78,7 +86,6 @@ class EnvBatch {
   std::vector<float> obs_, final_obs_, reward_;
   std::vector<uint8_t> terminal_, truncated_;
   std::vector<EpisodeRecord> finished_;
-  bool keep_episodes_ = true;
   OutcomeCounts counts_;
   uint64_t env_steps_ = 0;
 };

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -23,9 +24,12 @@ enum class Outcome : uint8_t {
 inline constexpr int kNumOutcomes = 6;
 
 const char* ToString(Outcome outcome);  // "goal", "collision_building", ... ("none" for kNone)
+// The names of all outcomes, indexed by Outcome: EnvBatch's VecEnv::outcome_names().
+std::span<const char* const> OutcomeNames();
 inline bool IsTerminal(Outcome o) { return o != Outcome::kNone && o != Outcome::kTimeout; }
 
 struct EpisodeRecord {
+  int env = 0;  // the environment of its EnvBatch that flew it
   Outcome outcome = Outcome::kNone;
   float episode_return = 0.0f;  // sum of rewards
   uint32_t length = 0;          // steps

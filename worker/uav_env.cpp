@@ -33,23 +33,18 @@ inline bool InBuilding(const PreparedScenario& sc, const Eigen::Vector3f& p, flo
 
 }  // namespace
 
+namespace {
+constexpr std::array<const char*, kNumOutcomes> kOutcomeNameTable = {
+    "none", "goal", "collision_building", "collision_master", "out_of_map", "timeout"};
+static_assert(static_cast<int>(Outcome::kTimeout) == kNumOutcomes - 1);
+}  // namespace
+
 const char* ToString(Outcome outcome) {
-  switch (outcome) {
-    case Outcome::kNone:
-      return "none";
-    case Outcome::kGoal:
-      return "goal";
-    case Outcome::kCollisionBuilding:
-      return "collision_building";
-    case Outcome::kCollisionMaster:
-      return "collision_master";
-    case Outcome::kOutOfMap:
-      return "out_of_map";
-    case Outcome::kTimeout:
-      return "timeout";
-  }
-  return "unknown";
+  const auto k = static_cast<size_t>(outcome);
+  return k < kOutcomeNameTable.size() ? kOutcomeNameTable[k] : "unknown";
 }
+
+std::span<const char* const> OutcomeNames() { return kOutcomeNameTable; }
 
 uint64_t OutcomeCounts::episodes() const {
   uint64_t total = 0;

@@ -3,12 +3,14 @@
 //
 // CueEnv: an episode is `length` steps. At step 0 the observation shows a cue c in {-1, +1};
 // at the last step the agent must answer: action 0 for c = -1, action 4 for c = +1 (reward +1,
-// any other action -1); other steps give 0. Observation [cue or 0, is_last_step, t / length].
+// outcome "right", a success; any other action -1, "wrong"); other steps give 0. Observation
+// [cue or 0, is_last_step, t / length].
 //   visible = true:  the cue is shown at every step (a feed-forward policy can solve it);
 //   visible = false: only at step 0 -- a memoryless policy cannot beat 50 % correct answers.
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <random>
 #include <span>
 #include <vector>
@@ -19,6 +21,8 @@ namespace wingman::learner::testing {
 
 class CueEnv final : public VecEnv {
  public:
+  enum Outcome { kNone = 0, kRight, kWrong };
+
   CueEnv(int num_envs, int length, bool visible, uint64_t seed)
       : envs_(num_envs),
         length_(length),
@@ -34,11 +38,14 @@ class CueEnv final : public VecEnv {
   int num_envs() const override { return envs_; }
   int obs_dim() const override { return 3; }
   int num_actions() const override { return 5; }
+  std::span<const char* const> outcome_names() const override {
+    static constexpr std::array<const char*, 3> kNames = {"none", "right", "wrong"};
+    return kNames;
+  }
   void Reset() override {
     for (int e = 0; e < envs_; ++e) Begin(e);
   }
   void Step(std::span<const int32_t> actions) override {
-    ended_.clear();
     for (int e = 0; e < envs_; ++e) {
       terminal_[e] = 0;
       truncated_[e] = 0;
@@ -50,9 +57,13 @@ class CueEnv final : public VecEnv {
         terminal_[e] = 1;
         ++episodes_;
         correct_ += right;
-        // outcome "goal" for a right answer, "out_of_map" for a wrong one
-        ended_.push_back(
-            {e, right ? kOutcomeGoal : 4, reward_[e], static_cast<uint32_t>(length_), -1.0f});
+        EpisodeEnd end;
+        end.env = e;
+        end.outcome = right ? kRight : kWrong;
+        end.success = right;
+        end.episode_return = reward_[e];
+        end.length = static_cast<uint32_t>(length_);
+        ended_.push_back(std::move(end));
         std::copy_n(obs_.begin() + 3 * e, 3, next_.begin() + 3 * e);
         Begin(e);
       } else {
@@ -66,6 +77,7 @@ class CueEnv final : public VecEnv {
   const float* next_obs(int e) const override { return next_.data() + 3 * e; }
   void TakeEnded(std::vector<EpisodeEnd>* out) override {
     out->insert(out->end(), ended_.begin(), ended_.end());
+    ended_.clear();
   }
   const float* reward() const override { return reward_.data(); }
   const uint8_t* terminal() const override { return terminal_.data(); }

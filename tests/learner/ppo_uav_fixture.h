@@ -60,8 +60,8 @@ inline Outcome TrainAndEvaluate(const AppConfig& config) {
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
   auto train_set = MakeScenarioSet(library, config, "train");
   auto held_out = MakeScenarioSet(library, config, "held_out");
-  WorkerVecEnv eval_env(held_out, std::min(config.eval.envs, config.eval.episodes), config.seed + 1000003,
-                        worker::ScenarioOrder::kCycle);
+  worker::EnvBatch eval_env(held_out, std::min(config.eval.envs, config.eval.episodes),
+                            config.seed + 1000003, worker::ScenarioOrder::kCycle);
   const learner::OnPolicyConfig c = OnPolicyConfigOf(config);
   Outcome out;
   learner::nn::ActorCritic untrained(

@@ -23,7 +23,7 @@ TEST(UavOnPolicyLearning, PpoReachesNinetyPercentGoalOnHeldOutStarts) {
     config.seed = seed;
     config.train.budget = 3000000;
     const Outcome o = TrainAndEvaluate(config);
-    EXPECT_EQ(o.before.outcomes[learner::kOutcomeGoal], 0);  // the task is not solved untrained
+    EXPECT_EQ(o.before.successes, 0);  // the task is not solved untrained
     EXPECT_EQ(o.after.episodes, 200);
     EXPECT_EQ(o.result.stale_segments, 0u);
     *figure = "trained " + std::to_string(o.after.success_rate());

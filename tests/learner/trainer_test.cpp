@@ -99,14 +99,22 @@ TEST(Evaluate, EachEnvPlaysItsShareAndJsonHasTheKeys) {
   testing::ChainEnv env(7, 12, true, 8);
   const EvalResult r = Evaluate(net, env, 50);
   EXPECT_EQ(r.episodes, 50);
+  // The outcome counts are the environment's, under its names.
+  ASSERT_EQ(r.outcomes.counts.size(), env.outcome_names().size());
+  EXPECT_EQ(r.outcomes.counts[testing::ChainEnv::kNone], 0);
   int64_t total = 0;
-  for (int k = 1; k < kNumOutcomes; ++k) total += r.outcomes[k];
+  for (size_t k = 1; k < r.outcomes.counts.size(); ++k) total += r.outcomes.counts[k];
   EXPECT_EQ(total, 50);
+  EXPECT_EQ(r.successes, r.outcomes.counts[testing::ChainEnv::kGoal]);
+  EXPECT_DOUBLE_EQ(r.success_rate(), r.successes / 50.0);
   const nlohmann::json j = r.ToJson();
-  for (const char* key : {"episodes", "goal", "collision_building", "collision_master",
-                          "out_of_map", "timeout", "success_rate", "mean_return"}) {
+  for (const char* key :
+       {"episodes", "goal", "fell_off", "timeout", "success_rate", "mean_return"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
+  EXPECT_EQ(j["fell_off"], r.outcomes.counts[testing::ChainEnv::kFellOff]);
+  EXPECT_FALSE(j.contains("none"));
+  EXPECT_FALSE(j.contains("collision_building"));  // no UAV names in the learner
   nn::QNetwork wrong(nn::NetworkSpec{3, 3, {8}, nn::Activation::kReLU, nn::Head::kQ});
   EXPECT_THROW(Evaluate(wrong, env, 10), std::invalid_argument);
 }

@@ -28,11 +28,11 @@ TEST(UavLearning, DoubleDqnReachesNinetyPercentGoalOnHeldOutStarts) {
     planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
     auto train_set = MakeScenarioSet(library, config, "train");
     auto held_out = MakeScenarioSet(library, config, "held_out");
-    WorkerVecEnv env(train_set, config.train.envs, config.seed, worker::ScenarioOrder::kRandom);
-    WorkerVecEnv eval_env(held_out, config.eval.envs, config.seed + 1000003,
-                          worker::ScenarioOrder::kCycle);
-    WorkerVecEnv eval_untrained(held_out, config.eval.envs, config.seed + 1000003,
-                                worker::ScenarioOrder::kCycle);
+    worker::EnvBatch env(train_set, config.train.envs, config.seed, worker::ScenarioOrder::kRandom);
+    worker::EnvBatch eval_env(held_out, config.eval.envs, config.seed + 1000003,
+                              worker::ScenarioOrder::kCycle);
+    worker::EnvBatch eval_untrained(held_out, config.eval.envs, config.seed + 1000003,
+                                    worker::ScenarioOrder::kCycle);
 
     // Before training: the untrained network does not solve it (the test can fail).
     learner::nn::QNetwork untrained(

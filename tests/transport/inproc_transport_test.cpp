@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
+#include <string>
 #include <thread>
 
 #include "tests/transport/exchange_test.h"
@@ -21,21 +24,30 @@ TEST(DummyEnv, IsDeterministicUnderItsSeed) {
   o.num_envs = 3;
   o.seed = 9;
   DummyEnv a(o), b(o);
-  std::vector<float> oa(3 * 14), ob(3 * 14), na(3 * 14), nb(3 * 14), ra(3), rb(3);
-  std::vector<uint8_t> ta(3), tb(3), ua(3), ub(3);
+  const size_t n = 3 * 14;
   std::vector<EpisodeEnd> ea, eb;
-  a.Reset(oa.data());
-  b.Reset(ob.data());
+  a.Reset();
+  b.Reset();
   const int32_t actions[3] = {4, 0, 2};
   for (int t = 0; t < 60; ++t) {
-    a.Step(actions, oa.data(), na.data(), ra.data(), ta.data(), ua.data(), &ea);
-    b.Step(actions, ob.data(), nb.data(), rb.data(), tb.data(), ub.data(), &eb);
-    ASSERT_EQ(oa, ob);
-    ASSERT_EQ(na, nb);
+    a.Step(actions);
+    b.Step(actions);
+    ASSERT_TRUE(std::equal(a.obs(), a.obs() + n, b.obs()));
+    for (int e = 0; e < 3; ++e)
+      ASSERT_TRUE(std::equal(a.next_obs(e), a.next_obs(e) + 14, b.next_obs(e)));
+    a.TakeEnded(&ea);
+    b.TakeEnded(&eb);
   }
   ASSERT_EQ(ea.size(), eb.size());
   EXPECT_GT(ea.size(), 3u);
-  EXPECT_EQ(ea[0].outcome, "goal");  // env 0 always moves right
+  EXPECT_STREQ(a.outcome_names()[ea[0].outcome], "goal");  // env 0 always moves right
+  // Env 0 reaches the goal (a success), env 1 (moving left) crashes, env 2 (still) times out.
+  const char* want[3] = {"goal", "collision_building", "timeout"};
+  for (const EpisodeEnd& end : ea) {
+    ASSERT_TRUE(end.env >= 0 && end.env < 3);
+    EXPECT_STREQ(a.outcome_names()[end.outcome], want[end.env]);
+    EXPECT_EQ(end.success, end.env == 0);
+  }
 }
 
 TEST(DownsamplePath, KeepsEndpointsAndBound) {
@@ -146,6 +158,60 @@ TEST(WorkerLoop, HeartbeatsWhileHeldBackByTheLearner) {
   // the worker alive however long the back-pressure lasts.
   ASSERT_EQ(transport.statuses_at_refusal.size(), 5u);
   for (int i = 0; i < 5; ++i) EXPECT_EQ(transport.statuses_at_refusal[i], 1 + i);
+}
+
+// A transport that takes every write and keeps the episode summaries.
+class SummaryRecordingTransport final : public WorkerTransport {
+ public:
+  bool PublishTransitions(const TransitionBatch&) override { return true; }
+  bool PublishSegment(const RolloutSegment&) override { return true; }
+  bool PublishEpisode(const EpisodeSummaryMessage& m) override {
+    episodes.push_back(m);
+    return true;
+  }
+  bool PublishStatus(const WorkerStatusMessage&) override { return true; }
+  bool PollWeights(uint64_t, WeightsMessage*) override { return false; }
+  uint64_t foreign_weights() const override { return 0; }
+  bool LearnerConnected() override { return true; }
+
+  std::vector<EpisodeSummaryMessage> episodes;
+};
+
+// The summaries name each episode's outcome with the environment's names (the DummyEnv's), and the
+// name is the one of how the episode ended: its return is the DummyEnv's reward for that ending.
+TEST(WorkerLoop, EpisodeSummariesCarryTheEnvironmentsOutcomeNames) {
+  SummaryRecordingTransport transport;
+  DummyEnvOptions eo;
+  eo.num_envs = 4;
+  DummyEnv env(eo);
+  WorkerLoopOptions o;
+  o.run_id = "run-1";
+  o.worker_id = 2;
+  o.act_randomly = true;
+  o.max_env_steps = 4 * 500;
+  std::atomic<bool> stop{false};
+  const WorkerLoopStats s = RunWorkerLoop(o, env, nullptr, transport, stop);
+  ASSERT_EQ(transport.episodes.size(), s.episodes);
+  std::map<std::string, int> seen;
+  for (const EpisodeSummaryMessage& m : transport.episodes) {
+    ++seen[m.outcome];
+    EXPECT_EQ(m.worker_id, 2u);
+    EXPECT_EQ(m.scenario, "dummy");
+    EXPECT_EQ(m.path.size(), 3u);
+    ASSERT_GT(m.length, 0u);
+    const float steps_before = 0.01f * static_cast<float>(m.length - 1);
+    const float last = m.outcome == "goal"                 ? 1.0f
+                       : m.outcome == "collision_building" ? -1.0f
+                                                           : -0.01f;
+    EXPECT_NEAR(m.episode_return, last - steps_before, 1e-4) << m.outcome;
+    if (m.outcome == "timeout") {
+      EXPECT_EQ(m.length, static_cast<uint32_t>(eo.max_steps));
+    }
+  }
+  EXPECT_EQ(seen.size(), 3u);  // goal, collision_building and timeout, never "none"
+  EXPECT_EQ(seen.count("none"), 0u);
+  EXPECT_GT(seen["goal"], 0);
+  EXPECT_GT(seen["collision_building"], 0);
 }
 
 }  // namespace

@@ -54,8 +54,8 @@ AppConfig LearningSetConfig() {
 double UntrainedQSuccess() {
   const AppConfig config = LearningSetConfig();
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  app::WorkerVecEnv env(app::MakeScenarioSet(library, config, "held_out"), 50,
-                        config.seed + 1000003, worker::ScenarioOrder::kCycle);
+  worker::EnvBatch env(app::MakeScenarioSet(library, config, "held_out"), 50, config.seed + 1000003,
+                       worker::ScenarioOrder::kCycle);
   learner::nn::QNetwork net(
       learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions()));
   net.Initialize(learner::nn::Init::kHe, 99);
@@ -66,8 +66,8 @@ double UntrainedPolicySuccess() {
   AppConfig config = LearningSetConfig();
   config.train.algo = "ppo";
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  app::WorkerVecEnv env(app::MakeScenarioSet(library, config, "held_out"), 50,
-                        config.seed + 1000003, worker::ScenarioOrder::kCycle);
+  worker::EnvBatch env(app::MakeScenarioSet(library, config, "held_out"), 50, config.seed + 1000003,
+                       worker::ScenarioOrder::kCycle);
   learner::OnPolicyConfig c;
   c.ppo = config.ppo;
   learner::nn::ActorCritic net(learner::OnPolicySpec(c, env.obs_dim(), env.num_actions()));

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <atomic>
 
-#include "transport/vector_env.h"
+#include "transport/actor_learner.h"
 
 namespace wingman::transport::testing {
 

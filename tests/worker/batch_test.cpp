@@ -2,7 +2,11 @@
 // inlined look-ups against their definitions.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <random>
+#include <span>
 
 #include "planner/random.h"
 #include "tests/worker/fixtures.h"
@@ -57,7 +61,7 @@ TEST(EnvBatch, AutoResetKeepsTheFinalObservation) {
     EXPECT_EQ(batch.truncated()[e], 1);
     EXPECT_EQ(batch.terminal()[e], 0);
     EXPECT_NEAR(batch.final_obs()[3 * e], (5.0 - 17) / 20, 1e-6);
-    EXPECT_EQ(batch.NextObs(e), batch.final_obs() + 3 * e);
+    EXPECT_EQ(batch.next_obs(e), batch.final_obs() + 3 * e);
     // The new episode's first observation: back at the start (2, 6, 3).
     EXPECT_NEAR(batch.obs()[3 * e], (2.0 - 17) / 20, 1e-6);
     EXPECT_EQ(batch.env(e).step(), 0);
@@ -76,10 +80,10 @@ TEST(EnvBatch, AutoResetKeepsTheFinalObservation) {
   EXPECT_FLOAT_EQ(finished[0].path[6], 5.0f);
   EXPECT_EQ(batch.counts()[Outcome::kTimeout], 2u);
   EXPECT_EQ(batch.env_steps(), 6u);
-  // The next step is an ordinary one again; NextObs is the obs row.
+  // The next step is an ordinary one again; next_obs is the obs row.
   batch.Step(actions);
   EXPECT_EQ(batch.truncated()[0], 0);
-  EXPECT_EQ(batch.NextObs(0), batch.obs());
+  EXPECT_EQ(batch.next_obs(0), batch.obs());
   EXPECT_TRUE(batch.TakeFinished().empty());
 }
 
@@ -110,6 +114,84 @@ TEST(EnvBatch, TerminalStepsAndMessages) {
   EXPECT_EQ(m.path.size() % 3, 0u);
   EXPECT_FLOAT_EQ(m.episode_return, finished[0].episode_return);
   EXPECT_THROW(batch.Step(std::vector<int32_t>(2, 0)), std::invalid_argument);
+}
+
+// EnvBatch through the environment contract (common/vec_env.h), against a copy of each of its
+// environments stepped alone (same scenarios, seed and env id, hence the same scenario draws): s'
+// of an env that ended is its final observation and obs() the reset one; TakeEnded gives one
+// record per env whose terminal or truncated is set, with the outcome, success = goal and the
+// extras the worker publishes.
+TEST(EnvBatch, MeetsTheVecEnvContract) {
+  EnvOptions o;
+  o.max_steps = 20;
+  const auto set = ThreeScenarios(o);
+  const int E = 4;
+  const uint64_t seed = 5;
+  EnvBatch batch(set, E, seed);
+  std::vector<UavEnv> alone;
+  alone.reserve(E);
+  for (int e = 0; e < E; ++e) alone.emplace_back(set, seed, e);
+  VecEnv& env = batch;
+  ASSERT_EQ(env.num_envs(), E);
+  ASSERT_EQ(env.num_actions(), kNumActions);
+  const std::span<const char* const> names = env.outcome_names();
+  ASSERT_EQ(static_cast<int>(names.size()), kNumOutcomes);
+  for (int k = 0; k < kNumOutcomes; ++k) EXPECT_STREQ(names[k], ToString(static_cast<Outcome>(k)));
+
+  const int D = env.obs_dim();
+  std::vector<float> expected(D);
+  auto row_is = [&](const float* row) { return std::equal(expected.begin(), expected.end(), row); };
+  env.Reset();
+  for (int e = 0; e < E; ++e) {
+    alone[e].Reset(expected.data());
+    EXPECT_TRUE(row_is(env.obs() + e * D)) << "env " << e;
+  }
+  // Envs 0-2 fly level (a collision with the crossing master, or the far master's goal); env 3
+  // flies at random (out of the map, buildings, timeouts).
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int32_t> random_action(0, kNumActions - 1);
+  std::vector<int32_t> actions(E, kActionLevel);
+  std::vector<EpisodeEnd> ended;
+  std::array<int, kNumOutcomes> seen{};
+  for (int t = 0; t < 200; ++t) {
+    actions[3] = random_action(rng);
+    env.Step(actions);
+    ended.clear();
+    env.TakeEnded(&ended);
+    size_t k = 0;
+    for (int e = 0; e < E; ++e) {
+      const StepResult r = alone[e].Step(actions[e], expected.data());
+      EXPECT_EQ(env.terminal()[e], IsTerminal(r.outcome)) << "env " << e << " step " << t;
+      EXPECT_EQ(env.truncated()[e], r.outcome == Outcome::kTimeout) << "env " << e << " step " << t;
+      EXPECT_TRUE(row_is(env.next_obs(e))) << "s' of env " << e << " at step " << t;
+      if (r.outcome == Outcome::kNone) {
+        EXPECT_EQ(env.next_obs(e), env.obs() + e * D);
+        continue;
+      }
+      ++seen[static_cast<int>(r.outcome)];
+      const EpisodeRecord rec = alone[e].TakeLastEpisode();
+      ASSERT_LT(k, ended.size()) << "no record for env " << e << " at step " << t;
+      const EpisodeEnd& end = ended[k++];
+      EXPECT_EQ(end.env, e);
+      EXPECT_EQ(end.outcome, static_cast<int>(r.outcome));
+      EXPECT_EQ(end.success, r.outcome == Outcome::kGoal);
+      EXPECT_EQ(end.episode_return, rec.episode_return);
+      EXPECT_EQ(end.length, rec.length);
+      EXPECT_EQ(end.min_separation, rec.min_separation);
+      EXPECT_EQ(end.scenario, planner::ToString(rec.place));
+      EXPECT_EQ(end.path, rec.path);
+      EXPECT_EQ(end.planned_path.size(), 3 * rec.source->slave_path.size());
+      EXPECT_EQ(end.master_path.size(), 3 * rec.source->masters.front().path.size());
+      alone[e].Reset(expected.data());
+      EXPECT_TRUE(row_is(env.obs() + e * D)) << "reset obs of env " << e << " at step " << t;
+    }
+    EXPECT_EQ(k, ended.size()) << "records for envs that did not end, step " << t;
+  }
+  EXPECT_GT(seen[static_cast<int>(Outcome::kGoal)], 0);
+  EXPECT_GT(seen[static_cast<int>(Outcome::kCollisionMaster)], 0);
+  ended.clear();
+  env.TakeEnded(&ended);
+  EXPECT_TRUE(ended.empty());  // each episode is taken once
 }
 
 // Runs `steps` random steps; returns all rewards and observations.

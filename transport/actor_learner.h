@@ -1,44 +1,19 @@
-// The small contracts the worker loop and the learner service drive, so that the same loops run
-// the real UAV environment and Eigen algorithms (adapted in app/) and, in the transport tests and
-// benchmarks, the DummyEnv without physics (EnvPool style).
+// The acting and learning sides that the worker loops and the learner services drive, so that the
+// same loops run the Eigen algorithms (adapted in app/) and, in the transport tests and
+// benchmarks, test doubles. The environments the loops step are wingman::VecEnv
+// (common/vec_env.h).
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "common/messages.h"
+#include "common/vec_env.h"
 
 namespace wingman::transport {
-
-struct EpisodeEnd {
-  int env = 0;
-  std::string outcome;   // goal | collision_building | collision_master | out_of_map | timeout
-  std::string scenario;  // near-start | middle | near-goal | ...
-  float episode_return = 0;
-  uint32_t length = 0;
-  float min_separation = 0;
-  std::vector<float> path;  // [n, 3] flown path (the worker loop downsamples it)
-  // The scenario's planned path and first master path ([m, 3], [k, 3]; downsampled likewise).
-  std::vector<float> planned_path, master_path;
-};
-
-// E environments stepped together; finished environments reset themselves.
-class VectorEnv {
- public:
-  virtual ~VectorEnv() = default;
-  virtual int num_envs() const = 0;
-  virtual int obs_dim() const = 0;
-  virtual int num_actions() const = 0;
-  // obs: [E, obs_dim], the first observations.
-  virtual void Reset(float* obs) = 0;
-  // Applies actions [E]. next_obs [E, obs_dim] is the observation the action led to (the final
-  // one when the episode ended); obs [E, obs_dim] is overwritten with the observation to act on
-  // next (the reset observation where an episode ended). reward, terminal, truncated: [E].
-  virtual void Step(const int32_t* actions, float* obs, float* next_obs, float* reward,
-                    uint8_t* terminal, uint8_t* truncated, std::vector<EpisodeEnd>* ended) = 0;
-};
 
 // The acting side of a policy: greedy actions from the latest weights.
 class ActingPolicy {
@@ -76,6 +51,8 @@ class SegmentActor {
   // Acts `steps` steps of its environments and overwrites *segment ([T, E] arrays, bootstrap
   // observation, initial recurrent state, policy_version); appends the episodes that ended.
   virtual void Collect(int steps, RolloutSegment* segment, std::vector<EpisodeEnd>* ended) = 0;
+  // The names of the outcome codes of those episodes (its environments' VecEnv::outcome_names).
+  virtual std::span<const char* const> outcome_names() const = 0;
 };
 
 // What the on-policy learner did with one arriving segment.
