@@ -13,6 +13,7 @@
 #include "app/learner_env.h"
 #include "app/train_on_policy.h"
 #include "common/run_dir.h"
+#include "common/run_record.h"
 #include "learner/nn/checkpoint.h"
 
 namespace wingman::app {
@@ -88,11 +89,8 @@ int RunTrain(const TrainArgs& args) {
     learner::nn::SaveCheckpoint(file, l.online(), CheckpointMetadata(config, l, p));
   };
   hooks.evaluated = [&](const learner::EvalResult& r, const learner::TrainProgress& p) {
-    nlohmann::json j = r.ToJson();
-    j["kind"] = "eval";
+    nlohmann::json j = EvalRecord("periodic", p.wall_s, p.env_steps, p.updates, r.ToJson());
     j["set"] = config.eval.set;
-    j["env_steps"] = p.env_steps;
-    j["wall_s"] = p.wall_s;
     metrics.Write(j);
     spdlog::info("evaluation at {} steps: success {:.3f}", p.env_steps, r.success_rate());
   };
@@ -108,6 +106,11 @@ int RunTrain(const TrainArgs& args) {
       learner::Evaluate(result.learner->online(), eval_env, config.eval.episodes);
   nlohmann::json eval_json = eval.ToJson();
   eval_json["set"] = config.eval.set;
+  {
+    nlohmann::json rec = EvalRecord("final", p.wall_s, p.env_steps, p.updates, eval.ToJson());
+    rec["set"] = config.eval.set;
+    metrics.Write(rec);
+  }
   eval_json["checkpoint"] = final_ckpt.string();
   WriteFileAtomic(dir.root() / "eval.json", eval_json.dump(2) + "\n");
   const nlohmann::json train_outcomes = result.outcomes.ToJson();

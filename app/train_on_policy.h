@@ -15,6 +15,7 @@
 #include "app/app_config.h"
 #include "app/learner_env.h"
 #include "common/run_dir.h"
+#include "common/run_record.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/on_policy_trainer.h"
 
@@ -69,11 +70,8 @@ inline int RunOnPolicyTrain(const AppConfig& config, const RunDir& dir, JsonlWri
     learner::nn::SaveCheckpoint(file, net, OnPolicyCheckpointMetadata(config, p));
   };
   hooks.evaluated = [&](const learner::EvalResult& r, const learner::TrainProgress& p) {
-    nlohmann::json j = r.ToJson();
-    j["kind"] = "eval";
+    nlohmann::json j = EvalRecord("periodic", p.wall_s, p.env_steps, p.updates, r.ToJson());
     j["set"] = config.eval.set;
-    j["env_steps"] = p.env_steps;
-    j["wall_s"] = p.wall_s;
     metrics.Write(j);
     spdlog::info("evaluation at {} steps: success {:.3f}", p.env_steps, r.success_rate());
   };
@@ -87,6 +85,11 @@ inline int RunOnPolicyTrain(const AppConfig& config, const RunDir& dir, JsonlWri
       learner::EvaluatePolicy(*result.policy, eval_env, config.eval.episodes);
   nlohmann::json eval_json = eval.ToJson();
   eval_json["set"] = config.eval.set;
+  {
+    nlohmann::json rec = EvalRecord("final", p.wall_s, p.env_steps, p.updates, eval.ToJson());
+    rec["set"] = config.eval.set;
+    metrics.Write(rec);
+  }
   eval_json["checkpoint"] = final_ckpt.string();
   WriteFileAtomic(dir.root() / "eval.json", eval_json.dump(2) + "\n");
   const nlohmann::json train_outcomes = result.outcomes.ToJson();

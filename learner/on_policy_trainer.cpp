@@ -1,5 +1,7 @@
 #include "learner/on_policy_trainer.h"
 
+#include "common/run_record.h"
+
 #include <algorithm>
 #include <chrono>
 #include <stdexcept>
@@ -69,26 +71,20 @@ class Bookkeeping {
     Refresh();
     const double inv = 1.0 / w->n;
     const TrainProgress& p = r_.progress;
-    nlohmann::json row = {{"kind", "learner"},
-                          {"algo", algo},
-                          {"env_steps", p.env_steps},
-                          {"updates", p.updates},
-                          {"episodes", p.episodes},
-                          {"wall_s", p.wall_s},
-                          {"policy_loss", w->pg * inv},
-                          {"value_loss", w->vl * inv},
-                          {"entropy", w->ent * inv},
-                          {"approx_kl", w->kl * inv},
-                          {"clip_fraction", w->clip * inv},
-                          {"explained_variance", w->ev * inv},
-                          {"grad_norm", w->grad * inv},
-                          {"lag", w->lag * inv},
-                          {"stale_segments", r_.stale_segments},
-                          {"rejected_segments", r_.rejected_segments},
-                          {"success_rate", p.success_rate},
-                          {"steps_per_s", p.steps_per_s},
-                          {"updates_per_s", p.updates_per_s}};
-    row.update(extra);
+    nlohmann::json row = LearnerRecord(
+        {p.wall_s, p.env_steps, p.updates, p.episodes, p.steps_per_s, p.updates_per_s, p.success_rate},
+        {{"policy_loss", w->pg * inv},
+         {"value_loss", w->vl * inv},
+         {"entropy", w->ent * inv},
+         {"approx_kl", w->kl * inv},
+         {"clip_fraction", w->clip * inv},
+         {"explained_variance", w->ev * inv},
+         {"grad_norm", w->grad * inv},
+         {"lag", w->lag * inv},
+         {"stale_segments", static_cast<double>(r_.stale_segments)},
+         {"rejected_segments", static_cast<double>(r_.rejected_segments)}});
+    row["algo"] = algo;
+    row["train"].update(extra);
     hooks_.metrics(row);
     *w = Window{};
   }

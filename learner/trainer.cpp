@@ -1,5 +1,7 @@
 #include "learner/trainer.h"
 
+#include "common/run_record.h"
+
 #include <algorithm>
 #include <chrono>
 #include <limits>
@@ -16,12 +18,15 @@ double Seconds(Clock::time_point since) {
 
 nlohmann::json MetricsJson(const MetricsWindow& window, const TrainProgress& p, int64_t rejected) {
   const UpdateMetrics m = window.Mean();
-  return {{"kind", "learner"},      {"env_steps", p.env_steps},   {"updates", p.updates},
-          {"episodes", p.episodes}, {"wall_s", p.wall_s},         {"loss", m.loss},
-          {"q_taken", m.q_taken},   {"target", m.target},         {"td_abs", m.td_abs},
-          {"grad_norm", m.grad_norm}, {"epsilon", p.epsilon},     {"rejected_batches", rejected},
-          {"success_rate", p.success_rate}, {"steps_per_s", p.steps_per_s},
-          {"updates_per_s", p.updates_per_s}};
+  return LearnerRecord({p.wall_s, p.env_steps, p.updates, p.episodes, p.steps_per_s, p.updates_per_s,
+                        p.success_rate},
+                       {{"loss", m.loss},
+                        {"q_taken", m.q_taken},
+                        {"target", m.target},
+                        {"td_abs", m.td_abs},
+                        {"grad_norm", m.grad_norm},
+                        {"epsilon", p.epsilon},
+                        {"rejected_batches", static_cast<double>(rejected)}});
 }
 
 }  // namespace

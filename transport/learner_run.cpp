@@ -1,5 +1,7 @@
 #include "transport/learner_run.h"
 
+#include "common/run_record.h"
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -97,15 +99,12 @@ bool LearnerRun::Periodic(bool training, const std::function<FamilyMetrics()>& m
 void LearnerRun::Metrics(double now, const FamilyMetrics& family) {
   const double dt = std::max(now - last_metrics_, 1e-9);
   const double train_success = TrainSuccess();
-  nlohmann::json rec = {{"type", "learner"},
-                        {"wall_s", now},
-                        {"env_steps", r_.env_steps},
-                        {"updates", r_.updates},
-                        {"version", r_.version},
-                        {"episodes", r_.episodes},
-                        {"env_steps_per_s", (r_.env_steps - steps_at_metrics_) / dt},
-                        {"updates_per_s", (r_.updates - updates_at_metrics_) / dt},
-                        {"train_success_rate", train_success}};
+  nlohmann::json rec = LearnerRecord(
+      {now, static_cast<int64_t>(r_.env_steps), static_cast<int64_t>(r_.updates),
+       static_cast<int64_t>(r_.episodes), (r_.env_steps - steps_at_metrics_) / dt,
+       (r_.updates - updates_at_metrics_) / dt, train_success},
+      family.train);
+  rec["version"] = r_.version;
   rec.update(family.record);
   rec["inbox"] = InboxJson(transport_.inbox());
   LearnerMetricsMessage m;
@@ -115,7 +114,6 @@ void LearnerRun::Metrics(double now, const FamilyMetrics& family) {
   m.env_steps = r_.env_steps;
   m.wall_time = now;
   for (const auto& [name, value] : family.train) {
-    rec["train"][name] = value;
     m.names.push_back(name);
     m.values.push_back(value);
   }
@@ -149,9 +147,9 @@ nlohmann::json LearnerRun::Evaluate(const char* kind, const std::vector<float>& 
     auto& slot = r_.time_to_success[ThresholdKey(th)];
     if (slot.is_null() && rate >= th) slot = t;
   }
-  nlohmann::json rec = {{"type", "eval"},         {"kind", kind},          {"wall_s", t},
-                        {"env_steps", r_.env_steps}, {"updates", r_.updates}, {"version", r_.version},
-                        {"eval", e}};
+  nlohmann::json rec = EvalRecord(kind, t, static_cast<int64_t>(r_.env_steps),
+                                  static_cast<int64_t>(r_.updates), e);
+  rec["version"] = r_.version;
   r_.evaluations.push_back(rec);
   if (on_record_) on_record_(rec);
   return e;

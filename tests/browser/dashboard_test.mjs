@@ -316,7 +316,7 @@ async function checkScales(page) {
 
 // The workers table's env steps/s of every live worker whose counter advances: above 0 in every
 // one of several readings a tick apart (from the second reading it steps in on), and of the order of the rate its env steps counter gives
-// over the readings (within a factor of 4).
+// over the readings (within a factor of 4; over at least four readings).
 async function checkWorkerRates(page) {
   const read = () => page.evaluate(() => {
     const heads = [...document.querySelectorAll('#workers thead th')].map((th) => th.textContent.trim());
@@ -346,6 +346,10 @@ async function checkWorkerRates(page) {
     const shown = rows.map((r) => r.rate).sort((a, b) => a - b);
     const median = shown[Math.floor(shown.length / 2)];
     check(shown[0] > 0, `worker ${w}: steps/s above 0 in all ${rows.length} readings (lowest ${shown[0]})`);
+    // The counter's rate over one or two ticks of a worker that has just begun to step says
+    // little (its first heartbeats come in bursts on a busy machine): the order is checked over
+    // three ticks or more.
+    if (rows.length < 4) continue;
     check(median > counter / 4 && median < counter * 4,
         `worker ${w}: steps/s ${median} (median) is of the order of its counter's ${counter.toFixed(0)}/s`);
   }

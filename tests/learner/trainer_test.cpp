@@ -34,8 +34,13 @@ EvalResult TrainAndEvaluate(const DqnTrainConfig& c, uint64_t seed, int* metric_
   int lines = 0;
   hooks.metrics = [&](const nlohmann::json& j) {
     ++lines;
-    EXPECT_TRUE(j.contains("loss") && j.contains("q_taken") && j.contains("td_abs") &&
-                j.contains("grad_norm") && j.contains("epsilon") && j.contains("target"));
+    // common/run_record.h: the counters at the top, the trainer's numbers under "train".
+    EXPECT_EQ(j.value("type", ""), "learner");
+    EXPECT_TRUE(j.contains("env_steps") && j.contains("updates") && j.contains("updates_per_s") &&
+                j.contains("train_success_rate"));
+    const nlohmann::json& t = j.at("train");
+    EXPECT_TRUE(t.contains("loss") && t.contains("q_taken") && t.contains("td_abs") &&
+                t.contains("grad_norm") && t.contains("epsilon") && t.contains("target"));
   };
   TrainResult r = Train(c, env, nullptr, seed, hooks);
   if (metric_lines) *metric_lines = lines;
