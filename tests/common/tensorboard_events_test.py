@@ -123,7 +123,7 @@ def check_events(event_pb2, run, t_start, t_end):
         for tag, x in values.items():
             assert tb[tag] == f32(x), f"event {i} {tag}: {tb[tag]} vs {x}"
     tags = {t for _, values in expected for t in values}
-    for tag in ("learner/loss", "eval/success_rate", "learner/env_steps"):
+    for tag in ("learner/train/loss", "eval/eval/success_rate", "learner/env_steps"):
         assert tag in tags, f"no {tag} among {sorted(tags)}"
     print(f"tensorboard: {len(got)} scalar events, {len(tags)} tags, match metrics.jsonl")
     return records
