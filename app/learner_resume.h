@@ -13,6 +13,7 @@
 #include "app/app_config.h"
 #include "app/command.h"
 #include "common/run_dir.h"
+#include "common/run_record.h"
 #include "learner/learner_state.h"
 #include "transport/learner_service.h"
 
@@ -54,7 +55,7 @@ inline Resumed ResumeTrainer(const RunDir& dir, const AppConfig& config,
   std::vector<std::string> skipped;
   auto found = learner::FindLatestState(dir.checkpoints_dir(), &skipped);
   for (const std::string& why : skipped) spdlog::warn("resume: skipped {}", why);
-  out.record = {{"type", "resume"}, {"stale_temporaries", stale}, {"skipped", skipped}};
+  out.record = {{"type", kResumeRecord}, {"stale_temporaries", stale}, {"skipped", skipped}};
   if (!found) {
     if (!skipped.empty()) {
       throw ConfigError("--resume " + dir.root().string() +
