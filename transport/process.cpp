@@ -246,7 +246,13 @@ int CleanDdsSharedMemory() {
   return ::pclose(pipe) == 0 ? cleaned : -1;
 }
 
-DdsShmJanitor::DdsShmJanitor(std::string dir) : dir_(std::move(dir)) {}
+DdsShmJanitor::DdsShmJanitor(std::string dir) : dir_(std::move(dir)) {
+  struct rlimit limit {};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) == 0 && limit.rlim_cur < limit.rlim_max) {
+    limit.rlim_cur = limit.rlim_max;
+    ::setrlimit(RLIMIT_NOFILE, &limit);  // on failure the lower limit stays, and is respected
+  }
+}
 
 DdsShmJanitor::~DdsShmJanitor() {
   for (const auto& [name, fd] : held_) ::close(fd);

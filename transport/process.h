@@ -105,7 +105,10 @@ int CleanDdsSharedMemory();
 // the segment's owner as alive and keep the segment until Sweep. Ports are not held: Fast DDS
 // recreates a dead listener's port, and the launcher never gives a dead process's participant id
 // (its port numbers) to another. Sweep releases the held locks and removes the recorded files of
-// the dead children, except any whose lock is held again.
+// the dead children, except any whose lock is held again. The constructor raises the process'
+// soft descriptor limit to its hard limit (Debian's default soft limit of 1,024 would hold about
+// 450 dead segments); the held locks stay under half the limit, and the rest are counted in
+// hold_failures().
 class DdsShmJanitor {
  public:
   explicit DdsShmJanitor(std::string dir = "/dev/shm");

@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -153,6 +154,21 @@ bool Locked(const std::string& lock) {
   if (!locked) ::flock(fd, LOCK_UN);
   ::close(fd);
   return locked;
+}
+
+// The held locks are bounded by the descriptor limit, so the janitor lifts the soft limit to the
+// hard one.
+TEST(DdsShmJanitor, RaisesTheSoftDescriptorLimitToTheHardLimit) {
+  struct rlimit before {};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &before), 0);
+  struct rlimit low = before;
+  low.rlim_cur = std::min<rlim_t>(before.rlim_max, 256);
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+  { DdsShmJanitor janitor(::testing::TempDir()); }
+  struct rlimit after {};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &after), 0);
+  EXPECT_EQ(after.rlim_cur, before.rlim_max);
+  ::setrlimit(RLIMIT_NOFILE, &before);
 }
 
 // Every Fast DDS participant with a peer's segment mapped removes it once the peer's lock is free,
