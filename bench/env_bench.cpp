@@ -4,7 +4,8 @@
 // greedy actions (fig. 6.3: obs -> 84 -> ReLU -> 32 -> ReLU -> 5; learner/nn/network.h).
 // Finished episodes are taken every step, as a worker does. Counter: env_steps_per_s.
 //
-// args: E, observation (0 = thesis, 1 = sensing), collision (0 = dynamic, 1 = path)
+// args: E, observation (0 = thesis, 1 = sensing, 2 = local, the default), collision (0 = dynamic,
+// 1 = path)
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -18,7 +19,7 @@
 namespace wingman::worker {
 namespace {
 
-std::shared_ptr<const EnvScenarios> Scenarios(bool sensing, bool path) {
+std::shared_ptr<const EnvScenarios> Scenarios(int observation, bool path) {
   static std::map<int, std::shared_ptr<const EnvScenarios>> cache;
   static std::vector<planner::Scenario> train = [] {
     planner::ScenarioOptions o;
@@ -28,10 +29,10 @@ std::shared_ptr<const EnvScenarios> Scenarios(bool sensing, bool path) {
     planner::ScenarioLibrary library(o, 1);
     return library.Train();
   }();
-  auto& set = cache[sensing * 2 + path];
+  auto& set = cache[observation * 2 + path];
   if (!set) {
     EnvOptions e;
-    e.observation = sensing ? "sensing" : "thesis";
+    e.observation = observation == 0 ? "thesis" : observation == 1 ? "sensing" : "local";
     e.collision = path ? "path" : "dynamic";
     set = MakeEnvScenarios(train, e);
   }
@@ -46,7 +47,7 @@ void Counters(benchmark::State& state, int num_envs) {
 
 void BM_EnvStep(benchmark::State& state) {
   const int num_envs = static_cast<int>(state.range(0));
-  EnvBatch batch(Scenarios(state.range(1) != 0, state.range(2) != 0), num_envs, 1);
+  EnvBatch batch(Scenarios(static_cast<int>(state.range(1)), state.range(2) != 0), num_envs, 1);
   batch.Reset();
   constexpr int kPatterns = 64;
   std::mt19937 rng(2);
@@ -64,17 +65,19 @@ void BM_EnvStep(benchmark::State& state) {
   state.counters["episodes"] = static_cast<double>(batch.counts().episodes());
 }
 BENCHMARK(BM_EnvStep)
-    ->ArgNames({"E", "sensing", "path"})
+    ->ArgNames({"E", "obs", "path"})
     ->Args({1, 1, 0})
     ->Args({64, 1, 0})
     ->Args({1024, 1, 0})
     ->Args({1024, 0, 0})
     ->Args({1024, 1, 1})
+    ->Args({1024, 2, 0})
+    ->Args({1024, 2, 1})
     ->MinTime(1.0);
 
 void BM_EnvStepWithPolicy(benchmark::State& state) {
   const int num_envs = static_cast<int>(state.range(0));
-  EnvBatch batch(Scenarios(state.range(1) != 0, state.range(2) != 0), num_envs, 1);
+  EnvBatch batch(Scenarios(static_cast<int>(state.range(1)), state.range(2) != 0), num_envs, 1);
   batch.Reset();
   learner::nn::QNetwork net(learner::nn::NetworkSpec{batch.obs_dim(),
                                                      kNumActions,
@@ -95,11 +98,12 @@ void BM_EnvStepWithPolicy(benchmark::State& state) {
       static_cast<double>(net.spec().MultiplyAddsPerSample());
 }
 BENCHMARK(BM_EnvStepWithPolicy)
-    ->ArgNames({"E", "sensing", "path"})
+    ->ArgNames({"E", "obs", "path"})
     ->Args({1, 1, 0})
     ->Args({64, 1, 0})
     ->Args({1024, 1, 0})
     ->Args({1024, 0, 0})
+    ->Args({1024, 2, 0})
     ->MinTime(1.0);
 
 }  // namespace

@@ -50,7 +50,7 @@ struct EnvOptions {
              "observation: thesis = slave position relative to the goal (eq. 6.1, 3 values), "
              "sensing = goal, nearest master, vertical clearance, altitude, progress, scaled by "
              "the map's size (14 values), local = the same in fixed units, the three nearest "
-             "masters with their closest approach, and the clearance ahead (50 values, "
+             "masters with their closest approach, and the clearance ahead and a look-ahead per action (55 values, "
              "worker/observation.h)",
              {"thesis", "sensing", "local"});
     v.Field("masters", masters,

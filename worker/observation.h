@@ -23,7 +23,7 @@
 //          projection of the global path
 //   13     offset h above the global path's height / nz, clipped           [-1, 1]
 //
-// `local` (default), 50 values in fixed units: nothing depends on the map's size, so a policy
+// `local` (default), 55 values in fixed units: nothing depends on the map's size, so a policy
 // carries over to maps of other sizes, and it sees three masters, when and how close each would
 // pass, and the space ahead:
 //   index  value                                   normalisation           range
@@ -64,6 +64,15 @@
 //          to the point ahead (as 20), both standing
 //          still, so that a policy sees where the
 //          tube lies across its way.
+//   50..54 per action a (pitch -45, -25, 0, 25, 45   / kLookaheadSteps        [0, 1]
+//          degrees): the steps the slave can hold
+//          a before its first conflict, up to
+//          kLookaheadSteps: leaving the map, a
+//          building (as the endings), or a swept
+//          separation under master_separation from
+//          an observed master extrapolated at its
+//          observed velocity (the static tube:
+//          from the tube). 1: no conflict ahead.
 // The masters are observed through env.sensing_noise / sensing_delay / sensing_miss; v_m is the
 // difference of the last two observations (0 when the previous one was missed).
 //
@@ -80,11 +89,13 @@ namespace wingman::worker {
 
 inline constexpr int kThesisObsDim = 3;
 inline constexpr int kSensingObsDim = 14;
-inline constexpr int kLocalObsDim = 50;
+inline constexpr int kLocalObsDim = 55;
 inline constexpr int kLocalMasters = 3;       // masters in the local observation
 inline constexpr int kLocalThirdMaster = 30;  // first index of the third master
 inline constexpr int kLocalEncounter = 37;    // first index of the per-master closest approach
 inline constexpr int kLocalRule = 49;         // the collision rule (1: the static tube)
+inline constexpr int kLocalLookahead = 50;    // first index of the per-action look-ahead
+inline constexpr int kLookaheadSteps = 12;    // steps: horizon of the per-action look-ahead
 inline constexpr float kDistanceScale = 32.0f;  // cells: distance to a master
 inline constexpr float kEncounterSteps = 16.0f; // steps: time of closest approach
 inline constexpr float kAheadCells = 4.0f;    // look-ahead of the clearance ahead, cells

@@ -396,7 +396,56 @@ void UavEnv::WriteObs(const Eigen::Vector3f& master_point, const Eigen::Vector3f
                                     {sc_->tube->Query(ahead).point, Eigen::Vector3f::Zero(), true}};
         WriteLocalObs(*sc_, scales_, in, tube, 2, true, obs);
       }
+      WriteLookahead(obs + kLocalLookahead);
       return;
+  }
+}
+
+void UavEnv::WriteLookahead(float* out) const {
+  const PreparedScenario& sc = *sc_;
+  const float length = sc.slave.length();
+  const float sep2 = sep_ * sep_;
+  // The observed masters that can come within master_separation during the horizon: in t steps
+  // the slave moves at most speed * (cos + sin) t <= 1.42 speed t, a master |v_m| t.
+  std::array<const SeenMaster*, kMaxMasters> near{};
+  int num_near = 0;
+  if (dynamic_) {
+    for (int m = 0; m < num_masters() && num_near < kMaxMasters; ++m) {
+      const SeenMaster& o = sorted_[m];
+      if (!o.seen) break;
+      const float reach = sep_ + (1.42f * dx_[kActionLevel] + o.vel.norm()) * kLookaheadSteps;
+      if ((o.point - pos_).squaredNorm() < reach * reach) near[num_near++] = &o;
+    }
+  }
+  for (int a = 0; a < kNumActions; ++a) {
+    float s = s_, h = h_;
+    Eigen::Vector3f prev = pos_;
+    int free = kLookaheadSteps;
+    for (int t = 1; t <= kLookaheadSteps; ++t) {
+      s = std::min(s + dx_[a], length);
+      h += dz_[a];
+      const Eigen::Vector3f p = SlaveAt(s, h);
+      bool conflict = Blocked(p);
+      if (!conflict && dynamic_) {
+        // Each observed master flies on at its observed velocity; the check is the ending's
+        // swept distance over the step.
+        for (int m = 0; m < num_near && !conflict; ++m) {
+          const SeenMaster& o = *near[m];
+          const Eigen::Vector3f before = o.point + o.vel * static_cast<float>(t - 1);
+          const Eigen::Vector3f d = prev - before;
+          conflict = SweptDistance2(d, (p - (before + o.vel)) - d) < sep2;
+        }
+      } else if (!conflict) {
+        conflict = sc.tube->Query(p).distance < sep_;
+      }
+      if (conflict) {
+        free = t - 1;
+        break;
+      }
+      if ((sc.goal - p).squaredNorm() < goal_r2_) break;  // the goal comes first
+      prev = p;
+    }
+    out[a] = static_cast<float>(free) * (1.0f / kLookaheadSteps);
   }
 }
 

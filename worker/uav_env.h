@@ -37,6 +37,7 @@ inline constexpr int kNumActions = 5;
 inline constexpr std::array<float, kNumActions> kPitchDegrees = {-45.0f, -25.0f, 0.0f, 25.0f,
                                                                  45.0f};
 inline constexpr int kActionLevel = 2;  // theta = 0
+static_assert(kLocalObsDim == kLocalLookahead + kNumActions, "one look-ahead value per action");
 
 struct StepResult {
   float reward = 0.0f;
@@ -114,6 +115,9 @@ class UavEnv {
                 float* obs);
   // The masters as the sensor reports them at step t_ (local observation), nearest first.
   void ObserveMasters();
+  // The local observation's per-action look-ahead (kNumActions values, worker/observation.h),
+  // from the observed masters (sorted_) or the static tube.
+  void WriteLookahead(float* out) const;
   void Record();
 
   std::shared_ptr<const EnvScenarios> set_;

@@ -126,4 +126,4 @@ def test_held_out_set_in_cycle_order_flies_each_scenario_in_turn(small_config):
     batch.reset()
     assert [batch.scenario(e)["index"] for e in range(3)] == [0, 1, 2]
     local = wingman.EnvBatch(num_envs=2, config={**small_config, "env.observation": "local"})
-    assert local.obs_dim == 50
+    assert local.obs_dim == 55

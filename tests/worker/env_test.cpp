@@ -367,6 +367,44 @@ TEST(UavEnvObservation, PathModeSeesTheNearestMasterPathPoint) {
   EXPECT_NEAR(obs[6], -0.5, kTol);  // static tube: v_m = 0
 }
 
+// The local observation's look-ahead: the steps each pitch can be held before the first conflict
+// (worker/observation.h, 50..54), worked out by hand on the fixture.
+TEST(UavEnvObservation, LookaheadCountsTheStepsEachPitchCanBeHeld) {
+  EnvOptions o;  // local, dynamic
+  UavEnv env(Set(WithMasters({Crossing()}), o), 1, 0);
+  std::vector<float> obs(env.obs_dim());
+  ASSERT_EQ(env.obs_dim(), kLocalObsDim);
+  env.ResetTo(0, obs.data());
+  // At reset the master waits at its first point (observed velocity 0): only the map limits.
+  // -45: z = 3 - 0.707 t leaves the map (z < -0.5) at t = 5; -25 at t = 9; +45 (z > 9.5) at
+  // t = 10; 0 and +25 run the 12 steps.
+  const float k = 1.0f / kLookaheadSteps;
+  EXPECT_NEAR(obs[kLocalLookahead + 0], 4 * k, kTol);
+  EXPECT_NEAR(obs[kLocalLookahead + 1], 8 * k, kTol);
+  EXPECT_NEAR(obs[kLocalLookahead + 2], 1.0f, kTol);
+  EXPECT_NEAR(obs[kLocalLookahead + 3], 1.0f, kTol);
+  EXPECT_NEAR(obs[kLocalLookahead + 4], 9 * k, kTol);
+  // Three level steps later: slave (5, 6, 3), master (10, 1, 3) observed moving +y at 1 a step.
+  // Level, the offset goes (-2, 2, 0) -> (-1, 1, 0) in look-ahead step 4: 1.41 < 2, so 3 steps
+  // hold (the real flight collides 4 steps later, at step 7). +25 passes above it.
+  for (int i = 0; i < 3; ++i) env.Step(kActionLevel, obs.data());
+  EXPECT_NEAR(obs[kLocalLookahead + 2], 3 * k, kTol);
+  EXPECT_NEAR(obs[kLocalLookahead + 3], 1.0f, kTol);
+  EXPECT_NEAR(obs[kLocalLookahead + 0], 4 * k, kTol);
+  EXPECT_NEAR(obs[kLocalLookahead + 4], 9 * k, kTol);
+  for (int t = 0; t < 3; ++t) ASSERT_EQ(env.Step(kActionLevel, obs.data()).outcome, Outcome::kNone);
+  EXPECT_EQ(env.Step(kActionLevel, obs.data()).outcome, Outcome::kCollisionMaster);  // as said
+
+  // Under the static tube (the master's path x = 10, z = 3): after one step the slave is at
+  // (3, 6, 3); level flight comes within 2 cells at x = 9, look-ahead step 6.
+  o.collision = "path";
+  UavEnv tube(Set(WithMasters({Crossing()}), o), 1, 0);
+  tube.ResetTo(0, obs.data());
+  tube.Step(kActionLevel, obs.data());
+  EXPECT_NEAR(obs[kLocalLookahead + 2], 5 * k, kTol);
+  EXPECT_NEAR(obs[kLocalLookahead + 4], 9 * k, kTol);  // passes 4.95 cells from the axis
+}
+
 TEST(UavEnvErrors, BadActionAndBadOptionsSayWhichValue) {
   UavEnv env(Set(WithMasters({FarAway()}), Thesis()), 1, 0);
   std::vector<float> obs(env.obs_dim());
