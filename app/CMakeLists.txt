@@ -22,6 +22,5 @@ target_link_libraries(wingman-worker PRIVATE wingman_common CLI11::CLI11 wingman
 target_link_options(wingman-worker PRIVATE -Wl,--as-needed)
 target_compile_definitions(wingman-worker PRIVATE WINGMAN_WORKER_ONLY)
 set_target_properties(wingman-worker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_compile_definitions(wingman PRIVATE WINGMAN_WORKER_PROGRAM="wingman-worker"
-                                           WINGMAN_PRESETS_DIR="${PROJECT_SOURCE_DIR}/deploy/presets")
+target_compile_definitions(wingman PRIVATE WINGMAN_WORKER_PROGRAM="wingman-worker")
 add_dependencies(wingman wingman-worker)

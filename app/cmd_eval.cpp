@@ -27,7 +27,7 @@
 #include <memory>
 
 #include "app/command.h"
-#include "app/learner_env.h"
+#include "report/run_eval.h"
 #include "learner/nn/checkpoint.h"
 #include "report/evaluation.h"
 #include "report/tiers.h"
@@ -152,7 +152,7 @@ int RunTiers(const EvalArgs& args, const AppConfig& config) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string("--tier: ") + e.what());
   }
-  report::TierRequest request = TierRequestOf(config, config.eval.episodes);
+  report::TierRequest request = report::TierRequestOf(config, config.eval.episodes);
   if (args.oracle) request.baselines.push_back("oracle");
   if (!args.maps.empty()) {
     request.maps = report::DefaultT4Maps();
@@ -205,14 +205,11 @@ int RunEval(const EvalArgs& args) {
     set = config.eval.set == "held_out_maps" ? "unseen-maps" : config.eval.set == "validation" ? "validation" : "held-out";
   }
 
-  report::EvalRequest req;
+  report::EvalRequest req = report::EvalRequestOf(config);
   req.checkpoint = args.checkpoint;
   req.set = set;
   req.episodes = config.eval.episodes;
   req.envs = config.eval.envs;
-  req.seed = config.seed;
-  req.scenarios = ScenarioOptionsOf(config);
-  req.env = config.env;
   nlohmann::json j;
   try {
     j = report::EvaluateCheckpoint(req, args.out.empty() ? fs::path() : fs::path(args.out));

@@ -15,7 +15,7 @@
 #include <thread>
 
 #include "app/command.h"
-#include "app/learner_env.h"
+#include "report/run_eval.h"
 #include "common/run_dir.h"
 #include "launch/progress.h"
 #include "launch/run_children.h"
@@ -143,7 +143,7 @@ int RunLaunch(const LaunchArgs& args) {
         {config.train.algo, config.launch.workers, config.launch.envs_per_worker, Since(t0),
          g_stop, args.secure, run_id},
         supervised, learner);
-    if (!tiers.empty()) AddTestTiers(dir, tiers, tiers_checkpoint, &summary);
+    if (!tiers.empty()) report::AddTestTiers(dir, tiers, tiers_checkpoint, &summary);
     WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
     return summary;
   };
@@ -157,7 +157,7 @@ int RunLaunch(const LaunchArgs& args) {
     }
     write_summary(supervisor.summary_so_far(), learner_json);  // while the tiers are flown
     tiers_checkpoint = report::TierCheckpoint(dir.root());
-    tiers = WriteTestTiers(config, dir, tiers_checkpoint);
+    tiers = report::WriteTestTiers(config, dir, tiers_checkpoint);
     if (!tiers.empty() && supervisor.dashboard_running()) {
       std::this_thread::sleep_for(std::chrono::duration<double>(3 * config.dashboard.poll_s + 1.0));
     }

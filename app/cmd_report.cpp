@@ -9,7 +9,7 @@
 
 #include "app/command.h"
 #include "report/report.h"
-#include "report/run_data.h"
+#include "report/run_folders.h"
 
 namespace wingman::app {
 namespace {
@@ -23,41 +23,6 @@ struct ReportArgs {
   std::string title;
 };
 
-bool IsRunFolder(const fs::path& p) {
-  return fs::exists(p / "config.yaml") || fs::exists(p / "metrics.jsonl") || fs::exists(p / "summary.json");
-}
-
-}  // namespace
-
-// Run folders named by `dirs` (each a run folder or a folder of run folders, sorted by name).
-// Throws ConfigError for a path that is neither, or a run folder that cannot be read.
-std::vector<report::RunData> LoadRunFolders(const std::vector<std::string>& dirs) {
-  std::vector<report::RunData> runs;
-  for (const std::string& d : dirs) {
-    const fs::path p(d);
-    std::vector<fs::path> found;
-    if (IsRunFolder(p)) {
-      found.push_back(p);
-    } else if (fs::is_directory(p)) {
-      for (const auto& e : fs::directory_iterator(p)) {
-        if (e.is_directory() && IsRunFolder(e.path())) found.push_back(e.path());
-      }
-      std::sort(found.begin(), found.end());
-    }
-    if (found.empty()) throw ConfigError("'" + d + "' is not a run folder nor a folder of run folders");
-    for (const fs::path& f : found) {
-      try {
-        runs.push_back(report::LoadRun(f));
-      } catch (const report::RunFormatError& e) {
-        throw ConfigError(e.what());
-      }
-    }
-  }
-  return runs;
-}
-
-namespace {
-
 int RunReport(const ReportArgs& args, const std::string& command_line) {
   std::vector<std::string> extra;
   if (!args.out.empty()) extra.push_back("report.out=" + args.out);
@@ -65,7 +30,7 @@ int RunReport(const ReportArgs& args, const std::string& command_line) {
   AppConfig config = ResolveAppConfig(args.config, extra);
   if (MaybePrintConfig(args.config, config)) return kExitOk;
   if (args.dirs.empty()) throw ConfigError("wingman report: give at least one run folder");
-  const std::vector<report::RunData> runs = LoadRunFolders(args.dirs);
+  const std::vector<report::RunData> runs = report::LoadRunFolders(args.dirs);
   report::ReportOptions options;
   options.out_dir = config.report.out;
   options.title = config.report.title;

@@ -22,15 +22,17 @@
 #include <filesystem>
 
 #include "app/command.h"
-#include "app/distributed_on_policy.h"
-#include "app/learner_env.h"
 #include "common/run_dir.h"
-#include "learner/exploration.h"
-#include "learner/nn/network.h"
+#include "learner/train_config.h"
 #include "transport/process.h"
 #include "transport/transport_dds.h"
-#include "transport/worker_loop.h"
+#include "transport/worker_process.h"
+#include "worker/env_batch.h"
 #include "worker/scenario_file.h"
+#include "worker/training_feed.h"
+#ifndef WINGMAN_WORKER_ONLY
+#include "worker/training_scenarios.h"
+#endif
 
 namespace wingman::app {
 namespace {
@@ -39,33 +41,6 @@ std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
 // How long a stopping worker may take (its DDS teardown waits up to 5 s for acknowledgements).
 constexpr double kStopGraceS = 15;
-
-// The acting copy of the Q-network; accepts only weights of its own architecture.
-class GreedyQPolicy final : public transport::ActingPolicy {
- public:
-  explicit GreedyQPolicy(const learner::nn::NetworkSpec& spec)
-      : net_(spec), arch_(spec.ToString()) {}
-  bool Load(const WeightsMessage& w, std::string* why) override {
-    if (w.architecture != arch_ ||
-        static_cast<int64_t>(w.params.size()) != net_.parameter_count()) {
-      *why = "weights of '" + w.architecture + "' (" + std::to_string(w.params.size()) +
-             " parameters), this worker runs '" + arch_ + "' (" +
-             std::to_string(net_.parameter_count()) + ")";
-      return false;
-    }
-    net_.SetParameters(w.params);
-    return true;
-  }
-  void Greedy(const float* obs, int num_envs, int32_t* actions) override {
-    // obs: [E, obs_dim] row-major = [obs_dim, E] column-major
-    net_.GreedyActions(Eigen::Map<const Eigen::MatrixXf>(obs, net_.spec().obs_dim, num_envs),
-                       {actions, static_cast<size_t>(num_envs)});
-  }
-
- private:
-  learner::nn::QNetwork net_;
-  std::string arch_;
-};
 
 struct WorkerArgs {
   ConfigArgs config;
@@ -157,12 +132,12 @@ std::shared_ptr<worker::ScenarioFeed> TrainingScenarios(const AppConfig& config,
         "no --scenarios-fd: this program runs the scenarios that `wingman worker` planned; start "
         "the worker as `wingman worker`");
 #else
-    if (config.scenarios.mode == "stream") return MakeTrainingFeed(config, args.id);
-    scenarios = PlanTrainingScenarios(config);
+    if (config.scenarios.mode == "stream") return worker::MakeTrainingFeed(config, args.id);
+    scenarios = worker::PlanTrainingScenarios(config);
     RunWorkerProgram(scenarios);
 #endif
   }
-  auto set = worker::MakeEnvScenarios(std::move(scenarios), TrainingEnvOptions(config));
+  auto set = worker::MakeEnvScenarios(std::move(scenarios), worker::TrainingEnvOptions(config));
   ::malloc_trim(0);
   return std::make_shared<worker::ScenarioFeed>(std::move(set));
 }
@@ -201,62 +176,24 @@ int RunWorker(const WorkerArgs& args) {
     spdlog::info("worker {}: stopped before it started", args.id);
     return kExitOk;
   }
-  if (IsOnPolicyAlgo(config.train.algo)) {  // A3C / A2C / PPO: app/distributed_on_policy.h
-    return RunOnPolicyWorkerProcess(config, args.id, args.run_id, train_set, t0, g_stop);
-  }
   const int E = static_cast<int>(config.launch.envs_per_worker);
   worker::EnvBatch env(train_set, E, config.seed + 1000 * (uint64_t{args.id} + 1));
-  auto spec = learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions());
-  // The learner's network (learner::MakeQLearner): dueling is Double DQN with the dueling head.
-  // Built from config.network alone, a dueling run's worker rejected every broadcast and acted
-  // with its initial weights for the whole run.
-  if (config.train.algo == "dueling") spec.head = learner::nn::Head::kDueling;
-  GreedyQPolicy policy(spec);
-
-  transport::WorkerLoopOptions o;
-  o.worker_id = args.id;
-  o.incarnation = static_cast<uint64_t>(std::chrono::system_clock::now().time_since_epoch() /
-                                        std::chrono::nanoseconds(1));
-  o.run_id = args.run_id;
-  o.batch_transitions = config.transport.batch_transitions;
-  o.heartbeat_s = config.transport.heartbeat_s;
-  o.path_points = config.launch.path_points;
-  o.seed = config.seed + 7919 * (uint64_t{args.id} + 1);
-  const auto& ex = config.explore;
-  if (config.launch.exploration == "apex") {
-    const int actors = static_cast<int>(config.launch.workers) * E;
-    o.epsilon.resize(E);
-    for (int e = 0; e < E; ++e) {
-      o.epsilon[e] = static_cast<float>(learner::ApexEpsilon(static_cast<int>(args.id) * E + e,
-                                                             actors, ex.apex_base, ex.apex_alpha));
-    }
-  } else if (ex.schedule == "apex") {
-    o.epsilon.resize(E);
-    for (int e = 0; e < E; ++e) {
-      o.epsilon[e] = static_cast<float>(learner::ApexEpsilon(e, E, ex.apex_base, ex.apex_alpha));
-    }
-  } else {
-    o.epsilon = {static_cast<float>(ex.epsilon_start)};
-    o.epsilon_decay = ex.epsilon_decay;
-    o.epsilon_min = ex.epsilon_min;
-  }
-  o.n_step = config.replay.n_step;  // Ape-X: the actors compute the n-step returns
-  o.gamma = config.dqn.gamma;
-  auto transport = transport::MakeDdsWorkerTransport(config.transport, args.run_id);
-  spdlog::info(
-      "worker {} (pid {}): {} training scenarios, {} envs, epsilon {:.4f}..{:.4f}, "
-      "ready in {:.1f} s",
-      args.id, ::getpid(), train_set->Window(0)->size(), E, o.epsilon.front(), o.epsilon.back(),
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  const transport::WorkerLoopStats s =
-      transport::RunWorkerLoop(o, env, &policy, *transport, g_stop);
-  spdlog::info(
-      "worker {} done: {} env steps, {} episodes, {} batches, {} retries, {} failures, "
-      "{} weights loaded ({} rejected, {} refused), policy version {}",
-      args.id, s.env_steps, s.episodes, s.batches_sent, s.publish_retries, s.publish_failures,
-      s.weights_loaded, s.weights_rejected, transport->refused_weights(), s.policy_version);
-  LogFeed(args.id, *train_set);
-  return kExitOk;
+  const transport::WorkerProcess process{
+      .config = config,
+      .id = args.id,
+      .run_id = args.run_id,
+      .env = env,
+      .train_scenarios = train_set->Window(0)->size(),
+      .t0 = t0,
+      .stop = g_stop,
+      .make_transport =
+          [&] { return transport::MakeDdsWorkerTransport(config.transport, args.run_id); }};
+  // A3C / A2C / PPO: transport/on_policy_actor.cpp; the DQN family: transport/dqn_worker.cpp.
+  const int status = learner::IsOnPolicyAlgo(config.train.algo)
+                         ? transport::RunOnPolicyWorkerProcess(process)
+                         : transport::RunDqnWorkerProcess(process);
+  worker::LogFeed(args.id, *train_set);
+  return status;
 }
 
 CommandRun Setup(CLI::App& cmd) {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "app/app_config.h"
+#include "common/app_config.h"
 
 namespace wingman::app {
 

@@ -24,6 +24,8 @@ set(WINGMAN_LEARNER_SOURCES
   ppo.cpp
   on_policy_trainer.cpp
   best_checkpoint.cpp
+  train_config.cpp
+  train_run.cpp
 )
 add_library(wingman_learner STATIC ${WINGMAN_LEARNER_SOURCES})
 target_link_libraries(wingman_learner PUBLIC wingman_common Eigen3::Eigen)

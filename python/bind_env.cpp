@@ -13,7 +13,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "app/learner_env.h"
+#include "worker/training_scenarios.h"
 #include "python/bindings.h"
 #include "worker/env_batch.h"
 
@@ -28,7 +28,7 @@ struct Scenarios {
 };
 
 Scenarios MakeScenarios(const AppConfig& config, const std::string& set) {
-  if (set == "train") return {app::MakeTrainingFeed(config, 0)};
+  if (set == "train") return {worker::MakeTrainingFeed(config, 0)};
   if (set == "validation") {
     planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
     auto scenarios = worker::MakeEnvScenarios(library.Validation(), config.env);
@@ -36,7 +36,7 @@ Scenarios MakeScenarios(const AppConfig& config, const std::string& set) {
   }
   if (set == "held_out" || set == "held_out_maps") {
     planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-    return {std::make_shared<worker::ScenarioFeed>(app::MakeScenarioSet(library, config, set))};
+    return {std::make_shared<worker::ScenarioFeed>(worker::MakeScenarioSet(library, config, set))};
   }
   throw std::invalid_argument("scenario set '" + set +
                               "': use train, validation, held_out or held_out_maps");

@@ -4,7 +4,7 @@
 // JSON objects, as text (the Python side parses them).
 #include <nlohmann/json.hpp>
 
-#include "app/learner_env.h"
+#include "report/run_eval.h"
 #include "python/bindings.h"
 #include "report/evaluation.h"
 #include "report/tiers.h"
@@ -100,7 +100,7 @@ std::string EvaluateTiers(const py::object& policy, const std::string& tier, int
   if (episodes <= 0) episodes = config.eval.episodes;
   if (envs <= 0) envs = config.eval.envs;
   const std::vector<std::string> names = report::ResolveTiers({tier}, ScenarioOptionsOf(config));
-  report::TierRequest request = app::TierRequestOf(config, episodes);
+  report::TierRequest request = report::TierRequestOf(config, episodes);
   if (!maps.empty()) {
     request.maps = report::DefaultT4Maps();
     request.maps.insert(request.maps.end(), maps.begin(), maps.end());

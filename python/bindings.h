@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "app/app_config.h"
+#include "common/app_config.h"
 
 namespace wingman::python {
 

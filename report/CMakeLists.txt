@@ -10,6 +10,10 @@ add_library(wingman_report STATIC
   figures.cpp
   report.cpp
   report_render.cpp
+  run_folders.cpp
+  run_eval.cpp
+  compare_jobs.cpp
+  compare.cpp
 )
 # The set cache's key holds a hash of the code that plans and checks a set (planner/, worker/,
 # the set code of report/) and of the compiler and flags, regenerated when one of them changes.
@@ -41,7 +45,8 @@ target_include_directories(wingman_report PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/ge
 target_link_libraries(wingman_report PUBLIC wingman_common wingman_planner wingman_worker wingman_learner
   nlohmann_json::nlohmann_json yaml-cpp)
 # gnuplot (Debian gnuplot-nox) draws the figures as SVG; its path is baked in when found.
-target_compile_definitions(wingman_report PRIVATE WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(wingman_report PRIVATE WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                  WINGMAN_PRESETS_DIR="${PROJECT_SOURCE_DIR}/deploy/presets")
 find_program(WINGMAN_GNUPLOT gnuplot)
 if(WINGMAN_GNUPLOT)
   target_compile_definitions(wingman_report PRIVATE WINGMAN_GNUPLOT="${WINGMAN_GNUPLOT}")

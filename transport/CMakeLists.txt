@@ -2,7 +2,8 @@
 # bookkeeping, bounded queue), the in-process transport and the dummy environment. No DDS.
 add_library(wingman_transport STATIC learner_inbox.cpp inproc_transport.cpp dummy_env.cpp
             worker_loop.cpp segment_worker_loop.cpp actor_reports.cpp learner_service.cpp segment_service.cpp learner_run.cpp
-            process.cpp weights_auth.cpp)
+            process.cpp weights_auth.cpp learner_resume.cpp learner_process.cpp dqn_learner.cpp
+            on_policy_learner.cpp dqn_worker.cpp on_policy_actor.cpp)
 target_include_directories(wingman_transport PUBLIC ${PROJECT_SOURCE_DIR})
 # OpenSSL (already there for Fast DDS's security plugins): the weights' HMAC.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)

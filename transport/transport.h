@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -113,5 +114,11 @@ class LearnerTransport {
   virtual bool PublishWeights(const WeightsMessage& weights) = 0;
   virtual bool PublishMetrics(const LearnerMetricsMessage& metrics) = 0;
 };
+
+// How a worker or learner process makes its transport (e.g. over DDS, transport/transport_dds.h),
+// so that the processes' code does not depend on which.
+using WorkerTransportFactory = std::function<std::unique_ptr<WorkerTransport>()>;
+using LearnerTransportFactory = std::function<std::unique_ptr<LearnerTransport>(
+    const std::string& run_id, const TransitionSpec& spec)>;
 
 }  // namespace wingman::transport

@@ -8,6 +8,8 @@ set(WINGMAN_WORKER_SOURCES
   scenario_feed.cpp
   baselines.cpp
   scenario_file.cpp
+  training_scenarios.cpp
+  training_feed.cpp
 )
 add_library(wingman_worker STATIC ${WINGMAN_WORKER_SOURCES})
 target_link_libraries(wingman_worker PUBLIC wingman_planner wingman_common Eigen3::Eigen)

@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "app/app_config.h"
+#include "common/app_config.h"
 #include "common/config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <string>
 
-#include "app/train_on_policy.h"
+#include "learner/train_config.h"
+#include "worker/training_feed.h"
+#include "worker/training_scenarios.h"
 
 namespace wingman::app::testing {
 
@@ -58,17 +60,17 @@ struct Outcome {
 
 inline Outcome TrainAndEvaluate(const AppConfig& config) {
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  auto train_set = MakeScenarioSet(library, config, "train");
-  auto held_out = MakeScenarioSet(library, config, "held_out");
+  auto train_set = worker::MakeScenarioSet(library, config, "train");
+  auto held_out = worker::MakeScenarioSet(library, config, "held_out");
   worker::EnvBatch eval_env(held_out, std::min(config.eval.envs, config.eval.episodes),
                             config.seed + 1000003, worker::ScenarioOrder::kCycle);
-  const learner::OnPolicyConfig c = OnPolicyConfigOf(config);
+  const learner::OnPolicyConfig c = learner::OnPolicyConfigOf(config);
   Outcome out;
   learner::nn::ActorCritic untrained(
       learner::OnPolicySpec(c, eval_env.obs_dim(), eval_env.num_actions()));
   untrained.Initialize(learner::nn::Init::kOrthogonal, 99);
   out.before = learner::EvaluatePolicy(untrained, eval_env, config.eval.episodes);
-  out.result = learner::TrainOnPolicy(c, TrainEnvFactory(std::make_shared<worker::ScenarioFeed>(train_set)), nullptr, config.seed);
+  out.result = learner::TrainOnPolicy(c, worker::TrainEnvFactory(std::make_shared<worker::ScenarioFeed>(train_set)), nullptr, config.seed);
   out.after = learner::EvaluatePolicy(*out.result.policy, eval_env, config.eval.episodes);
   std::printf("%s %s: untrained %s\n  trained (%ld steps, %ld updates, %.1f s): %s\n",
               config.train.algo.c_str(), out.result.policy->spec().ToString().c_str(),

@@ -6,7 +6,8 @@
 
 #include <cstdio>
 
-#include "app/learner_env.h"
+#include "learner/train_config.h"
+#include "worker/training_scenarios.h"
 #include "tests/learner/k_of_n.h"
 #include "tests/learner/ppo_uav_fixture.h"
 
@@ -26,8 +27,8 @@ TEST(UavLearning, DoubleDqnReachesNinetyPercentGoalOnHeldOutStarts) {
     config.seed = seed;
     config.train.budget = 600000;
     planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-    auto train_set = MakeScenarioSet(library, config, "train");
-    auto held_out = MakeScenarioSet(library, config, "held_out");
+    auto train_set = worker::MakeScenarioSet(library, config, "train");
+    auto held_out = worker::MakeScenarioSet(library, config, "held_out");
     worker::EnvBatch env(train_set, config.train.envs, config.seed, worker::ScenarioOrder::kRandom);
     worker::EnvBatch eval_env(held_out, config.eval.envs, config.seed + 1000003,
                               worker::ScenarioOrder::kCycle);
@@ -42,7 +43,7 @@ TEST(UavLearning, DoubleDqnReachesNinetyPercentGoalOnHeldOutStarts) {
         learner::Evaluate(untrained, eval_untrained, config.eval.episodes);
 
     learner::TrainResult result =
-        learner::Train(DqnTrainConfigOf(config), env, &eval_env, config.seed);
+        learner::Train(learner::DqnTrainConfigOf(config), env, &eval_env, config.seed);
     const learner::EvalResult after =
         learner::Evaluate(result.learner->online(), eval_env, config.eval.episodes);
     std::printf("untrained: %s\ntrained (%ld steps, %ld updates, %.1f s): %s\n",

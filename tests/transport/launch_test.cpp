@@ -19,7 +19,7 @@
 #include <sstream>
 #include <thread>
 
-#include "app/learner_env.h"
+#include "worker/training_scenarios.h"
 #include "learner/on_policy_trainer.h"
 #include "tests/launch/launch_fixture.h"
 #include "tests/learner/k_of_n.h"
@@ -54,7 +54,7 @@ AppConfig LearningSetConfig() {
 double UntrainedQSuccess() {
   const AppConfig config = LearningSetConfig();
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  worker::EnvBatch env(app::MakeScenarioSet(library, config, "held_out"), 50, config.seed + 1000003,
+  worker::EnvBatch env(worker::MakeScenarioSet(library, config, "held_out"), 50, config.seed + 1000003,
                        worker::ScenarioOrder::kCycle);
   learner::nn::QNetwork net(
       learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions()));
@@ -66,7 +66,7 @@ double UntrainedPolicySuccess() {
   AppConfig config = LearningSetConfig();
   config.train.algo = "ppo";
   planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  worker::EnvBatch env(app::MakeScenarioSet(library, config, "held_out"), 50, config.seed + 1000003,
+  worker::EnvBatch env(worker::MakeScenarioSet(library, config, "held_out"), 50, config.seed + 1000003,
                        worker::ScenarioOrder::kCycle);
   learner::OnPolicyConfig c;
   c.ppo = config.ppo;

@@ -1,6 +1,7 @@
 // The whole Wingman configuration tree: one section per module. Every sub-command resolves the
 // same tree, so `wingman <cmd> --print-config` shows every key with its documentation.
-// Modules own their Options structs (with Visit); this file only assembles them.
+// Modules own their Options structs (with Visit); this file only assembles them. It is
+// header-only: a library that includes it needs the other libraries' headers, not their code.
 #pragma once
 
 #include <cstdint>

@@ -1,26 +1,18 @@
-// `wingman learner --resume RUN_DIR`, for both families: finds the run's newest readable
-// training-state checkpoint (learner/learner_state.h), checks that it belongs to this run, hands
-// it to the trainer and returns the learner service's counters to continue from.
-#pragma once
+#include "transport/learner_resume.h"
 
 #include <spdlog/spdlog.h>
 
-#include <functional>
-#include <nlohmann/json.hpp>
-#include <string>
+#include <algorithm>
+#include <stdexcept>
 #include <vector>
 
-#include "app/app_config.h"
-#include "app/command.h"
-#include "common/run_dir.h"
+#include "common/config.h"
 #include "common/run_record.h"
-#include "learner/learner_state.h"
-#include "transport/learner_service.h"
+#include "learner/nn/checkpoint.h"
 
-namespace wingman::app {
+namespace wingman::transport {
 
-// The counters of a state checkpoint's "meta" section; throws ConfigError naming the file.
-inline nlohmann::json ReadStateMeta(const learner::StateFile& file) {
+nlohmann::json ReadStateMeta(const learner::StateFile& file) {
   try {
     nlohmann::json meta = nlohmann::json::parse(file.Get("meta"));
     for (const char* key : {"env_steps", "updates", "version", "episodes", "received"}) {
@@ -34,22 +26,8 @@ inline nlohmann::json ReadStateMeta(const learner::StateFile& file) {
   }
 }
 
-struct Resumed {
-  transport::LearnerCounters counters;
-  nlohmann::json record;  // the "resume" record of metrics.jsonl
-};
-
-// Restores the trainer from a state file: (file, meta, weights version to continue at) ->
-// whether the replay buffer came back too. Throws nn::CheckpointError when the file does not fit.
-using RestoreState =
-    std::function<bool(const learner::StateFile&, const nlohmann::json&, uint64_t)>;
-
-// Finds the newest readable state checkpoint of the run, restores the trainer from it and returns
-// the counters to continue from (all zero, with a warning, when the run has none yet). The
-// learner publishes a weights version every `updates_per_version` updates.
-inline Resumed ResumeTrainer(const RunDir& dir, const AppConfig& config,
-                             uint64_t updates_per_version, std::string* run_id,
-                             const RestoreState& restore) {
+Resumed ResumeTrainer(const RunDir& dir, const learner::CheckpointOptions& checkpoint,
+                      uint64_t updates_per_version, std::string* run_id, const RestoreState& restore) {
   Resumed out;
   const int stale = learner::RemoveStaleTemporaries(dir.checkpoints_dir());
   std::vector<std::string> skipped;
@@ -78,8 +56,8 @@ inline Resumed ResumeTrainer(const RunDir& dir, const AppConfig& config,
   // Workers may hold versions published after this checkpoint (at most one state interval's
   // worth; checkpoint.every_s only adds checkpoints): continue above them, so that they take the
   // resumed learner's weights at once.
-  const uint64_t every = config.checkpoint.every_updates > 0
-                             ? static_cast<uint64_t>(config.checkpoint.every_updates)
+  const uint64_t every = checkpoint.every_updates > 0
+                             ? static_cast<uint64_t>(checkpoint.every_updates)
                              : c.updates;
   c.version = meta["version"].get<uint64_t>() + every / std::max<uint64_t>(1, updates_per_version) + 2;
   bool replay = false;
@@ -101,20 +79,15 @@ inline Resumed ResumeTrainer(const RunDir& dir, const AppConfig& config,
   return out;
 }
 
-// The learner service's training-state options, for both families: continue from `resumed`;
-// a state checkpoint every checkpoint.every_updates updates, every checkpoint.every_s seconds and
-// on every stop, made by `save` (the trainer's SaveState) and written into the run's folder.
-inline void SetStateCheckpoints(
-    const RunDir& dir, const AppConfig& config, const Resumed& resumed,
-    transport::LearnerServiceOptions* o,
-    std::function<learner::StateFile(const transport::LearnerCounters&)> save) {
+void SetStateCheckpoints(const RunDir& dir, const learner::CheckpointOptions& checkpoint,
+                         const Resumed& resumed, LearnerServiceOptions* o,
+                         std::function<learner::StateFile(const LearnerCounters&)> save) {
   o->resume = resumed.counters;
-  o->state_every = static_cast<uint64_t>(config.checkpoint.every_updates);
-  o->state_every_s = config.checkpoint.every_s;
-  o->save_state = [&dir, &config, save = std::move(save)](const transport::LearnerCounters& c) {
-    learner::WriteStateCheckpoint(dir.checkpoints_dir(), c.updates, save(c),
-                                  config.checkpoint.keep);
+  o->state_every = static_cast<uint64_t>(checkpoint.every_updates);
+  o->state_every_s = checkpoint.every_s;
+  o->save_state = [&dir, &checkpoint, save = std::move(save)](const LearnerCounters& c) {
+    learner::WriteStateCheckpoint(dir.checkpoints_dir(), c.updates, save(c), checkpoint.keep);
   };
 }
 
-}  // namespace wingman::app
+}  // namespace wingman::transport
