@@ -33,32 +33,40 @@ inline float Update1(float x, float y, float z, float f) {
   return a + r;
 }
 
-// The same from the frozen times t around cell c (padded grid, strides 1, sy, sz).
-inline float Update1(const float* t, int32_t c, int32_t sy, int32_t sz, float f) {
-  return Update1(std::min(t[c - 1], t[c + 1]), std::min(t[c - sy], t[c + sy]),
-                 std::min(t[c - sz], t[c + sz]), f);
+// The neighbour offsets of cell c: `table` holds, per position c & 63 in a 4x4x4 brick, the
+// offsets of the six neighbours -x, +x, -y, +y, -z, +z (rows of 8; FastMarcher::Offsets).
+inline const int32_t* Offsets(const int32_t* table, int32_t c) { return table + static_cast<size_t>(c & 63) * 8; }
+
+// The same from the frozen times t around cell c.
+inline float Update1(const float* t, int32_t c, const int32_t* table, float f) {
+  const int32_t* o = Offsets(table, c);
+  return Update1(std::min(t[c + o[0]], t[c + o[1]]), std::min(t[c + o[2]], t[c + o[3]]),
+                 std::min(t[c + o[4]], t[c + o[5]]), f);
 }
 
 // Second order: where both upwind neighbours on an axis are frozen and T2 <= T1, that axis
 // contributes (9/4) (T - (4 T1 - T2) / 3)^2, else (T - T1)^2; solved in double.
-inline float Update2(const float* t, int32_t c, int32_t sy, int32_t sz, float inv_speed) {
-  const int32_t strides[3] = {1, sy, sz};
+inline float Update2(const float* t, int32_t c, const int32_t* table, float inv_speed) {
+  const int32_t* o = Offsets(table, c);
   double wa[3], wb[3];
   int n = 0;
   for (int axis = 0; axis < 3; ++axis) {
-    const int32_t s = strides[axis];
-    const float lo = t[c - s], hi = t[c + s];
-    int32_t dir;
+    const int32_t lo_cell = c + o[2 * axis], hi_cell = c + o[2 * axis + 1];
+    const float lo = t[lo_cell], hi = t[hi_cell];
+    int m;
+    int32_t n1;
     float t1;
     if (lo <= hi) {
-      dir = -s;
+      m = 2 * axis;
+      n1 = lo_cell;
       t1 = lo;
     } else {
-      dir = s;
+      m = 2 * axis + 1;
+      n1 = hi_cell;
       t1 = hi;
     }
     if (t1 == kUnreached) continue;
-    const float t2 = t[c + 2 * dir];
+    const float t2 = t[n1 + Offsets(table, n1)[m]];
     if (t2 <= t1) {
       wa[n] = 2.25;
       wb[n] = (4.0 * t1 - t2) / 3.0;

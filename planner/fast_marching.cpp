@@ -56,10 +56,23 @@ void FastMarcher::Resize(int nx, int ny, int nz) {
     nx_ = nx;
     ny_ = ny;
     nz_ = nz;
-    sx_ = nx + 4;
-    sy_ = ny + 4;
-    sz_ = nz + 4;
-    const size_t n = static_cast<size_t>(sx_) * sy_ * sz_;
+    // Bricks of 4x4x4 over the padded grid (two blocked cells on each side).
+    bx_ = (nx + 4 + 3) / 4;
+    by_ = (ny + 4 + 3) / 4;
+    bz_ = (nz + 4 + 3) / 4;
+    const size_t n = size_t{64} * bx_ * by_ * bz_;
+    const int32_t brick_y = 64 * bx_, brick_z = 64 * bx_ * by_;
+    neighbour_offset_.assign(64 * 8, 0);
+    for (int l = 0; l < 64; ++l) {
+      const int lx = l & 3, ly = (l >> 2) & 3, lz = l >> 4;
+      int32_t* o = &neighbour_offset_[static_cast<size_t>(l) * 8];
+      o[0] = lx > 0 ? -1 : 3 - 64;
+      o[1] = lx < 3 ? 1 : 64 - 3;
+      o[2] = ly > 0 ? -4 : 12 - brick_y;
+      o[3] = ly < 3 ? 4 : brick_y - 12;
+      o[4] = lz > 0 ? -16 : 48 - brick_z;
+      o[5] = lz < 3 ? 16 : brick_z - 48;
+    }
     // Padding: blocked, never reached.
     front_.assign(n, CellFront{kUnreached, kUnreached, kUnreached, kBlockedInvSpeed});
     t_.assign(n, kUnreached);
@@ -72,10 +85,8 @@ void FastMarcher::Resize(int nx, int ny, int nz) {
   }
   // Every cell speed 1 (an equal-sized grid: the padding stays blocked).
   for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j) {
-      CellFront* row = front_.data() + PaddedIndex(0, j, k);
-      for (int i = 0; i < nx; ++i) row[i].inv_speed = 1.0f;
-    }
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) front_[PaddedIndex(i, j, k)].inv_speed = 1.0f;
   max_speed_ = min_speed_ = 1.0f;
   untidy_reset_done_ = false;
   complete_ = true;
@@ -86,17 +97,20 @@ void FastMarcher::SetSpeed(const float* speed) {
   for (int k = 0; k < nz_; ++k)
     for (int j = 0; j < ny_; ++j) {
       const float* s = speed + static_cast<int64_t>(nx_) * (j + static_cast<int64_t>(ny_) * k);
-      CellFront* row = front_.data() + PaddedIndex(0, j, k);
-      float* tent = tent_.data() + PaddedIndex(0, j, k);
+      // Along a row of the padded grid, cell pi is at row + (pi / 4) * 64 + pi % 4.
+      const int32_t row = PaddedIndex(-2, j, k);
+      CellFront* front = front_.data() + row;
+      float* tent = tent_.data() + row;
       // Branch-free; NaN compares false, so it is blocked. Whole records and the tentative
       // times are written (the untidy wave's start state), so that the wave after a new speed
       // map does not pass over the grid again to reset them (on 280x280x80, 125 MB read and
       // written once less per plan).
       for (int i = 0; i < nx_; ++i) {
+        const int32_t pi = i + 2, c = ((pi >> 2) << 6) | (pi & 3);
         const bool ok = s[i] > 0.0f;
         const float v = ok ? s[i] : 1.0f;
-        row[i] = CellFront{kUnreached, kUnreached, kUnreached, ok ? 1.0f / v : kBlockedInvSpeed};
-        tent[i] = ok ? kUnreached : -kUnreached;
+        front[c] = CellFront{kUnreached, kUnreached, kUnreached, ok ? 1.0f / v : kBlockedInvSpeed};
+        tent[c] = ok ? kUnreached : -kUnreached;
         vmax = std::max(vmax, ok ? v : 0.0f);
         vmin = std::min(vmin, ok ? v : std::numeric_limits<float>::infinity());
       }
@@ -113,8 +127,11 @@ void FastMarcher::ExportTimes(std::vector<float>* out) const {
   float* o = out->data();
   for (int k = 0; k < nz_; ++k)
     for (int j = 0; j < ny_; ++j) {
-      const int32_t row = PaddedIndex(0, j, k);
-      for (int i = 0; i < nx_; ++i) *o++ = TimeAt(row + i);
+      const int32_t row = PaddedIndex(-2, j, k);
+      for (int i = 0; i < nx_; ++i) {
+        const int32_t pi = i + 2;
+        *o++ = TimeAt(row + (((pi >> 2) << 6) | (pi & 3)));
+      }
     }
 }
 
@@ -244,8 +261,7 @@ FmSummary FastMarcher::RunHeap(const FastMarchingOptions& options, Clock::time_p
 
 FmSummary FastMarcher::MarchHeap(const FastMarchingOptions& options, Clock::time_point t0) {
   FmSummary summary;
-  const int32_t sy = sx_, sz = sx_ * sy_;
-  const int32_t offsets[6] = {-1, 1, -sy, sy, -sz, sz};
+  const int32_t* const table = neighbour_offset_.data();
   const bool second = options.order == 2;
   const bool deadline = options.deadline_ms > 0.0;
   int64_t frozen = 0;
@@ -274,12 +290,13 @@ FmSummary FastMarcher::MarchHeap(const FastMarchingOptions& options, Clock::time
                         std::to_string(frozen) + " frozen cells";
       return summary;
     }
+    const int32_t* const offsets = eikonal::Offsets(table, c);
     for (int m = 0; m < 6; ++m) {
       const int32_t nb = c + offsets[m];
       const int32_t p = pos[nb];
       if (p < kFar) continue;  // frozen or blocked
       const float f = front_[nb].inv_speed;
-      const float cand = second ? eikonal::Update2(t, nb, sy, sz, f) : eikonal::Update1(t, nb, sy, sz, f);
+      const float cand = second ? eikonal::Update2(t, nb, table, f) : eikonal::Update1(t, nb, table, f);
       if (p == kFar) {
         Push(nb, cand);
       } else if (cand < heap_[p].key) {

@@ -12,7 +12,8 @@
 // second-order one-sided stencil (3T - 4T1 + T2) / 2h where both upwind neighbours are frozen and
 // monotone. Cells of speed F <= 0 are obstacles: never reached (T = +inf). Several sources, each
 // with its own initial time, may be given. Indices are int32, arithmetic is float (first order) or
-// double (second order), the grid is padded by two blocked cells so that no step checks bounds.
+// double (second order), the grid is padded by two blocked cells so that no step checks bounds,
+// and the work arrays are in bricks of 4x4x4 cells (PaddedIndex).
 //
 // Two narrow-band queues:
 //   heap    the exact FMM order: a binary min-heap with a position index (decrease-key).
@@ -105,9 +106,17 @@ class FastMarcher {
   // Copies the arrival times into an unpadded array (x fastest).
   void ExportTimes(std::vector<float>* out) const;
 
-  int32_t PaddedIndex(int i, int j, int k) const { return (i + 2) + sx_ * ((j + 2) + sy_ * (k + 2)); }
-  int32_t stride_y() const { return sx_; }
-  int32_t stride_z() const { return sx_ * sy_; }
+  // The index of cell (i, j, k) in the work arrays: the padded grid (two blocked cells on every
+  // side, rounded up to whole bricks) in bricks of 4x4x4 cells, x fastest within a brick and
+  // between bricks. A front's six neighbours then mostly lie in its own brick (1 KB of records,
+  // 256 bytes of times), where the row order puts a z neighbour a whole plane away.
+  int32_t PaddedIndex(int i, int j, int k) const {
+    const int32_t pi = i + 2, pj = j + 2, pk = k + 2;
+    const int32_t brick = (pi >> 2) + bx_ * ((pj >> 2) + by_ * (pk >> 2));
+    return (brick << 6) | ((pk & 3) << 4) | ((pj & 3) << 2) | (pi & 3);
+  }
+  // Neighbour m of cell c (m = 0..5: -x, +x, -y, +y, -z, +z; axis m / 2) is c + Offsets(c)[m].
+  const int32_t* Offsets(int32_t c) const { return &neighbour_offset_[static_cast<size_t>(c & 63) * 8]; }
 
  private:
   struct HeapEntry {
@@ -150,7 +159,9 @@ class FastMarcher {
   int32_t PopMin();
 
   int nx_ = 0, ny_ = 0, nz_ = 0;
-  int32_t sx_ = 0, sy_ = 0, sz_ = 0;
+  int32_t bx_ = 0, by_ = 0, bz_ = 0;  // bricks per axis of the padded grid
+  // Per position in a brick (c & 63), the offsets of the six neighbours (8 per row, 2 unused).
+  std::vector<int32_t> neighbour_offset_;
   HugeVector<CellFront> front_;  // padded
   HugeVector<float> t_;          // frozen times (kUnreached until frozen), padded
   HugeVector<int32_t> pos_;      // heap only (allocated by its first wave): slot, kFar, kFrozen, kBlocked

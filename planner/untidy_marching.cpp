@@ -55,7 +55,7 @@ double MsSince(Clock::time_point t0) {
 // smaller candidate moves it to an earlier bucket.
 template <int kOrder, bool kPrefetch>
 int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time_point t0, bool* timed_out) {
-  const int32_t sy = sx_, sz = sx_ * sy_;
+  const int32_t* const table = neighbour_offset_.data();
   const size_t mask = mask_;
   const float base = base_;
   const float inv_delta = static_cast<float>(1.0 / delta_);
@@ -69,8 +69,6 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
   std::vector<int32_t>* const buckets = buckets_.data();
   int64_t frozen = 0;
   int64_t last = last_bucket_;
-  // Neighbour m of cell c is c + offset[m]; axis m / 2.
-  const int32_t offset[6] = {-1, 1, -sy, sy, -sz, sz};
 #if defined(__AVX2__) && defined(__FMA__)
   const bool vectorize = options.vectorize;
   const __m128 inf4 = _mm_set1_ps(kUnreached);
@@ -104,11 +102,9 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
         // The records and tentative times that the entry kPrefetchAhead on will read: on grids
         // far larger than the caches the wave waits on memory, not on arithmetic.
         const int32_t e = bucket[q + kPrefetchAhead];
-        for (const int32_t n : {e - sz, e - sy, e - 1, e + 1, e + sy, e + sz}) {
-          __builtin_prefetch(&front[n], 1, 3);
-        }
-        for (const int32_t n : {e - sz, e - sy, e, e + sy, e + sz})
-          __builtin_prefetch(&tent[n], 1, 3);
+        const int32_t* o = eikonal::Offsets(table, e);
+        for (int m = 0; m < 6; ++m) __builtin_prefetch(&front[e + o[m]], 1, 3);
+        for (const int32_t n : {e + o[4], e + o[2], e, e + o[3], e + o[5]}) __builtin_prefetch(&tent[n], 1, 3);
       }
       const float tc = tent[c];
       if (std::signbit(tc)) continue;  // a stale duplicate
@@ -119,6 +115,8 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
         t[c] = tc;
       }
       ++frozen;
+      // Neighbour m of cell c is c + offset[m]; axis m / 2.
+      const int32_t* const offset = eikonal::Offsets(table, c);
 #if defined(__AVX2__) && defined(__FMA__)
       // (Bucket numbers in 32-bit lanes: far below 2^29 in any real grid; past that, the scalar
       // loop below takes over.)
@@ -136,8 +134,10 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
           _mm_store_ps(p, r);
           return r;
         };
-        const __m128 r0 = lower(c - 1, on_x), r1 = lower(c + 1, on_x), r2 = lower(c - sy, on_y),
-                     r3 = lower(c + sy, on_y), r4 = lower(c - sz, on_z), r5 = lower(c + sz, on_z);
+        const int32_t n0 = c + offset[0], n1 = c + offset[1], n2 = c + offset[2], n3 = c + offset[3],
+                      n4 = c + offset[4], n5 = c + offset[5];
+        const __m128 r0 = lower(n0, on_x), r1 = lower(n1, on_x), r2 = lower(n2, on_y),
+                     r3 = lower(n3, on_y), r4 = lower(n4, on_z), r5 = lower(n5, on_z);
         // Records to lanes: x, y, z, f = the six records' x, y, z and 1/F in lanes 0-5.
         const __m256 p04 = _mm256_set_m128(r4, r0), p15 = _mm256_set_m128(r5, r1),
                      p2 = _mm256_castps128_ps256(r2), p3 = _mm256_castps128_ps256(r3);
@@ -148,8 +148,7 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
         const __m256 z = _mm256_shuffle_ps(hi01, hi23, 0x44),
                      f = _mm256_shuffle_ps(hi01, hi23, 0xEE);
         // Lanes 6 and 7 (upper halves of p2, p3: undefined) are masked off by old = kDone there.
-        const __m256 old = _mm256_setr_ps(tent[c - 1], tent[c + 1], tent[c - sy], tent[c + sy],
-                                          tent[c - sz], tent[c + sz], kDone, kDone);
+        const __m256 old = _mm256_setr_ps(tent[n0], tent[n1], tent[n2], tent[n3], tent[n4], tent[n5], kDone, kDone);
         const __m256 lo = _mm256_min_ps(x, y), hi = _mm256_max_ps(x, y);
         const __m256 a = _mm256_min_ps(lo, z), mid = _mm256_max_ps(lo, z);
         const __m256 b = _mm256_min_ps(mid, hi), d = _mm256_max_ps(mid, hi);
@@ -211,7 +210,7 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
         }
         const float old = tent[n];
         if (std::signbit(old)) continue;  // frozen or blocked
-        const float cand = kOrder == 2 ? eikonal::Update2(t, n, sy, sz, r.inv_speed)
+        const float cand = kOrder == 2 ? eikonal::Update2(t, n, table, r.inv_speed)
                                        : eikonal::Update1(r.x, r.y, r.z, r.inv_speed);
         if (cand < old) {
           tent[n] = cand;
