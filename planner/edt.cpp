@@ -2,13 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace wingman::planner {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr int kDirectZ = 32;  // z lines up to this long: the direct minimum (see SquaredEdt3d)
+constexpr int kDirectZ = 128;  // z lines up to this long: the direct minimum (see DirectZ)
+constexpr int64_t kDirectTile = 512;  // DirectZ: columns per tile (nz * 2 KB, in L2 up to 128 levels)
 
 // 1D squared distance transform of f (length n) into d: d[q] = min_p (q - p)^2 + f[p].
 // v holds the envelope's parabola apexes, g their heights f[p] + p^2, z the boundaries; inv[k] is
@@ -69,6 +72,55 @@ void TransformLines(float* first, int64_t columns, int64_t stride, int n, EdtWor
   }
 }
 
+// The largest of n values >= 0 (+inf included): non-negative floats order as their bit
+// patterns, and an integer maximum vectorises where a float one (NaN semantics) does not.
+float MaxOfNonNegative(const float* v, int n) {
+  int32_t top = 0;
+  for (int c = 0; c < n; ++c) {
+    int32_t bits;
+    std::memcpy(&bits, v + c, sizeof bits);
+    top = std::max(top, bits);
+  }
+  float r;
+  std::memcpy(&r, &top, sizeof r);
+  return r;
+}
+
+// The z pass as the exact minimum over the levels, d_k = min_p f_p + (k - p)^2, on tiles of
+// kDirectTile adjacent columns: the tile's nz levels are copied into `buf` (in L2), and each
+// output row is one vectorised min-add per level p over contiguous memory, with no envelope
+// bookkeeping and no branches. O(nz) per cell, cheaper than the envelope's branchy O(1) up to
+// about a hundred levels. Levels p with (k - p)^2 >= max_c d_k[c] (the minima so far, refreshed
+// at r = |k - p| = 1, 2, 4, ...) are skipped: their candidates are at least that large, so the
+// result is exact all the same.
+void DirectZ(float* g, int64_t plane, int nz, EdtWorkspace* w) {
+  w->planes.resize(static_cast<size_t>(nz) * kDirectTile);
+  float* const buf = w->planes.data();
+  for (int64_t c0 = 0; c0 < plane; c0 += kDirectTile) {
+    const int width = static_cast<int>(std::min<int64_t>(kDirectTile, plane - c0));
+    for (int p = 0; p < nz; ++p) std::copy_n(g + p * plane + c0, width, buf + p * kDirectTile);
+    for (int k = 0; k < nz; ++k) {
+      float* const o = g + k * plane + c0;  // starts as f_k, the p = k term
+      const float* const own = buf + k * kDirectTile;
+      float top = MaxOfNonNegative(own, width);
+      for (int r = 1; r < nz && static_cast<float>(r * r) < top; ++r) {
+        const float w2 = static_cast<float>(r * r);
+        if (k - r >= 0) {
+          const float* src = buf + (k - r) * kDirectTile;
+          for (int c = 0; c < width; ++c) o[c] = std::min(o[c], src[c] + w2);
+        }
+        if (k + r < nz) {
+          const float* src = buf + (k + r) * kDirectTile;
+          for (int c = 0; c < width; ++c) o[c] = std::min(o[c], src[c] + w2);
+        }
+        if ((r & (r - 1)) == 0) {  // r a power of two: the bound from the minima so far
+          top = MaxOfNonNegative(o, width);
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void SquaredEdt3d(const uint8_t* occ, int nx, int ny, int nz, std::vector<float>* out) {
@@ -107,25 +159,12 @@ void SquaredEdt3d(const uint8_t* occ, int nx, int ny, int nz, std::vector<float>
     work->inv.assign(m + 1, 0.0f);
     for (int k = 1; k <= m; ++k) work->inv[k] = 0.5f / static_cast<float>(k);
   }
-  // Pass 2 (y) and pass 3 (z): lower envelopes of parabolas along the strided lines.
+  // Pass 2 (y): lower envelopes of parabolas along the strided lines; pass 3 (z): the direct
+  // minimum or, on tall grids, the envelopes again.
   const int64_t plane = static_cast<int64_t>(nx) * ny;
   for (int k = 0; k < nz; ++k) TransformLines(g + k * plane, nx, nx, ny, work);
   if (nz <= kDirectZ) {
-    // Short z lines (the thesis' city has 20 levels): the exact minimum over every level,
-    // d_k = min_p f_p + (k - p)^2, a whole plane at a time. O(nz) per cell, but each step is one
-    // vectorised min-add over contiguous memory, with no envelope bookkeeping and no strided
-    // gathers: faster than the envelope below up to a few dozen levels.
-    work->planes.assign(g, g + n);
-    const float* in = work->planes.data();
-    for (int k = 0; k < nz; ++k) {
-      float* o = g + k * plane;
-      for (int p = 0; p < nz; ++p) {
-        if (p == k) continue;  // o starts as in_k (the copy), the p = k term
-        const float w = static_cast<float>((k - p) * (k - p));
-        const float* src = in + p * plane;
-        for (int64_t c = 0; c < plane; ++c) o[c] = std::min(o[c], src[c] + w);
-      }
-    }
+    DirectZ(g, plane, nz, work);
     return;
   }
   TransformLines(g, plane, plane, nz, work);

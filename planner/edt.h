@@ -14,7 +14,7 @@ namespace wingman::planner {
 // Scratch memory of SquaredEdt3d, kept by a caller that transforms many grids (Fm2Planner), so
 // that no pass allocates (and faults in) a grid-sized buffer per call.
 struct EdtWorkspace {
-  std::vector<float> planes;             // the short-z pass: a copy of the grid
+  std::vector<float> planes;             // the direct z pass: one tile of columns, every level
   std::vector<float> tile_in, tile_out;  // kTile strided lines, each contiguous
   std::vector<float> z, g, inv;          // the envelope: boundaries, heights, 1 / (2k)
   std::vector<int> v;                    // the envelope: apexes

@@ -6,6 +6,10 @@
 
 #include "planner/eikonal_update.h"
 
+#if defined(__SSE4_1__)
+#include <immintrin.h>
+#endif
+
 namespace wingman::planner {
 namespace {
 
@@ -94,26 +98,61 @@ void FastMarcher::Resize(int nx, int ny, int nz) {
 
 void FastMarcher::SetSpeed(const float* speed) {
   float vmax = 0.0f, vmin = std::numeric_limits<float>::infinity();
-  for (int k = 0; k < nz_; ++k)
-    for (int j = 0; j < ny_; ++j) {
-      const float* s = speed + static_cast<int64_t>(nx_) * (j + static_cast<int64_t>(ny_) * k);
-      // Along a row of the padded grid, cell pi is at row + (pi / 4) * 64 + pi % 4.
-      const int32_t row = PaddedIndex(-2, j, k);
-      CellFront* front = front_.data() + row;
-      float* tent = tent_.data() + row;
-      // Branch-free; NaN compares false, so it is blocked. Whole records and the tentative
-      // times are written (the untidy wave's start state), so that the wave after a new speed
-      // map does not pass over the grid again to reset them (on 280x280x80, 125 MB read and
-      // written once less per plan).
-      for (int i = 0; i < nx_; ++i) {
-        const int32_t pi = i + 2, c = ((pi >> 2) << 6) | (pi & 3);
-        const bool ok = s[i] > 0.0f;
-        const float v = ok ? s[i] : 1.0f;
-        front[c] = CellFront{kUnreached, kUnreached, kUnreached, ok ? 1.0f / v : kBlockedInvSpeed};
-        tent[c] = ok ? kUnreached : -kUnreached;
-        vmax = std::max(vmax, ok ? v : 0.0f);
-        vmin = std::min(vmin, ok ? v : std::numeric_limits<float>::infinity());
+  // A layer of bricks (16 rows of the padded grid) at a time: 1 / F and the tentative time of
+  // every cell of those rows (the padding blocked), computed contiguously, then copied brick by
+  // brick in memory order, 4 cells (one 64-byte line of records) at a time. (Copying row by
+  // row instead writes lines 1 KB apart, which took three times as long.)
+  const int px = 4 * bx_;
+  row_inv_.assign(static_cast<size_t>(16) * px, kBlockedInvSpeed);
+  row_tent_.assign(static_cast<size_t>(16) * px, -kUnreached);
+  CellFront* front = front_.data();
+  float* tent = tent_.data();
+  for (int bk = 0; bk < bz_; ++bk)
+    for (int bj = 0; bj < by_; ++bj) {
+      for (int l = 0; l < 16; ++l) {
+        const int j = 4 * bj + (l & 3) - 2, k = 4 * bk + (l >> 2) - 2;
+        float* const inv = row_inv_.data() + static_cast<size_t>(l) * px + 2;
+        float* const tent_row = row_tent_.data() + static_cast<size_t>(l) * px + 2;
+        if (j < 0 || j >= ny_ || k < 0 || k >= nz_) {  // a padding row: blocked
+          std::fill(inv, inv + nx_, kBlockedInvSpeed);
+          std::fill(tent_row, tent_row + nx_, -kUnreached);
+          continue;
+        }
+        const float* s = speed + static_cast<int64_t>(nx_) * (j + static_cast<int64_t>(ny_) * k);
+        // Branch-free; NaN compares false, so it is blocked. Whole records and the tentative
+        // times are written (the untidy wave's start state), so that the wave after a new speed
+        // map does not pass over the grid again to reset them (on 280x280x80, 125 MB read and
+        // written once less per plan).
+        for (int i = 0; i < nx_; ++i) {
+          const bool ok = s[i] > 0.0f;
+          const float v = ok ? s[i] : 1.0f;
+          inv[i] = ok ? 1.0f / v : kBlockedInvSpeed;
+          tent_row[i] = ok ? kUnreached : -kUnreached;
+          vmax = std::max(vmax, ok ? v : 0.0f);
+          vmin = std::min(vmin, ok ? v : std::numeric_limits<float>::infinity());
+        }
       }
+      for (int bi = 0; bi < bx_; ++bi, front += 64, tent += 64)
+        for (int l = 0; l < 16; ++l) {
+          const float* const inv = row_inv_.data() + static_cast<size_t>(l) * px + 4 * bi;
+          const float* const t4 = row_tent_.data() + static_cast<size_t>(l) * px + 4 * bi;
+#if defined(__SSE4_1__)
+          const __m128 inf4 = _mm_set1_ps(kUnreached);
+          const __m128 f = _mm_loadu_ps(inv);
+          float* const r = &front[4 * l].x;
+          // Each record (inf, inf, inf, 1 / F): lane 3 from the cell's 1 / F.
+          _mm_store_ps(r, _mm_blend_ps(inf4, _mm_shuffle_ps(f, f, 0x00), 8));
+          _mm_store_ps(r + 4, _mm_blend_ps(inf4, _mm_shuffle_ps(f, f, 0x55), 8));
+          _mm_store_ps(r + 8, _mm_blend_ps(inf4, _mm_shuffle_ps(f, f, 0xAA), 8));
+          _mm_store_ps(r + 12, _mm_blend_ps(inf4, _mm_shuffle_ps(f, f, 0xFF), 8));
+          _mm_storeu_ps(tent + 4 * l, _mm_loadu_ps(t4));
+#else
+          for (int x = 0; x < 4; ++x) {
+            front[4 * l + x] = CellFront{kUnreached, kUnreached, kUnreached, inv[x]};
+            tent[4 * l + x] = t4[x];
+          }
+#endif
+        }
     }
   untidy_reset_done_ = true;
   complete_ = true;

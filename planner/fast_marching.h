@@ -162,6 +162,7 @@ class FastMarcher {
   int32_t bx_ = 0, by_ = 0, bz_ = 0;  // bricks per axis of the padded grid
   // Per position in a brick (c & 63), the offsets of the six neighbours (8 per row, 2 unused).
   std::vector<int32_t> neighbour_offset_;
+  std::vector<float> row_inv_, row_tent_;  // SetSpeed: one padded row of 1 / F and tentative times
   HugeVector<CellFront> front_;  // padded
   HugeVector<float> t_;          // frozen times (kUnreached until frozen), padded
   HugeVector<int32_t> pos_;      // heap only (allocated by its first wave): slot, kFar, kFrozen, kBlocked

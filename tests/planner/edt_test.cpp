@@ -29,10 +29,23 @@ void ExpectExactOnRandomGrids(uint64_t first, uint64_t last, int max_x, int max_
 
 TEST(Edt, ExactAgainstBruteForce) { ExpectExactOnRandomGrids(1, 8, 23, 19, 1, 11, 0.3); }
 
-// Past 32 levels the z pass is the lower envelope of parabolas, below it the direct minimum over
-// the levels (edt.cpp kDirectZ): both exact.
+// Past 128 levels the z pass is the lower envelope of parabolas, up to it the direct minimum
+// over the levels in tiles of 512 columns (edt.cpp kDirectZ, kDirectTile): both exact, also
+// across several tiles and a partial last one.
 TEST(Edt, TallGridsUseTheEnvelopeExactlyToo) {
-  ExpectExactOnRandomGrids(11, 14, 9, 8, 33, 45, 0.1);
+  ExpectExactOnRandomGrids(11, 13, 9, 8, 129, 140, 0.1);
+}
+
+TEST(Edt, DirectZPassIsExactAcrossTiles) {
+  ExpectExactOnRandomGrids(21, 23, 37, 31, 33, 90, 0.01);
+  // 41 x 29 = 1189 columns: two whole tiles and a partial one; sparse obstacles, so that long
+  // stretches of z decide the minimum.
+  Rng rng(5);
+  VoxelMap map(41, 29, 70);
+  for (auto& v : map.occupancy()) v = rng.Bernoulli(0.002) ? 1 : 0;
+  map.Set(3, 4, 0, true);
+  const ScalarField fast = ClearanceEdt(map), slow = ClearanceBruteForce(map);
+  for (size_t c = 0; c < fast.values.size(); ++c) ASSERT_NEAR(fast.values[c], slow.values[c], 1e-5) << c;
 }
 
 TEST(Edt, CityAgainstBruteForce) {
