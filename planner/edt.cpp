@@ -10,8 +10,8 @@ namespace wingman::planner {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr int kDirectZ = 128;  // z lines up to this long: the direct minimum (see DirectZ)
-constexpr int64_t kDirectTile = 512;  // DirectZ: columns per tile (nz * 2 KB, in L2 up to 128 levels)
+constexpr int kDirectZ = 128;  // y and z lines up to this long: the direct minimum (DirectMin)
+constexpr int64_t kDirectTile = 512;  // DirectMin: columns per tile (nz * 2 KB, in L2 up to 128 levels)
 
 // 1D squared distance transform of f (length n) into d: d[q] = min_p (q - p)^2 + f[p].
 // v holds the envelope's parabola apexes, g their heights f[p] + p^2, z the boundaries; inv[k] is
@@ -86,14 +86,15 @@ float MaxOfNonNegative(const float* v, int n) {
   return r;
 }
 
-// The z pass as the exact minimum over the levels, d_k = min_p f_p + (k - p)^2, on tiles of
-// kDirectTile adjacent columns: the tile's nz levels are copied into `buf` (in L2), and each
+// A pass as the exact minimum over the levels, d_k = min_p f_p + (k - p)^2, where g holds nz
+// levels of `plane` columns (the z pass: the grid's planes; the y pass: the rows of one plane),
+// on tiles of kDirectTile adjacent columns: the tile's nz levels are copied into `buf` (in L2), and each
 // output row is one vectorised min-add per level p over contiguous memory, with no envelope
 // bookkeeping and no branches. O(nz) per cell, cheaper than the envelope's branchy O(1) up to
 // about a hundred levels. Levels p with (k - p)^2 >= max_c d_k[c] (the minima so far, refreshed
 // at r = |k - p| = 1, 2, 4, ...) are skipped: their candidates are at least that large, so the
 // result is exact all the same.
-void DirectZ(float* g, int64_t plane, int nz, EdtWorkspace* w) {
+void DirectMin(float* g, int64_t plane, int nz, EdtWorkspace* w) {
   w->planes.resize(static_cast<size_t>(nz) * kDirectTile);
   float* const buf = w->planes.data();
   for (int64_t c0 = 0; c0 < plane; c0 += kDirectTile) {
@@ -159,12 +160,18 @@ void SquaredEdt3d(const uint8_t* occ, int nx, int ny, int nz, std::vector<float>
     work->inv.assign(m + 1, 0.0f);
     for (int k = 1; k <= m; ++k) work->inv[k] = 0.5f / static_cast<float>(k);
   }
-  // Pass 2 (y): lower envelopes of parabolas along the strided lines; pass 3 (z): the direct
-  // minimum or, on tall grids, the envelopes again.
+  // Pass 2 (y) and pass 3 (z): the direct minimum over the lines, or on lines longer than
+  // kDirectZ the lower envelopes of parabolas along them.
   const int64_t plane = static_cast<int64_t>(nx) * ny;
-  for (int k = 0; k < nz; ++k) TransformLines(g + k * plane, nx, nx, ny, work);
+  for (int k = 0; k < nz; ++k) {
+    if (ny <= kDirectZ) {
+      DirectMin(g + k * plane, nx, ny, work);
+    } else {
+      TransformLines(g + k * plane, nx, nx, ny, work);
+    }
+  }
   if (nz <= kDirectZ) {
-    DirectZ(g, plane, nz, work);
+    DirectMin(g, plane, nz, work);
     return;
   }
   TransformLines(g, plane, plane, nz, work);

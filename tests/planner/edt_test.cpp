@@ -29,11 +29,18 @@ void ExpectExactOnRandomGrids(uint64_t first, uint64_t last, int max_x, int max_
 
 TEST(Edt, ExactAgainstBruteForce) { ExpectExactOnRandomGrids(1, 8, 23, 19, 1, 11, 0.3); }
 
-// Past 128 levels the z pass is the lower envelope of parabolas, up to it the direct minimum
-// over the levels in tiles of 512 columns (edt.cpp kDirectZ, kDirectTile): both exact, also
-// across several tiles and a partial last one.
+// Past 128 cells the y and z passes are the lower envelope of parabolas, up to it the direct
+// minimum over the line in tiles of 512 columns (edt.cpp kDirectZ, kDirectTile): both exact,
+// also across several tiles and a partial last one.
 TEST(Edt, TallGridsUseTheEnvelopeExactlyToo) {
   ExpectExactOnRandomGrids(11, 13, 9, 8, 129, 140, 0.1);
+  // The same for the y pass: 133 rows.
+  Rng rng(7);
+  VoxelMap map(6, 133, 5);
+  for (auto& v : map.occupancy()) v = rng.Bernoulli(0.02) ? 1 : 0;
+  map.Set(2, 60, 1, true);
+  const ScalarField fast = ClearanceEdt(map), slow = ClearanceBruteForce(map);
+  for (size_t c = 0; c < fast.values.size(); ++c) ASSERT_NEAR(fast.values[c], slow.values[c], 1e-5) << c;
 }
 
 TEST(Edt, DirectZPassIsExactAcrossTiles) {
