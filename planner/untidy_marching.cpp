@@ -42,6 +42,10 @@ constexpr float kDone = -std::numeric_limits<float>::infinity();  // tent: froze
 // mostly stay in the caches.
 constexpr size_t kPrefetchAhead = 16;
 constexpr size_t kPrefetchBytes = size_t{4} << 20;
+// With the prefetch, the tails of the next kTailBuckets buckets, kTailEntries entries each, are
+// prefetched as a bucket starts (a cell at speed 1 goes at most 1 / bucket_width = 20 buckets on).
+constexpr size_t kTailBuckets = 24;
+constexpr size_t kTailEntries = 64;
 
 using Clock = std::chrono::steady_clock;
 
@@ -81,6 +85,16 @@ int64_t FastMarcher::MarchUntidy(const FastMarchingOptions& options, Clock::time
   int64_t current = next_bucket_;
   for (; current <= last; ++current) {
     std::vector<int32_t>& bucket = buckets[static_cast<size_t>(current) & mask];
+    if (kPrefetch) {
+      // The next buckets' tails, which this bucket's cells push to: their storage was last used
+      // a whole window of buckets ago and is cold, and a store that misses holds up the loop.
+      for (size_t b = 1; b <= kTailBuckets; ++b) {
+        const std::vector<int32_t>& next = buckets[static_cast<size_t>(current + b) & mask];
+        const int32_t* end = next.data() + next.size();
+        const size_t room = next.capacity() - next.size();
+        for (size_t e = 0; e < kTailEntries && e < room; e += 16) __builtin_prefetch(end + e, 1, 3);
+      }
+    }
     {
       // A stale entry is a cell that moved to an earlier bucket and was frozen there, so most
       // of a bucket's stale entries are known before it starts: they go in one branch-free
