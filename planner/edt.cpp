@@ -10,7 +10,10 @@ namespace wingman::planner {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr int kDirectZ = 128;  // y and z lines up to this long: the direct minimum (DirectMin)
+constexpr int kDirectZ = 128;  // z lines up to this long: the direct minimum (DirectMin)
+// y lines up to this long: the same (on the city, the direct minimum is about twice as fast on
+// rows of 140 cells, the envelopes on rows of 280).
+constexpr int kDirectY = 192;
 constexpr int64_t kDirectTile = 512;  // DirectMin: columns per tile (nz * 2 KB, in L2 up to 128 levels)
 
 // 1D squared distance transform of f (length n) into d: d[q] = min_p (q - p)^2 + f[p].
@@ -86,6 +89,18 @@ float MaxOfNonNegative(const float* v, int n) {
   return r;
 }
 
+float MinOfNonNegative(const float* v, int n) {
+  int32_t low = std::numeric_limits<int32_t>::max();
+  for (int c = 0; c < n; ++c) {
+    int32_t bits;
+    std::memcpy(&bits, v + c, sizeof bits);
+    low = std::min(low, bits);
+  }
+  float r;
+  std::memcpy(&r, &low, sizeof r);
+  return r;
+}
+
 // A pass as the exact minimum over the levels, d_k = min_p f_p + (k - p)^2, where g holds nz
 // levels of `plane` columns (the z pass: the grid's planes; the y pass: the rows of one plane),
 // on tiles of kDirectTile adjacent columns: the tile's nz levels are copied into `buf` (in L2), and each
@@ -93,24 +108,31 @@ float MaxOfNonNegative(const float* v, int n) {
 // bookkeeping and no branches. O(nz) per cell, cheaper than the envelope's branchy O(1) up to
 // about a hundred levels. Levels p with (k - p)^2 >= max_c d_k[c] (the minima so far, refreshed
 // at r = |k - p| = 1, 2, 4, ...) are skipped: their candidates are at least that large, so the
-// result is exact all the same.
+// result is exact all the same; so are the levels of the tile that are +inf throughout (no
+// obstacle in their plane, or row, of the y pass).
 void DirectMin(float* g, int64_t plane, int nz, EdtWorkspace* w) {
   w->planes.resize(static_cast<size_t>(nz) * kDirectTile);
   float* const buf = w->planes.data();
+  w->empty.resize(static_cast<size_t>(nz));
+  uint8_t* const empty = w->empty.data();
   for (int64_t c0 = 0; c0 < plane; c0 += kDirectTile) {
     const int width = static_cast<int>(std::min<int64_t>(kDirectTile, plane - c0));
-    for (int p = 0; p < nz; ++p) std::copy_n(g + p * plane + c0, width, buf + p * kDirectTile);
+    for (int p = 0; p < nz; ++p) {
+      float* const level = buf + p * kDirectTile;
+      std::copy_n(g + p * plane + c0, width, level);
+      empty[p] = MinOfNonNegative(level, width) == kInf;  // contributes nothing
+    }
     for (int k = 0; k < nz; ++k) {
       float* const o = g + k * plane + c0;  // starts as f_k, the p = k term
       const float* const own = buf + k * kDirectTile;
       float top = MaxOfNonNegative(own, width);
       for (int r = 1; r < nz && static_cast<float>(r * r) < top; ++r) {
         const float w2 = static_cast<float>(r * r);
-        if (k - r >= 0) {
+        if (k - r >= 0 && !empty[k - r]) {
           const float* src = buf + (k - r) * kDirectTile;
           for (int c = 0; c < width; ++c) o[c] = std::min(o[c], src[c] + w2);
         }
-        if (k + r < nz) {
+        if (k + r < nz && !empty[k + r]) {
           const float* src = buf + (k + r) * kDirectTile;
           for (int c = 0; c < width; ++c) o[c] = std::min(o[c], src[c] + w2);
         }
@@ -161,10 +183,10 @@ void SquaredEdt3d(const uint8_t* occ, int nx, int ny, int nz, std::vector<float>
     for (int k = 1; k <= m; ++k) work->inv[k] = 0.5f / static_cast<float>(k);
   }
   // Pass 2 (y) and pass 3 (z): the direct minimum over the lines, or on lines longer than
-  // kDirectZ the lower envelopes of parabolas along them.
+  // kDirectY, kDirectZ the lower envelopes of parabolas along them.
   const int64_t plane = static_cast<int64_t>(nx) * ny;
   for (int k = 0; k < nz; ++k) {
-    if (ny <= kDirectZ) {
+    if (ny <= kDirectY) {
       DirectMin(g + k * plane, nx, ny, work);
     } else {
       TransformLines(g + k * plane, nx, nx, ny, work);

@@ -4,6 +4,7 @@
 // This is FM²'s first wave done exactly (the marching front only approximates it).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "planner/scenario.h"
@@ -14,7 +15,8 @@ namespace wingman::planner {
 // Scratch memory of SquaredEdt3d, kept by a caller that transforms many grids (Fm2Planner), so
 // that no pass allocates (and faults in) a grid-sized buffer per call.
 struct EdtWorkspace {
-  std::vector<float> planes;             // the direct z pass: one tile of columns, every level
+  std::vector<float> planes;             // the direct passes: one tile of columns, every level
+  std::vector<uint8_t> empty;            // the direct passes: the tile's levels that are all +inf
   std::vector<float> tile_in, tile_out;  // kTile strided lines, each contiguous
   std::vector<float> z, g, inv;          // the envelope: boundaries, heights, 1 / (2k)
   std::vector<int> v;                    // the envelope: apexes

@@ -29,14 +29,14 @@ void ExpectExactOnRandomGrids(uint64_t first, uint64_t last, int max_x, int max_
 
 TEST(Edt, ExactAgainstBruteForce) { ExpectExactOnRandomGrids(1, 8, 23, 19, 1, 11, 0.3); }
 
-// Past 128 cells the y and z passes are the lower envelope of parabolas, up to it the direct
-// minimum over the line in tiles of 512 columns (edt.cpp kDirectZ, kDirectTile): both exact,
-// also across several tiles and a partial last one.
+// Past 128 levels (z) and 192 rows (y) the passes are the lower envelope of parabolas, up to
+// them the direct minimum over the line in tiles of 512 columns (edt.cpp kDirectZ, kDirectY,
+// kDirectTile): both exact, also across several tiles and a partial last one.
 TEST(Edt, TallGridsUseTheEnvelopeExactlyToo) {
   ExpectExactOnRandomGrids(11, 13, 9, 8, 129, 140, 0.1);
-  // The same for the y pass: 133 rows.
+  // The same for the y pass: 200 rows (kDirectY 192).
   Rng rng(7);
-  VoxelMap map(6, 133, 5);
+  VoxelMap map(6, 200, 5);
   for (auto& v : map.occupancy()) v = rng.Bernoulli(0.02) ? 1 : 0;
   map.Set(2, 60, 1, true);
   const ScalarField fast = ClearanceEdt(map), slow = ClearanceBruteForce(map);
