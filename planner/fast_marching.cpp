@@ -101,7 +101,7 @@ void FastMarcher::SetSpeed(const float* speed) {
   // A layer of bricks (16 rows of the padded grid) at a time: 1 / F and the tentative time of
   // every cell of those rows (the padding blocked), computed contiguously, then copied brick by
   // brick in memory order, 4 cells (one 64-byte line of records) at a time. (Copying row by
-  // row instead writes lines 1 KB apart, which took three times as long.)
+  // row instead writes lines 1 KB apart, which took nearly twice as long.)
   const int px = 4 * bx_;
   row_inv_.assign(static_cast<size_t>(16) * px, kBlockedInvSpeed);
   row_tent_.assign(static_cast<size_t>(16) * px, -kUnreached);

@@ -10,11 +10,12 @@
 // eq. 5.6-5.9) or Update2 (second order). For the first order each cell keeps, in its CellFront
 // record, the least frozen time among its two neighbours on each axis:
 //
-//   front[n].x = min(front[n].x, T_c) for n = c -+ 1,  .y for n = c -+ sy,  .z for n = c -+ sz
+//   front[n].x = min(front[n].x, T_c) for n = the x neighbours of c,  .y the y ones,  .z the z ones
 //
 // so the update of n reads one 16-byte record (x, y, z, 1/F) instead of the six frozen times
-// around it (a 2-cell neighbourhood of c in 13 rows of memory). The minima are exactly the
-// values the six reads would give, so T is the same float for float.
+// around it (a 2-cell neighbourhood of c). The minima are exactly the values the six reads would
+// give, so T is the same float for float. The arrays are in bricks of 4x4x4 cells
+// (FastMarcher::PaddedIndex); a cell's neighbours come from its place in its brick (Offsets).
 //
 // The first order also keeps T in the tentative array: a frozen cell's entry becomes -T_c (its
 // sign bit says frozen, as -inf does for a blocked cell), and Time() reads it back. Freezing then
