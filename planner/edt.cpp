@@ -2,13 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace wingman::planner {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr int kDirectZ = 32;  // z lines up to this long: the direct minimum (see SquaredEdt3d)
+constexpr int kDirectZ = 128;  // z lines up to this long: the direct minimum (DirectMin)
+// y lines up to this long: the same (on the city, the direct minimum is about twice as fast on
+// rows of 140 cells, the envelopes on rows of 280).
+constexpr int kDirectY = 192;
+constexpr int64_t kDirectTile = 512;  // DirectMin: columns per tile (nz * 2 KB, in L2 up to 128 levels)
 
 // 1D squared distance transform of f (length n) into d: d[q] = min_p (q - p)^2 + f[p].
 // v holds the envelope's parabola apexes, g their heights f[p] + p^2, z the boundaries; inv[k] is
@@ -69,6 +75,75 @@ void TransformLines(float* first, int64_t columns, int64_t stride, int n, EdtWor
   }
 }
 
+// The largest of n values >= 0 (+inf included): non-negative floats order as their bit
+// patterns, and an integer maximum vectorises where a float one (NaN semantics) does not.
+float MaxOfNonNegative(const float* v, int n) {
+  int32_t top = 0;
+  for (int c = 0; c < n; ++c) {
+    int32_t bits;
+    std::memcpy(&bits, v + c, sizeof bits);
+    top = std::max(top, bits);
+  }
+  float r;
+  std::memcpy(&r, &top, sizeof r);
+  return r;
+}
+
+float MinOfNonNegative(const float* v, int n) {
+  int32_t low = std::numeric_limits<int32_t>::max();
+  for (int c = 0; c < n; ++c) {
+    int32_t bits;
+    std::memcpy(&bits, v + c, sizeof bits);
+    low = std::min(low, bits);
+  }
+  float r;
+  std::memcpy(&r, &low, sizeof r);
+  return r;
+}
+
+// A pass as the exact minimum over the levels, d_k = min_p f_p + (k - p)^2, where g holds nz
+// levels of `plane` columns (the z pass: the grid's planes; the y pass: the rows of one plane),
+// on tiles of kDirectTile adjacent columns: the tile's nz levels are copied into `buf` (in L2), and each
+// output row is one vectorised min-add per level p over contiguous memory, with no envelope
+// bookkeeping and no branches. O(nz) per cell, cheaper than the envelope's branchy O(1) up to
+// about a hundred levels. Levels p with (k - p)^2 >= max_c d_k[c] (the minima so far, refreshed
+// at r = |k - p| = 1, 2, 4, ...) are skipped: their candidates are at least that large, so the
+// result is exact all the same; so are the levels of the tile that are +inf throughout (no
+// obstacle in their plane, or row, of the y pass).
+void DirectMin(float* g, int64_t plane, int nz, EdtWorkspace* w) {
+  w->planes.resize(static_cast<size_t>(nz) * kDirectTile);
+  float* const buf = w->planes.data();
+  w->empty.resize(static_cast<size_t>(nz));
+  uint8_t* const empty = w->empty.data();
+  for (int64_t c0 = 0; c0 < plane; c0 += kDirectTile) {
+    const int width = static_cast<int>(std::min<int64_t>(kDirectTile, plane - c0));
+    for (int p = 0; p < nz; ++p) {
+      float* const level = buf + p * kDirectTile;
+      std::copy_n(g + p * plane + c0, width, level);
+      empty[p] = MinOfNonNegative(level, width) == kInf;  // contributes nothing
+    }
+    for (int k = 0; k < nz; ++k) {
+      float* const o = g + k * plane + c0;  // starts as f_k, the p = k term
+      const float* const own = buf + k * kDirectTile;
+      float top = MaxOfNonNegative(own, width);
+      for (int r = 1; r < nz && static_cast<float>(r * r) < top; ++r) {
+        const float w2 = static_cast<float>(r * r);
+        if (k - r >= 0 && !empty[k - r]) {
+          const float* src = buf + (k - r) * kDirectTile;
+          for (int c = 0; c < width; ++c) o[c] = std::min(o[c], src[c] + w2);
+        }
+        if (k + r < nz && !empty[k + r]) {
+          const float* src = buf + (k + r) * kDirectTile;
+          for (int c = 0; c < width; ++c) o[c] = std::min(o[c], src[c] + w2);
+        }
+        if ((r & (r - 1)) == 0) {  // r a power of two: the bound from the minima so far
+          top = MaxOfNonNegative(o, width);
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void SquaredEdt3d(const uint8_t* occ, int nx, int ny, int nz, std::vector<float>* out) {
@@ -107,25 +182,18 @@ void SquaredEdt3d(const uint8_t* occ, int nx, int ny, int nz, std::vector<float>
     work->inv.assign(m + 1, 0.0f);
     for (int k = 1; k <= m; ++k) work->inv[k] = 0.5f / static_cast<float>(k);
   }
-  // Pass 2 (y) and pass 3 (z): lower envelopes of parabolas along the strided lines.
+  // Pass 2 (y) and pass 3 (z): the direct minimum over the lines, or on lines longer than
+  // kDirectY, kDirectZ the lower envelopes of parabolas along them.
   const int64_t plane = static_cast<int64_t>(nx) * ny;
-  for (int k = 0; k < nz; ++k) TransformLines(g + k * plane, nx, nx, ny, work);
-  if (nz <= kDirectZ) {
-    // Short z lines (the thesis' city has 20 levels): the exact minimum over every level,
-    // d_k = min_p f_p + (k - p)^2, a whole plane at a time. O(nz) per cell, but each step is one
-    // vectorised min-add over contiguous memory, with no envelope bookkeeping and no strided
-    // gathers: faster than the envelope below up to a few dozen levels.
-    work->planes.assign(g, g + n);
-    const float* in = work->planes.data();
-    for (int k = 0; k < nz; ++k) {
-      float* o = g + k * plane;
-      for (int p = 0; p < nz; ++p) {
-        if (p == k) continue;  // o starts as in_k (the copy), the p = k term
-        const float w = static_cast<float>((k - p) * (k - p));
-        const float* src = in + p * plane;
-        for (int64_t c = 0; c < plane; ++c) o[c] = std::min(o[c], src[c] + w);
-      }
+  for (int k = 0; k < nz; ++k) {
+    if (ny <= kDirectY) {
+      DirectMin(g + k * plane, nx, ny, work);
+    } else {
+      TransformLines(g + k * plane, nx, nx, ny, work);
     }
+  }
+  if (nz <= kDirectZ) {
+    DirectMin(g, plane, nz, work);
     return;
   }
   TransformLines(g, plane, plane, nz, work);
