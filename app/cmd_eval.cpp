@@ -16,7 +16,6 @@
 //
 // A checkpoint inside a run folder (RUN/checkpoints/x.wnet) is evaluated with that run's
 // config.yaml unless --config is given, so the environment matches the one it was trained on.
-#include <fmt/format.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -29,6 +28,7 @@
 #include "app/command.h"
 #include "report/run_eval.h"
 #include "learner/nn/checkpoint.h"
+#include "report/eval_tables.h"
 #include "report/evaluation.h"
 #include "report/tiers.h"
 
@@ -87,61 +87,6 @@ std::string PickSet(const EvalArgs& args, ConfigArgs* config) {
   return set;
 }
 
-void PrintTable(const nlohmann::json& j) {
-  const auto num = [&](const char* k) { return j[k].is_number() ? j[k].get<double>() : -1.0; };
-  std::printf("%s on %ld %s episodes (%s)\n", j["checkpoint"].get<std::string>().c_str(),
-              static_cast<long>(j["episodes"].get<int64_t>()), j["set"].get<std::string>().c_str(),
-              j["architecture"].get<std::string>().c_str());
-  std::printf("  %-12s %6s %9s %9s %7s %8s %8s\n", "place", "goal", "building", "master", "out",
-              "timeout", "success");
-  const auto row = [](const std::string& name, const nlohmann::json& c) {
-    std::printf("  %-12s %6ld %9ld %9ld %7ld %8ld %8.3f\n", name.c_str(),
-                static_cast<long>(c.value("goal", 0L)), static_cast<long>(c.value("collision_building", 0L)),
-                static_cast<long>(c.value("collision_master", 0L)), static_cast<long>(c.value("out_of_map", 0L)),
-                static_cast<long>(c.value("timeout", 0L)), c.value("success_rate", 0.0));
-  };
-  for (const char* place : {"near-start", "middle", "near-goal"}) {
-    if (j.contains("by_place") && j["by_place"].contains(place)) row(place, j["by_place"][place]);
-  }
-  row("all", j);
-  std::printf("  mean return %.2f; min separation from the master %.2f cells (mean per episode %.2f)\n",
-              num("mean_return"), num("min_separation"), num("mean_min_separation"));
-  if (j["path_length_ratio"].is_number()) {
-    std::printf("  goal episodes: flown %.1f cells against %.1f of the smoothed FM² path (ratio %.3f)\n",
-                num("path_length"), num("fm2_path_length"), num("path_length_ratio"));
-  } else {
-    std::printf("  no episode reached the goal: no path length\n");
-  }
-}
-
-void PrintTier(const nlohmann::json& t) {
-  const auto ci = [](const nlohmann::json& j) {
-    return j.contains("ci95") ? fmt::format("[{:.3f}, {:.3f}]", j["ci95"][0].get<double>(), j["ci95"][1].get<double>())
-                              : std::string("-");
-  };
-  std::printf("%s  %s\n", t["tier"].get<std::string>().c_str(), t["description"].get<std::string>().c_str());
-  const bool oracle = t["baselines"].contains("oracle");
-  std::printf("  %-12s %8s %8s %18s %9s %8s%s\n", "part", "episodes", "success", "95% interval", "straight", "avoider",
-              oracle ? "   oracle" : "");
-  const auto row = [&](const std::string& name, const nlohmann::json& j) {
-    std::printf("  %-12s %8ld %8.3f %18s %9.3f %8.3f", name.c_str(), static_cast<long>(j["episodes"].get<int64_t>()),
-                j.value("success_rate", 0.0), ci(j).c_str(), j["baselines"].value("straight", 0.0),
-                j["baselines"].value("avoider", 0.0));
-    if (oracle) std::printf(" %8.3f", j["baselines"].value("oracle", 0.0));
-    std::printf("\n");
-  };
-  if (t["parts"].size() > 1) {
-    for (const auto& p : t["parts"]) row(p["part"].get<std::string>(), p);
-  }
-  row("all", t);
-  for (const char* place : {"near-start", "middle", "near-goal"}) {
-    if (t.contains("by_place") && t["by_place"].contains(place)) {
-      std::printf("    %-10s %8ld %8.3f %18s\n", place, static_cast<long>(t["by_place"][place]["episodes"].get<int64_t>()),
-                  t["by_place"][place].value("success_rate", 0.0), ci(t["by_place"][place]).c_str());
-    }
-  }
-}
-
 // `--tier`: builds the tiers for the checkpoint's run config and flies them (report/tiers.h).
 int RunTiers(const EvalArgs& args, const AppConfig& config) {
   // Progress lines go to stderr: stdout carries the table or the JSON objects only.
@@ -173,7 +118,7 @@ int RunTiers(const EvalArgs& args, const AppConfig& config) {
     if (args.json) {
       std::cout << t.dump() << std::endl;
     } else {
-      PrintTier(t);
+      report::PrintTierTable(t);
     }
   }
   return kExitOk;
@@ -228,7 +173,7 @@ int RunEval(const EvalArgs& args) {
     }
     std::cout << j.dump() << std::endl;
   } else {
-    PrintTable(j);
+    report::PrintEvalTable(j);
   }
   return kExitOk;
 }

@@ -20,7 +20,6 @@
 #include "launch/progress.h"
 #include "launch/run_children.h"
 #include "launch/run_summary.h"
-#include "launch/secure_profiles.h"
 #include "launch/stall_watch.h"
 #include "launch/supervisor.h"
 #include "transport/process.h"
@@ -69,49 +68,9 @@ AppConfig ResolveLaunchConfig(const LaunchArgs& args) {
   return ResolveAppConfig(config_args, extra);
 }
 
-// What the supervisor starts: the wingman executable's learner, workers and dashboard, with the
-// run's identities under --secure and the workers and the dashboard off the last
-// launch.learner_cpus CPUs of the launcher's set (launch/learner_cpus.h).
-launch::RunChildrenOptions ChildrenOptions(const LaunchArgs& args, const AppConfig& config,
-                                           const RunDir& dir, const std::string& run_id) {
-  launch::RunChildrenOptions o;
-  o.executable = transport::SelfExecutable();
-  o.run_dir = dir.root();
-  o.config_file = fs::absolute(dir.config_file()).string();
-  o.run_id = run_id;
-  o.domain_id = config.transport.domain_id;
-  o.run_key_entry = launch::NewRunKeyEntry();
-  o.dashboard = config.dashboard.launch;
-  o.launch = config.launch;
-  if (args.secure) {  // (the dashboard is not given an identity yet: it sees nothing then)
-    o.role_profiles =
-        launch::PrepareSecureProfiles(dir, args.credentials, config.transport.qos_file);
-  }
-  spdlog::info("run {} (id {}): {} with {} workers x {} envs on DDS domain {}; logs in {}",
-               dir.root().string(), run_id, config.train.algo, config.launch.workers,
-               config.launch.envs_per_worker, config.transport.domain_id, dir.logs_dir().string());
-  o.cpus = launch::WorkerCpus(config.launch.learner_cpus);
-  return o;
-}
-
-int RunLaunch(const LaunchArgs& args) {
-  AppConfig config = ResolveLaunchConfig(args);
-  if (MaybePrintConfig(args.config, config)) return kExitOk;
-  if (config.transport.kind != "dds") {
-    throw ConfigError("transport.kind = '" + config.transport.kind +
-                      "': `wingman launch` runs separate processes over DDS; in one process use "
-                      "`wingman train --transport inproc`");
-  }
-  const std::string name = !args.resume.empty()      ? fs::path(args.resume).filename().string()
-                           : config.run.name.empty() ? RunDir::NewRunName("launch")
-                                                     : config.run.name;
-  RunDir dir(args.resume.empty() ? fs::path(config.run.dir) / name : fs::path(args.resume));
-  SetupLogging(dir.logs_dir() / "launch.log", config.run.log_level);
-  // Every process reads this one resolved config: the same seeds, sizes and options everywhere.
-  WriteFileAtomic(dir.config_file(), PrintConfig(config));
-  const std::string run_id = launch::ResolveRunId(dir.root(), !args.resume.empty());
-  const launch::RunChildrenOptions children = ChildrenOptions(args, config, dir, run_id);
-
+// Runs the children until the run ends, flies the test tiers and writes RUN/summary.json.
+int Supervise(const LaunchArgs& args, const AppConfig& config, const RunDir& dir,
+              const std::string& run_id, const launch::RunChildrenOptions& children) {
   ::signal(SIGINT, OnSignal);
   ::signal(SIGTERM, OnSignal);
   ::signal(SIGPIPE, SIG_IGN);
@@ -179,6 +138,29 @@ int RunLaunch(const LaunchArgs& args) {
       summary["final_eval"].is_object() ? summary["final_eval"]["success_rate"].dump() : "-",
       dir.summary_file().string());
   return kExitOk;
+}
+
+int RunLaunch(const LaunchArgs& args) {
+  AppConfig config = ResolveLaunchConfig(args);
+  if (MaybePrintConfig(args.config, config)) return kExitOk;
+  if (config.transport.kind != "dds") {
+    throw ConfigError("transport.kind = '" + config.transport.kind +
+                      "': `wingman launch` runs separate processes over DDS; in one process use "
+                      "`wingman train --transport inproc`");
+  }
+  const std::string name = !args.resume.empty()      ? fs::path(args.resume).filename().string()
+                           : config.run.name.empty() ? RunDir::NewRunName("launch")
+                                                     : config.run.name;
+  RunDir dir(args.resume.empty() ? fs::path(config.run.dir) / name : fs::path(args.resume));
+  SetupLogging(dir.logs_dir() / "launch.log", config.run.log_level);
+  // Every process reads this one resolved config: the same seeds, sizes and options everywhere.
+  WriteFileAtomic(dir.config_file(), PrintConfig(config));
+  const std::string run_id = launch::ResolveRunId(dir.root(), !args.resume.empty());
+  const launch::RunChildrenOptions children = launch::PrepareRunChildren(
+      dir, run_id,
+      {config.train.algo, config.launch, config.transport.domain_id, config.transport.qos_file,
+       config.dashboard.launch, args.secure, args.credentials});
+  return Supervise(args, config, dir, run_id, children);
 }
 
 CommandRun Setup(CLI::App& cmd) {

@@ -10,7 +10,6 @@
 // metrics.jsonl, weights version and run id continue; the workers reconnect by themselves).
 #include <malloc.h>
 #include <signal.h>
-#include <spdlog/spdlog.h>
 
 #include <atomic>
 #include <filesystem>
@@ -41,24 +40,6 @@ struct LearnerArgs {
   std::string resume;  // run folder to continue
   double linger_s = 0;  // after the result: keep the participant until SIGTERM or this long
 };
-
-void LogProgress(const nlohmann::json& rec) {
-  if (rec["type"] == "eval") {
-    spdlog::info("evaluation ({}) at {} env steps: success {:.3f}", rec["kind"].get<std::string>(),
-                 rec["env_steps"].get<uint64_t>(), rec["eval"]["success_rate"].get<double>());
-    return;
-  }
-  const auto& inbox = rec["inbox"];
-  spdlog::info(
-      "t {:.0f} s  env steps {} ({:.0f}/s)  updates {} ({:.0f}/s)  v{}  episodes {}  "
-      "train success {:.2f}  workers alive {}  lost {}  rejected {}",
-      rec["wall_s"].get<double>(), rec["env_steps"].get<uint64_t>(),
-      rec["env_steps_per_s"].get<double>(), rec["updates"].get<uint64_t>(),
-      rec["updates_per_s"].get<double>(), rec["version"].get<uint64_t>(),
-      rec["episodes"].get<uint64_t>(), rec["train_success_rate"].get<double>(),
-      inbox["workers_alive"].get<uint64_t>(), inbox["lost_batches"].get<uint64_t>(),
-      inbox["rejected_total"].get<uint64_t>());
-}
 
 int RunLearner(const LearnerArgs& args) {
   // Fixed malloc thresholds: buffers of 256 KB or more are mapped and unmapped one by one, so the
@@ -107,7 +88,7 @@ int RunLearner(const LearnerArgs& args) {
       .run_id = args.run_id,
       .resume = !args.resume.empty(),
       .metrics = metrics,
-      .log = LogProgress,
+      .log = transport::LogLearnerProgress,
       .stop = g_stop,
       .eval_env = eval.env,
       .eval_scenarios = eval.set->size(),

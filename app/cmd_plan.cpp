@@ -6,29 +6,19 @@
 // Without --start/--goal it plans the slave of a generated scenario (default: middle), so the
 // master's path is drawn too. Times are medians over --repeat full plans (both waves, descent,
 // smoothing: nothing cached between repeats). Exit status: 0 planned, 1 no path, 2 bad input.
-#include <nlohmann/json.hpp>
-
-#include <algorithm>
-#include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <optional>
-#include <sstream>
 
 #include "app/command.h"
-#include "planner/fm2.h"
 #include "planner/maps.h"
-#include "planner/path.h"
+#include "planner/plan_command.h"
 #include "planner/scenario_generator.h"
-#include "planner/smoother.h"
-#include "planner/svg.h"
 
 namespace wingman::app {
 namespace {
 
-using planner::Path;
+using planner::FormatPoint;
 
 struct PlanArgs {
   ConfigArgs config;
@@ -42,34 +32,58 @@ struct PlanArgs {
   std::string svg;
 };
 
-bool ParsePoint(const std::string& text, Eigen::Vector3d* p) {
-  std::stringstream ss(text);
-  std::string item;
-  int n = 0;
-  while (std::getline(ss, item, ',')) {
-    if (n >= 3) return false;
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(v)) return false;
-    (*p)[n++] = v;
+// Start and goal: --start/--goal, or those of a generated scenario's slave (--scenario, default
+// middle). Returns an exit status, kExitOk when `o` is ready to plan.
+int PlanEndpoints(const PlanArgs& args, const AppConfig& config, planner::PlanCommandOptions* o) {
+  if (!args.start.empty()) {
+    if (!planner::ParsePoint(args.start, &o->start)) {
+      std::cerr << "wingman plan: --start '" << args.start << "' is not x,y,z\n";
+      return kExitBadInput;
+    }
+    if (!planner::ParsePoint(args.goal, &o->goal)) {
+      std::cerr << "wingman plan: --goal '" << args.goal << "' is not x,y,z\n";
+      return kExitBadInput;
+    }
+    return kExitOk;
   }
-  return n == 3;
+  o->scenario_name = args.scenario.empty() ? "middle" : args.scenario;
+  planner::ConflictPlace place;
+  if (!planner::ParseConflictPlace(o->scenario_name, &place)) {
+    std::cerr << "wingman plan: --scenario '" << o->scenario_name << "' is not near-start, middle or near-goal\n";
+    return kExitBadInput;
+  }
+  planner::ScenarioOptions so = ScenarioOptionsOf(config);
+  try {
+    auto list = planner::GenerateScenarios(config.map.spec, place, 1, so, config.seed);
+    o->scenario = std::move(list.front());
+  } catch (const planner::ScenarioError& e) {
+    std::cerr << "wingman plan: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  o->start = o->scenario->start;
+  o->goal = o->scenario->goal;
+  return kExitOk;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+void PrintPlan(const PlanArgs& args, const planner::PlanCommandOptions& o,
+               const planner::PlanCommandSummary& s) {
+  const planner::VoxelMap& map = *o.map;
+  std::printf("map        %s (%s)\n", o.map_spec.c_str(), map.Describe().c_str());
+  std::printf("start      %s  goal %s%s\n", FormatPoint(o.start).c_str(), FormatPoint(o.goal).c_str(),
+              o.scenario ? ("  scenario " + o.scenario_name).c_str() : "");
+  std::printf("status     %s: %s\n", planner::ToString(s.plan.summary.status), s.plan.summary.message.c_str());
+  std::printf("timing     velocity %.2f ms, arrival %.2f ms, path %.3f ms, smooth %.2f ms, total %.2f ms (median of %zu)\n",
+              s.velocity_ms, s.arrival_ms, s.path_ms, s.smooth_ms, s.total_ms, s.repeats);
+  if (s.ok) {
+    std::printf("path       %zu points, length %.1f cells (%.1f m), min clearance %.2f cells, %s\n",
+                s.final_path.size(), s.length, s.length * map.cell_size(), s.min_clearance,
+                s.collision_free ? "collision-free" : "IN COLLISION");
+    std::printf("curvature  summed squared %.3f raw -> %.3f %s\n", s.curvature_raw, s.curvature_smoothed,
+                s.smoothed ? ("smoothed (" + std::string(planner::ToString(s.smooth.summary.status)) + ")").c_str()
+                           : "(not smoothed)");
+  }
+  if (!args.svg.empty()) std::printf("svg        %s\n", args.svg.c_str());
 }
-
-std::string Fmt(const Eigen::Vector3d& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%.1f, %.1f, %.1f)", p.x(), p.y(), p.z());
-  return buf;
-}
-
-nlohmann::json JsonPoint(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 
 int RunPlan(const PlanArgs& args) {
   std::vector<std::string> sets;
@@ -91,141 +105,32 @@ int RunPlan(const PlanArgs& args) {
     std::cerr << "wingman plan: give either --start/--goal or --scenario\n";
     return kExitBadInput;
   }
-  std::shared_ptr<const planner::VoxelMap> map;
+  planner::PlanCommandOptions o;
   try {
-    map = std::make_shared<const planner::VoxelMap>(planner::LoadMap(config.map));
+    o.map = std::make_shared<const planner::VoxelMap>(planner::LoadMap(config.map));
   } catch (const planner::MapError& e) {
     std::cerr << "wingman plan: " << e.what() << "\n";
     return kExitBadInput;
   }
-  Eigen::Vector3d start, goal;
-  std::optional<planner::Scenario> scenario;
-  std::string scenario_name;
-  if (!args.start.empty()) {
-    if (!ParsePoint(args.start, &start)) {
-      std::cerr << "wingman plan: --start '" << args.start << "' is not x,y,z\n";
-      return kExitBadInput;
-    }
-    if (!ParsePoint(args.goal, &goal)) {
-      std::cerr << "wingman plan: --goal '" << args.goal << "' is not x,y,z\n";
-      return kExitBadInput;
-    }
-  } else {
-    scenario_name = args.scenario.empty() ? "middle" : args.scenario;
-    planner::ConflictPlace place;
-    if (!planner::ParseConflictPlace(scenario_name, &place)) {
-      std::cerr << "wingman plan: --scenario '" << scenario_name << "' is not near-start, middle or near-goal\n";
-      return kExitBadInput;
-    }
-    planner::ScenarioOptions so = ScenarioOptionsOf(config);
-    try {
-      auto list = planner::GenerateScenarios(config.map.spec, place, 1, so, config.seed);
-      scenario = std::move(list.front());
-    } catch (const planner::ScenarioError& e) {
-      std::cerr << "wingman plan: " << e.what() << "\n";
-      return kExitFailure;
-    }
-    start = scenario->start;
-    goal = scenario->goal;
-  }
-
-  const int repeat = std::max(1, args.repeat);
-  std::vector<double> vel, arr, pth, smo, tot;
-  planner::PlanResult plan;
-  planner::SmoothResult smooth;
-  std::shared_ptr<const planner::ScalarField> clearance;
-  // One planner, as in a worker: its buffers are reused, but SetMap drops W and T, so every
-  // repeat computes both waves and the descent again (nothing cached between repeats).
-  planner::Fm2Planner fm2(config.planner.fm2);
-  for (int r = 0; r < repeat; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const planner::PlanSummary ms = fm2.SetMap(map);
-    plan = ms.ok() ? fm2.Plan(start, goal) : planner::PlanResult{ms, {}};
-    plan.summary.velocity_ms = ms.velocity_ms;
-    double smooth_ms = 0.0;
-    if (plan.summary.ok() && config.planner.smoothing) {
-      const auto s0 = std::chrono::steady_clock::now();
-      smooth = planner::SmoothPath(plan.path, *fm2.clearance(), config.planner.smooth);
-      smooth_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - s0).count();
-    }
-    const double total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    vel.push_back(plan.summary.velocity_ms);
-    arr.push_back(plan.summary.arrival_ms);
-    pth.push_back(plan.summary.path_ms);
-    smo.push_back(smooth_ms);
-    tot.push_back(total);
-    clearance = fm2.clearance();
-    if (!plan.summary.ok()) break;
-  }
-  const bool ok = plan.summary.ok();
-  const bool smoothed = ok && config.planner.smoothing && smooth.summary.ok();
-  const Path raw = ok ? planner::Resample(plan.path, config.planner.smooth.spacing) : Path{};
-  const Path& final_path = smoothed ? smooth.path : raw;
-  const double length = planner::Length(final_path);
-  const double min_clear = ok && clearance ? planner::MinClearance(*clearance, final_path) : 0.0;
-  const bool collision_free = ok && planner::CollisionFree(*map, final_path);
-  const double curv_raw = planner::SummedSquaredCurvature(raw);
-  const double curv_smooth = smoothed ? planner::SummedSquaredCurvature(smooth.path) : curv_raw;
-
+  if (const int status = PlanEndpoints(args, config, &o); status != kExitOk) return status;
+  o.map_spec = config.map.spec;
+  o.planner = config.planner;
+  o.repeat = args.repeat;
+  const planner::PlanCommandSummary s = planner::RunPlanCommand(o);
   if (!args.svg.empty()) {
-    std::vector<planner::SvgLayer> layers;
-    std::vector<planner::SvgMarker> markers;
-    if (scenario) layers.push_back({scenario->masters.front().path, "#d62728", "master FM² path", false, 2.0});
-    if (ok) layers.push_back({plan.path, "#7f7f7f", "slave FM² path (raw)", true, 1.5});
-    if (smoothed) layers.push_back({smooth.path, "#1f77b4", "slave smoothed (Ceres)", false, 2.0});
-    markers.push_back({start, "#2ca02c", "start " + Fmt(start)});
-    markers.push_back({goal, "#ffbf00", "goal " + Fmt(goal)});
-    if (scenario) markers.push_back({scenario->conflict_point, "#d62728", "conflict (" + scenario_name + ")"});
-    const std::string title = config.map.spec + ": " + map->Describe() + (scenario ? ", scenario " + scenario_name : "");
     std::ofstream out(args.svg);
-    out << planner::RenderSvg(*map, layers, markers, title);
+    out << planner::PlanCommandSvg(o, s);
     if (!out) {
       std::cerr << "wingman plan: cannot write " << args.svg << "\n";
       return kExitFailure;
     }
   }
-
   if (args.json) {
-    nlohmann::json j;
-    j["status"] = planner::ToString(plan.summary.status);
-    j["message"] = plan.summary.message;
-    j["map"] = config.map.spec;
-    j["cells"] = map->cells();
-    j["start"] = JsonPoint(start);
-    j["goal"] = JsonPoint(goal);
-    if (scenario) j["scenario"] = scenario_name;
-    j["repeat"] = static_cast<int>(tot.size());
-    j["velocity_ms"] = Median(vel);
-    j["arrival_ms"] = Median(arr);
-    j["path_ms"] = Median(pth);
-    j["smooth_ms"] = Median(smo);
-    j["total_ms"] = Median(tot);
-    j["points"] = final_path.size();
-    j["length"] = length;
-    j["min_clearance"] = min_clear;
-    j["collision_free"] = collision_free;
-    j["curvature_raw"] = curv_raw;
-    j["curvature_smoothed"] = curv_smooth;
-    j["smoothing"] = config.planner.smoothing ? (ok ? planner::ToString(smooth.summary.status) : "none") : "off";
-    std::cout << j.dump() << "\n";
+    std::cout << planner::PlanCommandJson(o, s).dump() << "\n";
   } else {
-    std::printf("map        %s (%s)\n", config.map.spec.c_str(), map->Describe().c_str());
-    std::printf("start      %s  goal %s%s\n", Fmt(start).c_str(), Fmt(goal).c_str(),
-                scenario ? ("  scenario " + scenario_name).c_str() : "");
-    std::printf("status     %s: %s\n", planner::ToString(plan.summary.status), plan.summary.message.c_str());
-    std::printf("timing     velocity %.2f ms, arrival %.2f ms, path %.3f ms, smooth %.2f ms, total %.2f ms (median of %zu)\n",
-                Median(vel), Median(arr), Median(pth), Median(smo), Median(tot), tot.size());
-    if (ok) {
-      std::printf("path       %zu points, length %.1f cells (%.1f m), min clearance %.2f cells, %s\n",
-                  final_path.size(), length, length * map->cell_size(), min_clear,
-                  collision_free ? "collision-free" : "IN COLLISION");
-      std::printf("curvature  summed squared %.3f raw -> %.3f %s\n", curv_raw, curv_smooth,
-                  smoothed ? ("smoothed (" + std::string(planner::ToString(smooth.summary.status)) + ")").c_str()
-                           : "(not smoothed)");
-    }
-    if (!args.svg.empty()) std::printf("svg        %s\n", args.svg.c_str());
+    PrintPlan(args, o, s);
   }
-  return ok && collision_free ? kExitOk : kExitFailure;
+  return s.ok && s.collision_free ? kExitOk : kExitFailure;
 }
 
 CommandRun Setup(CLI::App& cmd) {

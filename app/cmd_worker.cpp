@@ -12,14 +12,12 @@
 #include <malloc.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
-#include <filesystem>
 
 #include "app/command.h"
 #include "common/run_dir.h"
@@ -49,71 +47,36 @@ struct WorkerArgs {
   int scenarios_fd = -1;  // the training scenarios, planned already (worker/scenario_file.h)
 };
 
-// The training scenarios from the file `wingman worker` left open as descriptor `fd`, closed after.
-std::vector<planner::Scenario> TakeScenarios(int fd) {
-  const std::string file = "/proc/self/fd/" + std::to_string(fd);
-  try {
-    std::vector<planner::Scenario> scenarios = worker::ReadScenarioFile(file);
-    ::close(fd);
-    return scenarios;
-  } catch (const worker::ScenarioFileError& e) {
-    throw ConfigError(e.what());  // bad input: exit status 2
-  }
-}
-
 #ifndef WINGMAN_WORKER_ONLY
 // Runs build/wingman-worker in this process's place with `scenarios` in a memory file, and
 // returns only when that program is not there or cannot be run (the worker then runs here).
 void RunWorkerProgram(const std::vector<planner::Scenario>& scenarios) {
-  std::error_code ec;
-  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  const std::filesystem::path program = self.parent_path() / WINGMAN_WORKER_PROGRAM;
-  if (ec || ::access(program.c_str(), X_OK) != 0) {
-    spdlog::info("no {}: the worker runs in this program", program.string());
+  std::string program;
+  if (!transport::FindSiblingProgram(WINGMAN_WORKER_PROGRAM, &program)) {
+    spdlog::info("no {}: the worker runs in this program", program);
     return;
   }
-  const int fd = ::memfd_create("wingman-scenarios", 0);  // no MFD_CLOEXEC: the program reads it
-  if (fd < 0) {
-    spdlog::warn("memfd_create: {}: the worker runs in this program", std::strerror(errno));
-    return;
-  }
+  int fd = -1;
   try {
-    worker::WriteScenarioFile(scenarios, "/proc/self/fd/" + std::to_string(fd));
+    fd = worker::WriteScenarioMemoryFile(scenarios);
   } catch (const worker::ScenarioFileError& e) {
     spdlog::warn("{}: the worker runs in this program", e.what());
-    ::close(fd);
     return;
   }
-  // SIGINT and SIGTERM are blocked from the check of g_stop to the exec: a stop asked for while
-  // planning ends the worker here, and one that arrives later stays pending across the exec
-  // (the signal mask and pending signals are kept) for the new image's handler, which unblocks
-  // them once installed (RunWorker). Without this, a SIGTERM caught while planning (the
-  // launcher's parent-death signal) set a flag that the exec then threw away, and the worker
-  // trained on, an orphan, for as long as anyone let it.
-  sigset_t stop_signals, previous;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  ::sigprocmask(SIG_BLOCK, &stop_signals, &previous);
-  if (g_stop) {
-    ::sigprocmask(SIG_SETMASK, &previous, nullptr);
-    ::close(fd);
-    spdlog::info("stopped while planning: {} is not started", program.string());
-    return;
-  }
-  spdlog::info("{} training scenarios planned: the worker goes on in {}", scenarios.size(),
-               program.string());
-  spdlog::default_logger()->flush();
   // argv as given, so that ps and /proc/PID/cmdline still read `wingman worker ...`.
   std::vector<std::string> args = ProgramArguments();
   args.insert(args.end(), {"--scenarios-fd", std::to_string(fd)});
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  ::execv(program.c_str(), argv.data());
-  ::sigprocmask(SIG_SETMASK, &previous, nullptr);
-  spdlog::warn("could not run {}: {}: the worker runs in this program", program.string(),
-               std::strerror(errno));
+  // A stop asked for while planning ends the worker here; one that comes later is held back for
+  // the new image (transport/process.h).
+  const transport::ExecOutcome outcome = transport::ExecUnlessStopped(program, args, g_stop, [&] {
+    spdlog::info("{} training scenarios planned: the worker goes on in {}", scenarios.size(), program);
+    spdlog::default_logger()->flush();
+  });
+  if (outcome == transport::ExecOutcome::kStopped) {
+    spdlog::info("stopped while planning: {} is not started", program);
+  } else {
+    spdlog::warn("could not run {}: {}: the worker runs in this program", program, std::strerror(errno));
+  }
   ::close(fd);
 }
 #endif
@@ -125,7 +88,11 @@ void RunWorkerProgram(const std::vector<planner::Scenario>& scenarios) {
 std::shared_ptr<worker::ScenarioFeed> TrainingScenarios(const AppConfig& config, const WorkerArgs& args) {
   std::vector<planner::Scenario> scenarios;
   if (args.scenarios_fd >= 0) {
-    scenarios = TakeScenarios(args.scenarios_fd);
+    try {
+      scenarios = worker::TakeScenarioFile(args.scenarios_fd);
+    } catch (const worker::ScenarioFileError& e) {
+      throw ConfigError(e.what());  // bad input: exit status 2
+    }
   } else {
 #ifdef WINGMAN_WORKER_ONLY
     throw ConfigError(
@@ -159,11 +126,7 @@ int RunWorker(const WorkerArgs& args) {
   ::signal(SIGTERM, OnSignal);
   // A stop signal held back across the exec of build/wingman-worker (RunWorkerProgram) is
   // delivered now, to the handler just installed.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  ::sigprocmask(SIG_UNBLOCK, &stop_signals, nullptr);
+  transport::UnblockStopSignals();
   // Second line of defence: stops when the launcher is gone, and ends the process if a stop
   // takes longer than the launcher would wait before its SIGKILL.
   const transport::ParentWatch parent_watch(g_stop, kStopGraceS, /*any_stop=*/true, "worker");

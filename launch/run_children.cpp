@@ -14,6 +14,8 @@
 
 #include "common/run_dir.h"
 #include "launch/participant_ids.h"
+#include "launch/secure_profiles.h"
+#include "transport/process.h"
 #include "transport/weights_auth.h"
 
 namespace wingman::launch {
@@ -128,6 +130,27 @@ std::vector<int> WorkerCpus(uint32_t learner_cpus) {
         fmt::join(split.rest, ","), fmt::join(split.last, ","));
   }
   return split.rest;
+}
+
+RunChildrenOptions PrepareRunChildren(const RunDir& dir, const std::string& run_id,
+                                      const RunChildrenRequest& request) {
+  RunChildrenOptions o;
+  o.executable = transport::SelfExecutable();
+  o.run_dir = dir.root();
+  o.config_file = fs::absolute(dir.config_file()).string();
+  o.run_id = run_id;
+  o.domain_id = request.domain_id;
+  o.run_key_entry = NewRunKeyEntry();
+  o.dashboard = request.dashboard;
+  o.launch = request.launch;
+  if (request.secure) {  // (the dashboard is not given an identity yet: it sees nothing then)
+    o.role_profiles = PrepareSecureProfiles(dir, request.credentials, request.qos_file);
+  }
+  spdlog::info("run {} (id {}): {} with {} workers x {} envs on DDS domain {}; logs in {}",
+               dir.root().string(), run_id, request.algo, request.launch.workers,
+               request.launch.envs_per_worker, request.domain_id, dir.logs_dir().string());
+  o.cpus = WorkerCpus(request.launch.learner_cpus);
+  return o;
 }
 
 std::function<bool()> LearnerFinished(const fs::path& result_file) {

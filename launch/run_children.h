@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "common/run_dir.h"
 #include "launch/launch_options.h"
 #include "launch/supervisor.h"
 
@@ -41,6 +42,23 @@ struct RunChildrenOptions {
   // the last learner_cpus of the launcher's set.
   std::vector<int> cpus;
 };
+
+// What `wingman launch` starts besides the run folder, its run id and the resolved config.
+struct RunChildrenRequest {
+  std::string algo;         // train.algo (for the log)
+  LaunchOptions launch;     // launch: workers, envs per worker, nice, CPUs
+  uint32_t domain_id = 0;   // transport.domain_id
+  std::string qos_file;     // transport.qos_file
+  bool dashboard = true;    // dashboard.launch
+  bool secure = false;      // --secure: every process gets its role's DDS-Security identity
+  std::string credentials;  // with secure: a make-credentials folder (empty: made in RUN/credentials)
+};
+
+// The wingman executable's learner, workers and dashboard for run `dir`, with the run's
+// identities when secure (secure_profiles.h), a fresh run key, and the workers and the dashboard
+// off the last launch.learner_cpus CPUs of the caller's set (learner_cpus.h). Logs the run.
+RunChildrenOptions PrepareRunChildren(const RunDir& dir, const std::string& run_id,
+                                      const RunChildrenRequest& request);
 
 // The factories the supervisor calls; they share one ParticipantIds, so every start (restarts
 // too) gets a participant id no earlier start had.

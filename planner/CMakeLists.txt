@@ -12,6 +12,7 @@ add_library(wingman_planner STATIC
   scenario_generator.cpp
   scenario_stream.cpp
   svg.cpp
+  plan_command.cpp
 )
 target_link_libraries(wingman_planner PUBLIC wingman_common Eigen3::Eigen Ceres::ceres octomap octomath)
 # The Eikonal update and the EDT select among candidate solutions with compares, not branches:

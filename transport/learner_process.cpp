@@ -1,5 +1,7 @@
 #include "transport/learner_process.h"
 
+#include <spdlog/spdlog.h>
+
 #include <chrono>
 #include <thread>
 
@@ -39,6 +41,24 @@ void LingerUntilStopped(double seconds, const std::atomic<bool>& stop) {
   while (!stop.load(std::memory_order_relaxed) && std::chrono::steady_clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+}
+
+void LogLearnerProgress(const nlohmann::json& rec) {
+  if (rec["type"] == "eval") {
+    spdlog::info("evaluation ({}) at {} env steps: success {:.3f}", rec["kind"].get<std::string>(),
+                 rec["env_steps"].get<uint64_t>(), rec["eval"]["success_rate"].get<double>());
+    return;
+  }
+  const auto& inbox = rec["inbox"];
+  spdlog::info(
+      "t {:.0f} s  env steps {} ({:.0f}/s)  updates {} ({:.0f}/s)  v{}  episodes {}  "
+      "train success {:.2f}  workers alive {}  lost {}  rejected {}",
+      rec["wall_s"].get<double>(), rec["env_steps"].get<uint64_t>(),
+      rec["env_steps_per_s"].get<double>(), rec["updates"].get<uint64_t>(),
+      rec["updates_per_s"].get<double>(), rec["version"].get<uint64_t>(),
+      rec["episodes"].get<uint64_t>(), rec["train_success_rate"].get<double>(),
+      inbox["workers_alive"].get<uint64_t>(), inbox["lost_batches"].get<uint64_t>(),
+      inbox["rejected_total"].get<uint64_t>());
 }
 
 }  // namespace wingman::transport

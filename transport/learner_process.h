@@ -42,6 +42,10 @@ int RunOnPolicyLearnerProcess(const LearnerProcess& p);
 // (train.budget, launch.max_seconds, launch.target_success), the periods and the checkpoint folder.
 LearnerServiceOptions ServiceOptionsOf(const LearnerProcess& p, const std::string& run_id);
 
+// One line of the learner's log for a metrics record (throughput, episodes, the inbox) or an
+// evaluation record (its success rate): the `log` of `wingman learner`.
+void LogLearnerProgress(const nlohmann::json& record);
+
 // Each record of the service goes to metrics.jsonl and to the process's log.
 std::function<void(const nlohmann::json&)> RecordAndLog(const LearnerProcess& p);
 

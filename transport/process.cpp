@@ -350,4 +350,50 @@ std::string SelfExecutable() {
   return std::string(buf, n);
 }
 
+bool FindSiblingProgram(const std::string& name, std::string* path) {
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path program = self.parent_path() / name;
+  *path = program.string();
+  return !ec && ::access(program.c_str(), X_OK) == 0;
+}
+
+namespace {
+
+sigset_t StopSignals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  return set;
+}
+
+}  // namespace
+
+ExecOutcome ExecUnlessStopped(const std::string& program, const std::vector<std::string>& argv,
+                              const std::atomic<bool>& stop, const std::function<void()>& before_exec) {
+  const sigset_t stop_signals = StopSignals();
+  sigset_t previous;
+  ::sigprocmask(SIG_BLOCK, &stop_signals, &previous);
+  if (stop) {
+    ::sigprocmask(SIG_SETMASK, &previous, nullptr);
+    return ExecOutcome::kStopped;
+  }
+  if (before_exec) before_exec();
+  std::vector<std::string> args = argv;
+  std::vector<char*> c_argv;
+  for (std::string& a : args) c_argv.push_back(a.data());
+  c_argv.push_back(nullptr);
+  ::execv(program.c_str(), c_argv.data());
+  const int exec_errno = errno;
+  ::sigprocmask(SIG_SETMASK, &previous, nullptr);
+  errno = exec_errno;
+  return ExecOutcome::kFailed;
+}
+
+void UnblockStopSignals() {
+  const sigset_t stop_signals = StopSignals();
+  ::sigprocmask(SIG_UNBLOCK, &stop_signals, nullptr);
+}
+
 }  // namespace wingman::transport

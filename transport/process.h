@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <thread>
@@ -169,5 +170,23 @@ class ParentWatch {
 
 // The path of the running executable (/proc/self/exe).
 std::string SelfExecutable();
+
+// Program `name` in the running executable's folder: true if it is there and executable.
+// `*path` is set either way (to `name` alone when /proc/self/exe cannot be read).
+bool FindSiblingProgram(const std::string& name, std::string* path);
+
+// Runs `program` with `argv` in this process's place (execv) unless `stop` is set. SIGINT and
+// SIGTERM are blocked from the check of `stop` to the exec: a stop asked for before the check
+// ends it here, and one that arrives later stays pending across the exec (the signal mask and
+// pending signals are kept) for the new image's handler, which unblocks them once installed
+// (UnblockStopSignals). Without the block, a SIGTERM caught just before the exec would set a flag
+// that the exec throws away. `before_exec` runs right before the exec, the signals blocked.
+// Returns only when `program` was not started (the signal mask restored): kStopped, or kFailed
+// with errno set by execv.
+enum class ExecOutcome { kStopped, kFailed };
+ExecOutcome ExecUnlessStopped(const std::string& program, const std::vector<std::string>& argv,
+                              const std::atomic<bool>& stop, const std::function<void()>& before_exec);
+// Unblocks SIGINT and SIGTERM in the calling thread (those ExecUnlessStopped held back).
+void UnblockStopSignals();
 
 }  // namespace wingman::transport

@@ -1,5 +1,10 @@
 #include "worker/scenario_file.h"
 
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -238,6 +243,24 @@ std::vector<planner::Scenario> ReadScenarioFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioFileError(path + ": cannot open");
   return ReadScenarios(in, path);
+}
+
+int WriteScenarioMemoryFile(const std::vector<planner::Scenario>& scenarios) {
+  const int fd = ::memfd_create("wingman-scenarios", 0);
+  if (fd < 0) throw ScenarioFileError(std::string("memfd_create: ") + std::strerror(errno));
+  try {
+    WriteScenarioFile(scenarios, "/proc/self/fd/" + std::to_string(fd));
+  } catch (const ScenarioFileError&) {
+    ::close(fd);
+    throw;
+  }
+  return fd;
+}
+
+std::vector<planner::Scenario> TakeScenarioFile(int fd) {
+  std::vector<planner::Scenario> scenarios = ReadScenarioFile("/proc/self/fd/" + std::to_string(fd));
+  ::close(fd);
+  return scenarios;
 }
 
 }  // namespace wingman::worker

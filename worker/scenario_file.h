@@ -31,4 +31,10 @@ void WriteScenarioFile(const std::vector<planner::Scenario>& scenarios, const st
 std::vector<planner::Scenario> ReadScenarios(std::istream& in, const std::string& where);
 std::vector<planner::Scenario> ReadScenarioFile(const std::string& path);
 
+// The scenarios in a new memory file (memfd_create, without close-on-exec, so that a program this
+// process execs reads it as /proc/self/fd/N); returns its descriptor. Throws ScenarioFileError.
+int WriteScenarioMemoryFile(const std::vector<planner::Scenario>& scenarios);
+// The scenarios of the file open as descriptor `fd` (/proc/self/fd/N), closed once read.
+std::vector<planner::Scenario> TakeScenarioFile(int fd);
+
 }  // namespace wingman::worker

@@ -1,5 +1,5 @@
 wingman_add_test(planner_tests
-  SOURCES fast_marching_test.cpp edt_test.cpp maps_test.cpp fm2_test.cpp fm2_golden_test.cpp smoother_test.cpp scenario_test.cpp
+  SOURCES fast_marching_test.cpp edt_test.cpp maps_test.cpp fm2_test.cpp fm2_golden_test.cpp smoother_test.cpp scenario_test.cpp plan_command_test.cpp
   LIBS wingman_planner
   LABELS unit)
 target_compile_definitions(planner_tests PRIVATE WINGMAN_TEST_MAPS="${WINGMAN_TEST_DATA}/maps")

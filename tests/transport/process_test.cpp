@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -206,6 +207,35 @@ TEST(DdsShmJanitor, KeepsADeadChildsSegmentLockedUntilTheSweep) {
   EXPECT_FALSE(fs::exists(seg_lock));
   EXPECT_FALSE(fs::exists(dir / port));
   fs::remove_all(dir);
+}
+
+TEST(FindSiblingProgram, LooksBesideTheRunningExecutable) {
+  std::string path;
+  const std::filesystem::path self = SelfExecutable();
+  EXPECT_TRUE(FindSiblingProgram(self.filename().string(), &path));
+  EXPECT_EQ(path, self.string());
+  EXPECT_FALSE(FindSiblingProgram("no-such-program", &path));
+  EXPECT_EQ(path, (self.parent_path() / "no-such-program").string());
+}
+
+bool StopSignalsBlocked() {
+  sigset_t mask;
+  ::sigprocmask(SIG_BLOCK, nullptr, &mask);
+  return sigismember(&mask, SIGINT) == 1 || sigismember(&mask, SIGTERM) == 1;
+}
+
+TEST(ExecUnlessStopped, AStopEndsItBeforeTheExecAndAFailedExecReturns) {
+  std::atomic<bool> stop{true};
+  bool called = false;
+  EXPECT_EQ(ExecUnlessStopped("/bin/true", {"true"}, stop, [&] { called = true; }), ExecOutcome::kStopped);
+  EXPECT_FALSE(called);
+  EXPECT_FALSE(StopSignalsBlocked());
+  stop = false;
+  EXPECT_EQ(ExecUnlessStopped("/nonexistent/program", {"program"}, stop, [&] { called = true; }),
+            ExecOutcome::kFailed);
+  EXPECT_EQ(errno, ENOENT);
+  EXPECT_TRUE(called);
+  EXPECT_FALSE(StopSignalsBlocked());
 }
 
 }  // namespace

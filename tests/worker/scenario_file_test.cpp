@@ -148,5 +148,14 @@ TEST(ScenarioFile, WritingAScenarioWithoutAMapIsRefused) {
   EXPECT_THROW(WriteScenarios(s, out), ScenarioFileError);
 }
 
+TEST(ScenarioFile, AMemoryFileHandsTheSetOverByDescriptor) {
+  const int fd = WriteScenarioMemoryFile(Planned());
+  ASSERT_GE(fd, 0);
+  const std::vector<Scenario> back = TakeScenarioFile(fd);
+  ASSERT_EQ(back.size(), Planned().size());
+  for (size_t i = 0; i < back.size(); ++i) EXPECT_TRUE(SamePath(back[i].slave_path, Planned()[i].slave_path)) << i;
+  EXPECT_THROW(TakeScenarioFile(fd), ScenarioFileError);  // closed once read
+}
+
 }  // namespace
 }  // namespace wingman::worker
