@@ -3,7 +3,8 @@
 file(GLOB WINGMAN_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(wingman main.cpp ${WINGMAN_COMMAND_SOURCES})
 target_link_libraries(wingman PRIVATE wingman_common CLI11::CLI11)
-foreach(lib wingman_planner wingman_worker wingman_learner wingman_transport wingman_dds wingman_launch wingman_launch_dds wingman_dashboard wingman_dashboard_dds wingman_report wingman_export)
+foreach(lib wingman_planner wingman_worker wingman_learner wingman_transport wingman_dds wingman_launch wingman_launch_dds
+            wingman_launch_run wingman_dashboard wingman_dashboard_dds wingman_report wingman_export)
   if(TARGET ${lib})
     target_link_libraries(wingman PRIVATE ${lib})
   endif()

@@ -4,26 +4,13 @@
 // finished runs), and serves the page, the event stream and /metrics. It never publishes and
 // never writes to a run, except with --record (the one dashboard `wingman launch` starts), which
 // appends the episodes and heartbeats it receives to that run folder for replay.
-#include <spdlog/spdlog.h>
-
 #include <atomic>
-#include <chrono>
 #include <csignal>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <optional>
-#include <thread>
 
 #include "app/command.h"
-#include "common/run_dir.h"
-#include "dashboard/hub.h"
-#include "dashboard/recorder.h"
-#include "dashboard/run_folder.h"
-#include "dashboard/server.h"
-#include "dashboard/world.h"
-#include "planner/maps.h"
+#include "dashboard/dashboard_run.h"
 #ifdef WINGMAN_HAVE_DASHBOARD_DDS
 #include "dashboard/dashboard_dds.h"
 #endif
@@ -45,21 +32,6 @@ struct DashboardArgs {
   bool no_dds = false;
 };
 
-// The map of a run, from the resolved config.yaml its launcher wrote (the map spec and options).
-std::optional<dashboard::World> LoadRunWorld(const std::filesystem::path& run_dir) {
-  const auto file = run_dir / "config.yaml";
-  if (!std::filesystem::exists(file)) return std::nullopt;
-  const AppConfig run = ResolveConfig<AppConfig>(file.string(), {});
-  const planner::VoxelMap map = planner::LoadMap(run.map);
-  // The z = 0 layer is the ground when it is fully occupied.
-  bool ground = true;
-  for (int j = 0; j < map.ny() && ground; ++j) {
-    for (int i = 0; i < map.nx() && ground; ++i) ground = map.Occupied(i, j, 0);
-  }
-  return dashboard::WorldFromOccupancy(map.nx(), map.ny(), map.nz(), map.cell_size(),
-                                       map.occupancy(), ground);
-}
-
 int RunDashboard(const DashboardArgs& args) {
   std::vector<std::string> sets;
   if (args.port >= 0) sets.push_back("dashboard.port=" + std::to_string(args.port));
@@ -67,66 +39,18 @@ int RunDashboard(const DashboardArgs& args) {
   AppConfig config = ResolveAppConfig(args.config, sets);
   if (MaybePrintConfig(args.config, config)) return kExitOk;
   SetupLogging({}, config.run.log_level);
-  const auto& o = config.dashboard;
-
+  dashboard::DashboardRun run{config.dashboard, args.run_dirs, args.url_file, args.record_dir,
+                              args.run_id, nullptr};
 #ifdef WINGMAN_HAVE_DASHBOARD_DDS
-  const bool use_dds = !args.no_dds;
-#else
-  const bool use_dds = false;
+  if (!args.no_dds) run.subscribe = dashboard::DdsSubscription(config.transport);
 #endif
-  if (args.run_dirs.empty() && !use_dds) {
-    std::cerr << "wingman dashboard: nothing to follow: give --run-dir DIR (a run folder, or a "
-                 "folder of run folders such as runs/)\n";
+  if (const std::string error = dashboard::CheckDashboardRun(run); !error.empty()) {
+    std::cerr << "wingman dashboard: " << error << "\n";
     return kExitBadInput;
   }
-  if (!args.record_dir.empty() && !use_dds) {
-    std::cerr << "wingman dashboard: --record needs the DDS subscriber (drop --no-dds)\n";
-    return kExitBadInput;
-  }
-  if (!args.record_dir.empty() && !std::filesystem::is_directory(args.record_dir)) {
-    std::cerr << "wingman dashboard: --record '" << args.record_dir << "' is not a folder\n";
-    return kExitBadInput;
-  }
-  std::vector<std::filesystem::path> dirs;
-  for (const auto& d : args.run_dirs) {
-    if (!std::filesystem::is_directory(d)) {
-      std::cerr << "wingman dashboard: --run-dir '" << d << "' is not a folder\n";
-      return kExitBadInput;
-    }
-    dirs.emplace_back(d);
-  }
-
-  dashboard::ModelOptions model;
-  model.window = static_cast<size_t>(o.window);
-  model.recent_episodes = static_cast<size_t>(o.recent_episodes);
-  model.max_points = static_cast<size_t>(o.max_points);
-  model.episode_point_period_s = o.episode_point_s;
-  model.lost_after_s = o.lost_after_s;
-  dashboard::Hub hub(model);
-  std::unique_ptr<dashboard::RunRecorder> recorder;
-  if (!args.record_dir.empty()) {
-    recorder = std::make_unique<dashboard::RunRecorder>(args.record_dir, args.run_id);
-  }
-#ifdef WINGMAN_HAVE_DASHBOARD_DDS
-  std::unique_ptr<dashboard::DashboardSubscriber> subscriber;
-  if (use_dds) {
-    subscriber = dashboard::MakeDdsDashboardSubscriber(config.transport, hub, recorder.get());
-    spdlog::info("dashboard: subscribed to DDS domain {}", config.transport.domain_id);
-  }
-#endif
-  // A run heard both over DDS and from its folder is not counted twice (see dashboard/hub.h).
-  dashboard::RunFolderWatcher watcher(dirs, hub, o.poll_s, args.run_id, LoadRunWorld);
-  dashboard::DashboardServer server(hub, o);
-
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-  const std::string url = server.url();
-  std::cout << "dashboard: " << url << std::endl;
-  if (!args.url_file.empty()) std::ofstream(args.url_file) << url << "\n";
-  spdlog::info("dashboard: following {} run folder(s), serving {}", watcher.runs(), url);
-  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  hub.Stop();
-  server.Stop();
+  dashboard::ServeDashboard(run, g_stop);
   return kExitOk;
 }
 

@@ -7,28 +7,17 @@
 // identity (launch/secure_profiles.h). Restarts and the stop order: launch/supervisor.h; workers
 // the learner reports stalled: launch/stall_watch.h.
 #include <signal.h>
-#include <spdlog/spdlog.h>
 
 #include <atomic>
-#include <chrono>
 #include <filesystem>
-#include <thread>
 
 #include "app/command.h"
-#include "report/run_eval.h"
-#include "common/run_dir.h"
-#include "launch/progress.h"
-#include "launch/run_children.h"
-#include "launch/run_summary.h"
-#include "launch/stall_watch.h"
-#include "launch/supervisor.h"
-#include "transport/process.h"
+#include "launch/launch_run.h"
 
 namespace wingman::app {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
@@ -43,10 +32,6 @@ struct LaunchArgs {
   std::string credentials;  // with --secure: credentials folder (default: made in RUN/credentials)
   bool no_dashboard = false;
 };
-
-double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 // The command-line options as --set overrides; with --resume, the run folder's config.yaml.
 AppConfig ResolveLaunchConfig(const LaunchArgs& args) {
@@ -68,99 +53,15 @@ AppConfig ResolveLaunchConfig(const LaunchArgs& args) {
   return ResolveAppConfig(config_args, extra);
 }
 
-// Runs the children until the run ends, flies the test tiers and writes RUN/summary.json.
-int Supervise(const LaunchArgs& args, const AppConfig& config, const RunDir& dir,
-              const std::string& run_id, const launch::RunChildrenOptions& children) {
-  ::signal(SIGINT, OnSignal);
-  ::signal(SIGTERM, OnSignal);
-  ::signal(SIGPIPE, SIG_IGN);
-  const auto t0 = Clock::now();
-  launch::Supervisor supervisor(launch::SupervisorOptionsOf(config.launch, !args.resume.empty()),
-                                launch::MakeRunChildren(children));
-  launch::RunDisplay display(dir.root(), config.launch.workers, config.dashboard.open_browser);
-  launch::RunHooks hooks;
-  hooks.stop = &g_stop;
-  hooks.done = launch::LearnerFinished(dir.root() / "learner.json");
-  // A worker the learner reports stalled is restarted (launch/stall_watch.h).
-  launch::StallWatch stall_watch;
-  hooks.on_poll = [&] {
-    display.Poll(supervisor.dashboard_running(), supervisor.worker_restarts());
-    for (const launch::StallVerdict& v : stall_watch.Check(
-             display.progress().learner, supervisor.running_workers(), supervisor.elapsed_s())) {
-      supervisor.RestartWorker(v.id, v.reason);
-    }
-  };
-  hooks.on_stopping = [](launch::Termination) {
-    std::fprintf(stderr, "\n");
-    if (g_stop) spdlog::info("stopping (signal): the learner finishes with a final evaluation");
-  };
-  // summary.json, with the test tiers once they are flown.
-  nlohmann::json tiers;
-  std::filesystem::path tiers_checkpoint;
-  const auto write_summary = [&](const launch::Summary& supervised, const nlohmann::json& learner) {
-    nlohmann::json summary = launch::MakeRunSummary(
-        {config.train.algo, config.launch.workers, config.launch.envs_per_worker, Since(t0),
-         g_stop, args.secure, run_id},
-        supervised, learner);
-    if (!tiers.empty()) report::AddTestTiers(dir, tiers, tiers_checkpoint, &summary);
-    WriteFileAtomic(dir.summary_file(), summary.dump(2) + "\n");
-    return summary;
-  };
-  // The test tiers are flown while the dashboard still runs, so that its page shows them: the
-  // dashboard reads summary.json every dashboard.poll_s.
-  hooks.before_dashboard_stops = [&](launch::Termination) {
-    nlohmann::json learner_json;
-    std::string why;
-    if (g_stop || !launch::ReadLearnerResult(dir.root() / "learner.json", &learner_json, &why)) {
-      return;  // (a missing result is reported below)
-    }
-    write_summary(supervisor.summary_so_far(), learner_json);  // while the tiers are flown
-    tiers_checkpoint = report::TierCheckpoint(dir.root());
-    tiers = report::WriteTestTiers(config, dir, tiers_checkpoint);
-    if (!tiers.empty() && supervisor.dashboard_running()) {
-      std::this_thread::sleep_for(std::chrono::duration<double>(3 * config.dashboard.poll_s + 1.0));
-    }
-  };
-  const launch::Summary supervised = supervisor.Run(hooks);
-
-  nlohmann::json learner_json;
-  if (std::string why;
-      !launch::ReadLearnerResult(dir.root() / "learner.json", &learner_json, &why)) {
-    spdlog::error("the learner wrote no result ({}); see {}", why,
-                  (dir.logs_dir() / "learner.log").string());
-    return kExitFailure;
-  }
-  const nlohmann::json summary = write_summary(supervised, learner_json);
-  spdlog::info(
-      "done ({}) in {:.0f} s: {} env steps, {} updates, validation success {}; {}",
-      summary["stop_reason"].get<std::string>(), Since(t0), summary["env_steps"].dump(),
-      summary["updates"].dump(),
-      summary["final_eval"].is_object() ? summary["final_eval"]["success_rate"].dump() : "-",
-      dir.summary_file().string());
-  return kExitOk;
-}
-
 int RunLaunch(const LaunchArgs& args) {
   AppConfig config = ResolveLaunchConfig(args);
   if (MaybePrintConfig(args.config, config)) return kExitOk;
-  if (config.transport.kind != "dds") {
-    throw ConfigError("transport.kind = '" + config.transport.kind +
-                      "': `wingman launch` runs separate processes over DDS; in one process use "
-                      "`wingman train --transport inproc`");
-  }
-  const std::string name = !args.resume.empty()      ? fs::path(args.resume).filename().string()
-                           : config.run.name.empty() ? RunDir::NewRunName("launch")
-                                                     : config.run.name;
-  RunDir dir(args.resume.empty() ? fs::path(config.run.dir) / name : fs::path(args.resume));
-  SetupLogging(dir.logs_dir() / "launch.log", config.run.log_level);
-  // Every process reads this one resolved config: the same seeds, sizes and options everywhere.
-  WriteFileAtomic(dir.config_file(), PrintConfig(config));
-  const std::string run_id = launch::ResolveRunId(dir.root(), !args.resume.empty());
-  const launch::RunChildrenOptions children = launch::PrepareRunChildren(
-      dir, run_id,
-      {config.train.algo, config.launch, config.transport.domain_id, config.transport.qos_file,
-       config.dashboard.launch, args.secure, args.credentials});
-  return Supervise(args, config, dir, run_id, children);
+  ::signal(SIGINT, OnSignal);
+  ::signal(SIGTERM, OnSignal);
+  ::signal(SIGPIPE, SIG_IGN);
+  const launch::LaunchSummary summary = launch::RunLaunch(
+      {std::move(config), args.resume, args.secure, args.credentials, &g_stop});
+  return summary.learner_result ? kExitOk : kExitFailure;
 }
 
 CommandRun Setup(CLI::App& cmd) {

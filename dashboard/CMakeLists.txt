@@ -1,6 +1,7 @@
 # wingman_dashboard: the live training dashboard. Its core (run model, hub, run-folder tail, HTTP
 # server with server-sent events, /metrics) is DDS-free and fed by plain messages; the passive DDS
 # subscriber is the *_dds.* edge (wingman_dashboard_dds), built when wingman_dds exists.
+# dashboard_run.cpp is `wingman dashboard`'s job; it reads a run's map with the planner.
 find_package(PkgConfig REQUIRED)
 # Debian's cpp-httplib is the split (compiled) build; its pkg-config file carries the defines the
 # library was compiled with, which the header must see too.
@@ -22,8 +23,9 @@ add_custom_command(
   VERBATIM)
 
 add_library(wingman_dashboard STATIC
-  run_model.cpp hub.cpp sse.cpp prometheus.cpp run_folder.cpp recorder.cpp server.cpp world.cpp ${WEB_CPP})
-target_link_libraries(wingman_dashboard PUBLIC wingman_common PRIVATE PkgConfig::HTTPLIB)
+  run_model.cpp hub.cpp sse.cpp prometheus.cpp run_folder.cpp recorder.cpp server.cpp world.cpp
+  dashboard_run.cpp ${WEB_CPP})
+target_link_libraries(wingman_dashboard PUBLIC wingman_common PRIVATE PkgConfig::HTTPLIB wingman_planner)
 # Where the page's sources live, for `--set dashboard.web_dir=...` during development.
 target_compile_definitions(wingman_dashboard PUBLIC
   WINGMAN_DASHBOARD_WEB_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/web")

@@ -7,6 +7,8 @@
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <spdlog/spdlog.h>
+
 #include <atomic>
 #include <thread>
 
@@ -113,6 +115,14 @@ class SubscriberDds final : public DashboardSubscriber {
 std::unique_ptr<DashboardSubscriber> MakeDdsDashboardSubscriber(const TransportOptions& options,
                                                                 Hub& hub, RunRecorder* recorder) {
   return std::make_unique<SubscriberDds>(options, hub, recorder);
+}
+
+SubscribeFn DdsSubscription(const TransportOptions& options) {
+  return [options](Hub& hub, RunRecorder* recorder) {
+    auto subscriber = MakeDdsDashboardSubscriber(options, hub, recorder);
+    spdlog::info("dashboard: subscribed to DDS domain {}", options.domain_id);
+    return subscriber;
+  };
 }
 
 }  // namespace wingman::dashboard

@@ -10,24 +10,20 @@
 #include <memory>
 
 #include "dashboard/hub.h"
+#include "dashboard/dashboard_run.h"
 #include "dashboard/recorder.h"
+#include "dashboard/subscriber.h"
 #include "transport/transport.h"
 
 namespace wingman::dashboard {
-
-struct SubscriberStats {
-  uint64_t episodes = 0, statuses = 0, metrics = 0;
-};
-
-class DashboardSubscriber {
- public:
-  virtual ~DashboardSubscriber() = default;
-  virtual SubscriberStats stats() const = 0;
-};
 
 // Throws std::runtime_error (from the transport's participant) if DDS cannot be set up.
 // `recorder` (may be null) also gets every episode and heartbeat.
 std::unique_ptr<DashboardSubscriber> MakeDdsDashboardSubscriber(
     const transport::TransportOptions& options, Hub& hub, RunRecorder* recorder);
+
+// `wingman dashboard`'s subscription (DashboardRun::subscribe): MakeDdsDashboardSubscriber on
+// the domain of `options`, logged.
+SubscribeFn DdsSubscription(const transport::TransportOptions& options);
 
 }  // namespace wingman::dashboard

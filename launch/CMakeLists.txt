@@ -12,3 +12,8 @@ target_compile_definitions(wingman_launch PRIVATE WINGMAN_DEPLOY_DIR="${PROJECT_
 # wingman_launch_dds: the learner's DDS transport with launch.learner_cpus applied.
 add_library(wingman_launch_dds STATIC learner_cpus_dds.cpp)
 target_link_libraries(wingman_launch_dds PUBLIC wingman_launch wingman_dds)
+
+# wingman_launch_run: `wingman launch`'s job (launch_run.h), the supervised run with its test
+# tiers, which the report library flies.
+add_library(wingman_launch_run STATIC launch_run.cpp)
+target_link_libraries(wingman_launch_run PUBLIC wingman_launch wingman_report)

@@ -22,6 +22,7 @@ set(WINGMAN_LEARNER_SOURCES
   rollout.cpp
   a3c.cpp
   ppo.cpp
+  on_policy_metrics.cpp
   on_policy_trainer.cpp
   best_checkpoint.cpp
   train_config.cpp

@@ -1,6 +1,7 @@
 #include "learner/on_policy_trainer.h"
 
 #include "common/run_record.h"
+#include "learner/on_policy_metrics.h"
 
 #include <algorithm>
 #include <chrono>
@@ -16,25 +17,6 @@ struct Actor {
   std::unique_ptr<VecEnv> env;
   std::unique_ptr<OnPolicyActor> actor;
   RolloutSegment segment;
-};
-
-// Means of the learner metrics over the updates of one metrics row.
-struct Window {
-  int n = 0;
-  double pg = 0, vl = 0, ent = 0, kl = 0, clip = 0, ev = 0, grad = 0, lag = 0, rho = 0;
-  void Add(const PolicyLossTerms& t, float explained, float grad_norm, double seg_lag,
-           float mean_rho) {
-    ++n;
-    pg += t.policy_loss;
-    vl += t.value_loss;
-    ent += t.entropy;
-    kl += t.approx_kl;
-    clip += t.clip_fraction;
-    ev += explained;
-    grad += grad_norm;
-    lag += seg_lag;
-    rho += mean_rho;
-  }
 };
 
 // Progress, episodes, checkpoints and evaluations: what both loops share.
@@ -66,27 +48,20 @@ class Bookkeeping {
     }
     ended->clear();
   }
-  void Metrics(Window* w, const std::string& algo, nlohmann::json extra) {
-    if (!hooks_.metrics || w->n == 0) return;
+  void Metrics(OnPolicyMetricsWindow* w, const std::string& algo, nlohmann::json extra) {
+    if (!hooks_.metrics || w->updates() == 0) return;
     Refresh();
-    const double inv = 1.0 / w->n;
     const TrainProgress& p = r_.progress;
+    std::vector<std::pair<std::string, double>> train = w->Means(/*clip_fraction=*/true);
+    train.insert(train.end(), {{"stale_segments", static_cast<double>(r_.stale_segments)},
+                               {"rejected_segments", static_cast<double>(r_.rejected_segments)}});
     nlohmann::json row = LearnerRecord(
         {p.wall_s, p.env_steps, p.updates, p.episodes, p.steps_per_s, p.updates_per_s, p.success_rate},
-        {{"policy_loss", w->pg * inv},
-         {"value_loss", w->vl * inv},
-         {"entropy", w->ent * inv},
-         {"approx_kl", w->kl * inv},
-         {"clip_fraction", w->clip * inv},
-         {"explained_variance", w->ev * inv},
-         {"grad_norm", w->grad * inv},
-         {"lag", w->lag * inv},
-         {"stale_segments", static_cast<double>(r_.stale_segments)},
-         {"rejected_segments", static_cast<double>(r_.rejected_segments)}});
+        train);
     row["algo"] = algo;
     row["train"].update(extra);
     hooks_.metrics(row);
-    *w = Window{};
+    w->Clear();
   }
   // Checkpoints, evaluations and progress lines that are due.
   void Due(const nn::ActorCritic& policy) {
@@ -133,7 +108,7 @@ void TrainPpo(const OnPolicyConfig& config, Actor& a, const nn::ActorCriticSpec&
   PpoLearner learner(config.ppo, spec, seed);
   a.actor->SetWeights(learner.network().parameters(), learner.version());
   std::vector<EpisodeEnd> ended;
-  Window w;
+  OnPolicyMetricsWindow w;
   PpoMetrics last;
   while (!book.Done()) {
     a.actor->Collect(config.ppo.rollout_steps, &a.segment, &ended);
@@ -145,9 +120,9 @@ void TrainPpo(const OnPolicyConfig& config, Actor& a, const nn::ActorCriticSpec&
       learner.SetProgress(book.Fraction());
       last = learner.Update();
       ++r->progress.updates;
-      w.Add(last.loss, last.explained_variance, last.grad_norm, 0.0, 1.0f);
+      w.Add(last);
       a.actor->SetWeights(learner.network().parameters(), learner.version());
-      if (w.n >= config.ppo.metrics_every) {
+      if (w.updates() >= config.ppo.metrics_every) {
         book.Metrics(&w, "ppo",
                      {{"epochs_done", last.epochs_done},
                       {"early_stopped", last.early_stopped},
@@ -165,7 +140,7 @@ void TrainA3c(const OnPolicyConfig& config, std::vector<Actor>& actors,
               OnPolicyResult* r) {
   A3cLearner learner(config.a3c, spec, seed);
   std::vector<EpisodeEnd> ended;
-  Window w;
+  OnPolicyMetricsWindow w;
   double lag_sum = 0;
   uint64_t applied = 0;
   while (!book.Done()) {
@@ -185,15 +160,15 @@ void TrainA3c(const OnPolicyConfig& config, std::vector<Actor>& actors,
       ++applied;
       lag_sum += static_cast<double>(m.lag);
       r->max_lag = std::max(r->max_lag, m.lag);
-      w.Add(m.loss, m.explained_variance, m.grad_norm, static_cast<double>(m.lag), m.mean_rho);
+      w.Add(m);
     }
     r->mean_lag = applied ? lag_sum / static_cast<double>(applied) : 0.0;
-    if (w.n >= config.a3c.metrics_every) {
-      book.Metrics(&w, config.algo, {{"mean_rho", w.rho / w.n}});
+    if (w.updates() >= config.a3c.metrics_every) {
+      book.Metrics(&w, config.algo, {{"mean_rho", w.mean_rho()}});
     }
     book.Due(learner.network());
   }
-  if (w.n > 0) book.Metrics(&w, config.algo, {{"mean_rho", w.rho / w.n}});
+  if (w.updates() > 0) book.Metrics(&w, config.algo, {{"mean_rho", w.mean_rho()}});
   r->policy = std::make_unique<nn::ActorCritic>(learner.network());
 }
 

@@ -23,6 +23,7 @@
 #include "learner/best_checkpoint.h"
 #include "learner/learner_state.h"
 #include "learner/nn/checkpoint.h"
+#include "learner/on_policy_metrics.h"
 #include "learner/ppo.h"
 #include "learner/rollout.h"
 #include "learner/train_config.h"
@@ -126,8 +127,7 @@ class OnPolicySegmentTrainer final : public SegmentTrainer {
   }
   void UpdateBatch() override {
     if (algo_ == "ppo") {
-      const learner::PpoMetrics m = ppo_->Update();
-      window_.Add(m.loss, m.explained_variance, m.grad_norm, 0);
+      window_.Add(ppo_->Update());
       return;
     }
     RolloutSegment merged;
@@ -148,22 +148,15 @@ class OnPolicySegmentTrainer final : public SegmentTrainer {
   }
   std::string Architecture() const override { return net().spec().ToString(); }
   std::vector<std::pair<std::string, double>> TakeMetrics() override {
-    const double inv = window_.n ? 1.0 / window_.n : 0.0;
-    std::vector<std::pair<std::string, double>> out = {
-        {"policy_loss", window_.pg * inv},
-        {"value_loss", window_.vl * inv},
-        {"entropy", window_.ent * inv},
-        {"approx_kl", window_.kl * inv},
-        {"explained_variance", window_.ev * inv},
-        {"grad_norm", window_.grad * inv},
-        {"lag", window_.lag * inv},
-        {"window_updates", static_cast<double>(window_.n)},
-        {"rejected_segments", static_cast<double>(rejected_ + (ppo_ ? ppo_->rejected()
-                                                                     : a3c_->rejected()))},
-        {"stale_segments", static_cast<double>(ppo_ ? ppo_->stale() : 0)}};
+    std::vector<std::pair<std::string, double>> out = window_.Means(/*clip_fraction=*/false);
+    out.insert(out.end(),
+               {{"window_updates", static_cast<double>(window_.updates())},
+                {"rejected_segments",
+                 static_cast<double>(rejected_ + (ppo_ ? ppo_->rejected() : a3c_->rejected()))},
+                {"stale_segments", static_cast<double>(ppo_ ? ppo_->stale() : 0)}});
     // A3C/A2C: mean pi/mu of the applied segments' actions (1 on-policy; V-trace clips it).
-    if (!ppo_ && window_.n) out.push_back({"mean_rho", window_.rho * inv});
-    window_ = Window{};
+    if (!ppo_ && window_.updates()) out.push_back({"mean_rho", window_.mean_rho()});
+    window_.Clear();
     return out;
   }
   std::string Checkpoint(const std::string& dir, uint64_t updates) override {
@@ -223,27 +216,12 @@ class OnPolicySegmentTrainer final : public SegmentTrainer {
   }
 
  private:
-  struct Window {
-    int n = 0;
-    double pg = 0, vl = 0, ent = 0, kl = 0, ev = 0, grad = 0, lag = 0, rho = 0;
-    void Add(const learner::PolicyLossTerms& t, float explained, float grad_norm, double seg_lag) {
-      ++n;
-      pg += t.policy_loss;
-      vl += t.value_loss;
-      ent += t.entropy;
-      kl += t.approx_kl;
-      ev += explained;
-      grad += grad_norm;
-      lag += seg_lag;
-    }
-  };
   void Record(const learner::A3cMetrics& m) {
     if (!m.accepted) {
       ++rejected_;
       return;
     }
-    window_.Add(m.loss, m.explained_variance, m.grad_norm, static_cast<double>(m.lag));
-    window_.rho += m.mean_rho;
+    window_.Add(m);
   }
   const learner::nn::ActorCritic& net() const {
     return ppo_ ? ppo_->network() : a3c_->network();
@@ -257,7 +235,7 @@ class OnPolicySegmentTrainer final : public SegmentTrainer {
   std::vector<RolloutSegment> pending_;  // a2c: the current version's segments
   uint64_t rejected_ = 0;
   uint64_t first_version_ = 0;  // wire version this learner (or its resumed life) started at
-  Window window_;
+  learner::OnPolicyMetricsWindow window_;
 };
 
 }  // namespace

@@ -1,6 +1,6 @@
 wingman_add_test(dashboard_test
   SOURCES run_model_test.cpp prometheus_test.cpp sse_test.cpp run_folder_test.cpp server_test.cpp
-          world_test.cpp
+          world_test.cpp dashboard_run_test.cpp
           prometheus_parse.cpp
   LIBS wingman_dashboard PkgConfig::HTTPLIB
   LABELS unit)

@@ -7,3 +7,9 @@ wingman_add_test(launch_unit_test
           learner_cpus_test.cpp stall_watch_test.cpp
   LIBS wingman_launch
   LABELS unit TIMEOUT 60)
+
+# `wingman launch`'s job (launch/launch_run.h): the run folder and the checks before it starts.
+wingman_add_test(launch_run_test
+  SOURCES launch_run_test.cpp
+  LIBS wingman_launch_run
+  LABELS unit TIMEOUT 60)

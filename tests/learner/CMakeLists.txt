@@ -17,6 +17,7 @@ endif()
 # Learning core II (A3C/A2C, PPO, LSTM): unit tests, and learning tests on tiny tasks.
 wingman_add_test(learner_pg_tests
   SOURCES lstm_test.cpp actor_critic_test.cpp advantage_test.cpp a3c_test.cpp ppo_test.cpp
+          on_policy_metrics_test.cpp
   LIBS wingman_learner
   LABELS unit)
 target_include_directories(learner_pg_tests PRIVATE ${PROJECT_SOURCE_DIR})
