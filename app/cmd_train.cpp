@@ -1,26 +1,13 @@
-// `wingman train --algo dqn|ddqn|dueling --transport inproc [--budget STEPS] [--envs E]`
-// Trains the DQN family in one process: E environments (worker::EnvBatch) and the learner
-// (learner/trainer.h), no DDS. Writes a run folder (common/run_dir.h): config.yaml, logs/,
-// metrics.jsonl (learner metrics and evaluations), checkpoints/ (network checkpoints,
-// docs/checkpoint-format.md), eval.json (the final greedy evaluation on the held-out starts) and
-// summary.json. Prints a progress line (steps/s, updates/s, episodes, success rate).
-#include <spdlog/spdlog.h>
-
-#include <filesystem>
-#include <iostream>
+// `wingman train --algo dqn|ddqn|dueling|a2c|a3c|ppo --transport inproc [--budget STEPS] [--envs E]`
+// Trains in one process, no DDS, and writes a run folder (report/train_command.h). Prints a
+// progress line (steps/s, updates/s, episodes, success rate).
+#include <memory>
 
 #include "app/command.h"
-#include "common/run_dir.h"
-#include "learner/train_config.h"
-#include "learner/train_run.h"
-#include "report/run_eval.h"
-#include "worker/training_feed.h"
-#include "worker/training_scenarios.h"
+#include "report/train_command.h"
 
 namespace wingman::app {
 namespace {
-
-namespace fs = std::filesystem;
 
 struct TrainArgs {
   ConfigArgs config;
@@ -42,39 +29,7 @@ int RunTrain(const TrainArgs& args) {
   }
   AppConfig config = ResolveAppConfig(args.config, extra);
   if (MaybePrintConfig(args.config, config)) return kExitOk;
-  if (args.transport != "inproc") {
-    throw ConfigError("--transport '" + args.transport +
-                      "': `wingman train` runs in one process (inproc); distributed training over "
-                      "DDS is `wingman launch`");
-  }
-  const std::string name = config.run.name.empty() ? RunDir::NewRunName("train") : config.run.name;
-  RunDir dir(fs::path(config.run.dir) / name);
-  SetupLogging(dir.logs_dir() / "learner.log", config.run.log_level);
-  WriteFileAtomic(dir.config_file(), PrintConfig(config));
-  JsonlWriter metrics = dir.OpenMetrics(config.run.tensorboard);
-  spdlog::info("run folder {}", dir.root().string());
-
-  planner::ScenarioLibrary library(ScenarioOptionsOf(config), config.seed);
-  auto train_set = worker::MakeTrainingFeed(config, 0);
-  auto eval_set = report::MakeEvalScenarioSet(library, config);
-  spdlog::info("training on {} ({} scenarios now), {} {} scenarios; {} envs, algo {}, budget {}",
-               config.scenarios.mode == "stream" ? "a stream of fresh cities" : "the library",
-               train_set->Window(0)->size(), eval_set->size(), config.eval.set, config.train.envs,
-               config.train.algo, config.train.budget);
-  worker::EnvBatch eval_env(eval_set, std::min(config.eval.envs, config.eval.episodes),
-                            config.seed + 1000003, worker::ScenarioOrder::kCycle);
-  if (learner::IsOnPolicyAlgo(config.train.algo)) {  // A2C / A3C / PPO
-    const fs::path final_ckpt =
-        learner::RunOnPolicyTrain(config, dir, metrics, worker::TrainEnvFactory(train_set), eval_env,
-                                  [&] { return worker::FeedJson(*train_set); });
-    report::WriteTestTiers(config, dir, final_ckpt);
-    return kExitOk;
-  }
-  worker::EnvBatch env(train_set, config.train.envs, config.seed);
-  const fs::path final_ckpt = learner::RunDqnTrain(config, dir, metrics, env, eval_env, [&] {
-    return worker::FeedJson(*train_set);
-  });
-  report::WriteTestTiers(config, dir, final_ckpt);
+  report::RunTrainCommand({std::move(config), args.transport});
   return kExitOk;
 }
 

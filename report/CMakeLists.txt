@@ -17,6 +17,7 @@ add_library(wingman_report STATIC
   play.cpp
   eval_tables.cpp
   eval_command.cpp
+  train_command.cpp
 )
 # The set cache's key holds a hash of the code that plans and checks a set (planner/, worker/,
 # the set code of report/) and of the compiler and flags, regenerated when one of them changes.
