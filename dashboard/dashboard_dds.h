@@ -9,8 +9,8 @@
 #include <cstdint>
 #include <memory>
 
-#include "dashboard/hub.h"
 #include "dashboard/dashboard_run.h"
+#include "dashboard/hub.h"
 #include "dashboard/recorder.h"
 #include "dashboard/subscriber.h"
 #include "transport/transport.h"
