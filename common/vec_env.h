@@ -52,6 +52,14 @@ class VecEnv {
   // Appends the episodes that ended since the last call, in environment order within a step:
   // called after every Step, those of that step, one per env whose terminal or truncated is set.
   virtual void TakeEnded(std::vector<EpisodeEnd>* out) = 0;
+  // Demonstrations: an environment that has a teacher flies each episode by the teacher's
+  // actions with probability `fraction`, drawn when the episode begins, and writes them over
+  // actions[e] for those episodes. Called between choosing the actions and Step, so that the
+  // transitions carry the actions flown. The default has no teacher and keeps the actions.
+  virtual void Guide(double fraction, std::span<int32_t> actions) {
+    (void)fraction;
+    (void)actions;
+  }
 };
 
 }  // namespace wingman

@@ -22,6 +22,7 @@ struct ExplorationOptions {
   double epsilon_min = 0.05;               // eq. 6.8: floor
   double apex_base = 0.4;                  // Ape-X: eps_i = base^(1 + alpha i / (N - 1))
   double apex_alpha = 7.0;                 // Ape-X exponent spread
+  double demo_fraction = 0.0;              // share of episodes the env's teacher flies
   template <class V>
   void Visit(V& v) {
     v.Choice("schedule", schedule,
@@ -32,6 +33,10 @@ struct ExplorationOptions {
     v.Field("epsilon_min", epsilon_min, "epsilon floor (thesis: 0.05)", 0.0, 1.0);
     v.Field("apex_base", apex_base, "Ape-X epsilon base (0.4)", 0.0, 1.0);
     v.Field("apex_alpha", apex_alpha, "Ape-X epsilon exponent spread (7)", 0.0, 100.0);
+    v.Field("demo_fraction", demo_fraction,
+            "share of the training episodes flown by the environment's teacher (the oracle, which "
+            "knows the masters' motion) instead of epsilon-greedy: demonstrations in the replay",
+            0.0, 1.0);
   }
 };
 

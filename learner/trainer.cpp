@@ -157,6 +157,7 @@ TrainResult Train(const DqnTrainConfig& config, VecEnv& env, VecEnv* eval_env, u
     // Act: one batched forward pass for all E environments.   obs: [obs_dim, E]
     std::copy(env.obs(), env.obs() + obs.size(), obs.begin());
     agent.Act(Eigen::Map<const Eigen::MatrixXf>(obs.data(), obs_dim, E), epsilon, actions);
+    env.Guide(ex.demo_fraction, actions);
     env.Step(actions);
     p.env_steps += E;
 

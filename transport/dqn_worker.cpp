@@ -84,6 +84,7 @@ int RunDqnWorkerProcess(const WorkerProcess& p) {
     o.epsilon_decay = ex.epsilon_decay;
     o.epsilon_min = ex.epsilon_min;
   }
+  o.demo_fraction = ex.demo_fraction;
   o.n_step = config.replay.n_step;  // Ape-X: the actors compute the n-step returns
   o.gamma = config.dqn.gamma;
   auto transport = p.make_transport();

@@ -143,6 +143,7 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VecEnv& env, ActingPol
       if (o.act_randomly || !have_weights || uniform(rng) < epsilon[e])
         actions[e] = random_action(rng);
     }
+    env.Guide(o.demo_fraction, actions);
     std::copy(env.obs(), env.obs() + acted_obs.size(), acted_obs.begin());
     env.Step(actions);
     ended.clear();

@@ -23,6 +23,7 @@ struct WorkerLoopOptions {
   std::vector<float> epsilon = {0.1f};  // [E] per environment (Ape-X: eps_i), or one for all
   double epsilon_decay = 0;  // eq. 6.8: eps <- max(eps_min, eps (1 - beta)) per finished episode
   double epsilon_min = 0.05;
+  double demo_fraction = 0;  // share of episodes the env's teacher flies (VecEnv::Guide)
   uint32_t batch_transitions = 64;
   double heartbeat_s = 0.25;
   uint64_t max_env_steps = 0;  // stop after this many env steps (0: until stopped)

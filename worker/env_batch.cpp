@@ -1,5 +1,7 @@
 #include "worker/env_batch.h"
 
+#include "worker/oracle.h"
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -7,7 +9,8 @@
 namespace wingman::worker {
 
 EnvBatch::EnvBatch(std::shared_ptr<const EnvScenarios> scenarios, int num_envs, uint64_t seed,
-                   ScenarioOrder order) {
+                   ScenarioOrder order)
+    : demo_rng_(seed ^ 0xD1B54A32D192ED03ull) {
   if (!scenarios) throw std::invalid_argument("EnvBatch: no scenario set given");
   if (num_envs < 1) {
     throw std::invalid_argument("EnvBatch: num_envs must be >= 1, got " + std::to_string(num_envs));
@@ -74,6 +77,34 @@ void EnvBatch::Step(std::span<const int32_t> actions) {
   }
   env_steps_ += n;
   if (next_refresh_ > 0 && env_steps_ >= next_refresh_) Refresh();
+}
+
+// The teacher's search: the avoidability check's grid and beam (worker/oracle.h), which solve
+// the evaluation sets' episodes at a few milliseconds each.
+void EnvBatch::Guide(double fraction, std::span<int32_t> actions) {
+  const int n = num_envs();
+  if (static_cast<int>(actions.size()) != n) {
+    throw std::invalid_argument("EnvBatch::Guide: got " + std::to_string(actions.size()) +
+                                " actions for " + std::to_string(n) + " environments");
+  }
+  if (fraction <= 0.0) return;
+  demos_.resize(static_cast<size_t>(n));
+  for (int e = 0; e < n; ++e) {
+    Demonstration& d = demos_[static_cast<size_t>(e)];
+    const UavEnv& env = envs_[e];
+    const int t = env.step();
+    // Guide runs once before every Step, so step 0 is seen once per episode.
+    if (t == 0) {
+      d.active = demo_rng_.Bernoulli(fraction);
+      if (d.active) {
+        OracleSummary o = SolveEpisode(env, kAvoidableCheck);
+        d.active = o.solved;
+        d.actions = std::move(o.actions);
+        ++(o.solved ? guided_episodes_ : unguided_episodes_);
+      }
+    }
+    if (d.active && static_cast<size_t>(t) < d.actions.size()) actions[e] = d.actions[t];
+  }
 }
 
 namespace {

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "common/vec_env.h"
+#include "planner/random.h"
 #include "worker/episode.h"
 #include "worker/scenario_feed.h"
 #include "worker/uav_env.h"
@@ -66,6 +67,13 @@ class EnvBatch final : public VecEnv {
 
   // The episodes finished since the last TakeEnded or TakeFinished, in the order they ended.
   void TakeEnded(std::vector<EpisodeEnd>* out) override;
+  // The teacher is the oracle (worker/oracle.h), which knows the masters' motion of the episode:
+  // at a guided episode's first step it searches a flight to the goal and then flies it. An
+  // episode it finds no flight for keeps the given actions. The draws use the batch's own RNG,
+  // so the environments' own random streams are the same with and without demonstrations.
+  void Guide(double fraction, std::span<int32_t> actions) override;
+  int64_t guided_episodes() const { return guided_episodes_; }    // flown by the teacher
+  int64_t unguided_episodes() const { return unguided_episodes_; }  // drawn, but no flight found
   std::vector<EpisodeRecord> TakeFinished();
   const OutcomeCounts& counts() const { return counts_; }
   uint64_t env_steps() const { return env_steps_; }
@@ -88,6 +96,14 @@ class EnvBatch final : public VecEnv {
   std::vector<EpisodeRecord> finished_;
   OutcomeCounts counts_;
   uint64_t env_steps_ = 0;
+
+  struct Demonstration {
+    bool active = false;
+    std::vector<int> actions;  // the teacher's flight from step 0
+  };
+  std::vector<Demonstration> demos_;  // [E], sized by the first Guide
+  planner::Rng demo_rng_;
+  int64_t guided_episodes_ = 0, unguided_episodes_ = 0;
 };
 
 }  // namespace wingman::worker

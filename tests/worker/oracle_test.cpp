@@ -3,6 +3,7 @@
 // check keeps a crossing a climb escapes and drops an encounter that walls off the path.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "tests/worker/fixtures.h"
@@ -131,6 +132,80 @@ TEST(Oracle, RejectsBadOptionsAndEndedEpisodes) {
   std::string error;
   EXPECT_FALSE((OracleOptions{-1.0f, 16}).IsValid(&error));
   EXPECT_NE(error.find("-1"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace wingman::worker
+
+namespace wingman::worker {
+namespace {
+
+// EnvBatch::Guide: with fraction 1 every episode flies the oracle's flight (the crossing with a building,
+// which straight flight does not survive, then ends at the goal); with fraction 0 the actions
+// stay; in between, the share of guided episodes is the fraction (binomial, 6 sigma); and the
+// environments' own random streams are untouched (the same observations with fraction 0 as
+// with no Guide call).
+struct Flown {
+  std::vector<float> obs;  // the last observations
+  int64_t episodes = 0, goals = 0, guided = 0, unguided = 0;
+};
+
+Flown FlyStraightGuided(std::shared_ptr<const EnvScenarios> set, double fraction, bool call) {
+  const int E = 4;
+  EnvBatch batch(std::move(set), E, 11);
+  batch.Reset();
+  std::vector<int32_t> actions(E);
+  std::vector<EpisodeEnd> ended;
+  Flown f;
+  for (int t = 0; t < 4000; ++t) {
+    std::fill(actions.begin(), actions.end(), StraightAction());
+    if (call) batch.Guide(fraction, actions);
+    batch.Step(actions);
+    ended.clear();
+    batch.TakeEnded(&ended);
+    for (const EpisodeEnd& e : ended) {
+      ++f.episodes;
+      f.goals += e.success ? 1 : 0;
+    }
+  }
+  f.obs.assign(batch.obs(), batch.obs() + static_cast<size_t>(E) * batch.obs_dim());
+  f.guided = batch.guided_episodes();
+  f.unguided = batch.unguided_episodes();
+  return f;
+}
+
+TEST(Oracle, GuideFliesTheTeachersFlightForTheDrawnShareOfEpisodes) {
+  auto set = Set({WithMasters({Crossing()}, Building())}, Options());
+  const Flown plain = FlyStraightGuided(set, 0.0, false);
+  ASSERT_GT(plain.episodes, 100);
+  EXPECT_EQ(plain.goals, 0);  // straight flight never survives this crossing
+  const Flown none = FlyStraightGuided(set, 0.0, true);
+  EXPECT_EQ(none.obs, plain.obs);
+  EXPECT_EQ(none.goals, 0);
+  EXPECT_EQ(none.guided, 0);
+
+  const Flown all = FlyStraightGuided(set, 1.0, true);
+  ASSERT_GT(all.episodes, 100);
+  EXPECT_EQ(all.goals, all.episodes);
+  EXPECT_GE(all.guided, all.episodes);  // and the episodes under way that began with a Guide
+  EXPECT_LE(all.guided, all.episodes + 4);
+  EXPECT_EQ(all.unguided, 0);
+
+  const Flown part = FlyStraightGuided(set, 0.3, true);
+  const double n = static_cast<double>(part.episodes);
+  EXPECT_NEAR(static_cast<double>(part.guided) / n, 0.3, 6.0 * std::sqrt(0.3 * 0.7 / n));
+  EXPECT_NEAR(static_cast<double>(part.goals), static_cast<double>(part.guided), 4.0);
+}
+
+TEST(Oracle, GuideLeavesEpisodesItFindsNoFlightFor) {
+  auto set = Set({Wall()}, Options());
+  EnvBatch batch(set, 2, 5);
+  batch.Reset();
+  std::vector<int32_t> actions(2, 1);
+  batch.Guide(1.0, actions);
+  EXPECT_EQ(actions, std::vector<int32_t>(2, 1));
+  EXPECT_EQ(batch.unguided_episodes(), 2);
+  EXPECT_EQ(batch.guided_episodes(), 0);
 }
 
 }  // namespace
