@@ -21,11 +21,8 @@ void Flatten(const nlohmann::json& object, const std::string& prefix,
 }  // namespace
 
 std::string RecordKind(const nlohmann::json& record) {
-  for (const char* key : {"type", "kind"}) {
-    auto it = record.find(key);
-    if (it != record.end() && it->is_string()) return it->get<std::string>();
-  }
-  return "record";
+  auto it = record.find("type");
+  return it != record.end() && it->is_string() ? it->get<std::string>() : "record";
 }
 
 std::optional<int64_t> RecordEnvSteps(const nlohmann::json& record) {

@@ -1,8 +1,7 @@
 // The records of metrics.jsonl as the run's scalars: what a record is, its step, its numbers.
 //
-// A record is one JSON object. Its kind is the string under "type", else under "kind" (the
-// learner service's evaluation records use "type": "eval" and "kind" for the evaluation's kind;
-// the in-process trainers use "kind" alone), else "record". Its step is "env_steps". Its scalars
+// A record is one JSON object (common/run_record.h). Its kind is the string under "type", else
+// "record" (an evaluation record's "kind" is the evaluation's kind). Its step is "env_steps". Its scalars
 // are its numeric fields, nested objects flattened with '/' ("train": {"loss": x} is
 // "train/loss"); strings, booleans, nulls and arrays are not scalars. Non-finite numbers are not
 // scalars either: metrics.jsonl stores them as null.
@@ -17,7 +16,7 @@
 
 namespace wingman {
 
-// "type", else "kind", else "record".
+// "type", else "record".
 std::string RecordKind(const nlohmann::json& record);
 
 // The record's "env_steps" when it is a number.

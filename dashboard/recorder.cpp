@@ -26,7 +26,7 @@ void RunRecorder::OnWorkerStatus(const WorkerStatusMessage& s, double wall_time)
       it->second = wall_time;
     }
   }
-  workers_.Write({{"kind", "worker_status"},
+  workers_.Write({{"type", "worker_status"},
                   {"worker_id", s.worker_id},
                   {"incarnation", s.incarnation},
                   {"pid", s.pid},

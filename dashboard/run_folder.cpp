@@ -1,5 +1,8 @@
 #include "dashboard/run_folder.h"
 
+#include "common/metrics_record.h"
+#include "common/run_record.h"
+
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -30,16 +33,6 @@ T Get(const json& line, std::initializer_list<const char*> keys, T fallback) {
     }
   }
   return fallback;
-}
-
-// The learner's records say what they are in "type" (and use "kind" for the evaluation's kind);
-// lines written by the dashboard use "kind".
-std::string Kind(const json& line) {
-  for (const char* key : {"type", "kind"}) {
-    const auto it = line.find(key);
-    if (it != line.end() && it->is_string()) return it->get<std::string>();
-  }
-  return "";
 }
 
 // A path field ("path", "planned_path", "master_path"): [[x, y, z], ...] or flat [x, y, z, ...].
@@ -160,24 +153,23 @@ std::optional<LearnerMetricsMessage> LearnerMetricsFromJson(const json& line,
                                                             double start_time) {
   LearnerMetricsMessage m;
   m.run_id = run_id;
-  m.env_steps = Get<uint64_t>(line, {"env_steps", "step"}, 0);
+  m.env_steps = Get<uint64_t>(line, {"env_steps"}, 0);
   m.updates = Get<uint64_t>(line, {"updates"}, 0);
   m.version = Get<uint64_t>(line, {"version"}, 0);
-  m.wall_time = Get<double>(line, {"wall_time", "time"}, 0.0);
+  m.wall_time = Get<double>(line, {"wall_time"}, 0.0);
   if (m.wall_time == 0 && line.contains("wall_s")) {
     m.wall_time = start_time + Get<double>(line, {"wall_s"}, 0.0);  // seconds since the start
   }
-  std::string kind = Kind(line);
+  const std::string kind = RecordKind(line);
   // Evaluations and other non-training records keep their kind as a name prefix.
-  const std::string prefix =
-      kind.empty() || kind == "learner" || kind == "metrics" || kind == "train" ? "" : kind + ".";
+  const std::string prefix = kind == kLearnerRecord || kind == "record" ? "" : kind + ".";
   Flatten(line, prefix, true, &m);
   if (m.names.empty()) return std::nullopt;
   return m;
 }
 
 json ToJson(const EpisodeSummaryMessage& e, double wall_time) {
-  return {{"kind", "episode"},
+  return {{"type", "episode"},
           {"worker_id", e.worker_id},
           {"policy_version", e.policy_version},
           {"env_steps", e.env_steps},
@@ -214,7 +206,7 @@ std::string EpisodeLine(const EpisodeSummaryMessage& e, double wall_time) {
   std::string out;
   out.reserve(64 + 12 * (e.path.size() + e.planned_path.size() + e.master_path.size()));
   fmt::format_to(std::back_inserter(out),
-                 "{{\"kind\":\"episode\",\"worker_id\":{},\"policy_version\":{},\"env_steps\":{},"
+                 "{{\"type\":\"episode\",\"worker_id\":{},\"policy_version\":{},\"env_steps\":{},"
                  "\"scenario\":{},\"outcome\":{},\"return\":",
                  e.worker_id, e.policy_version, e.env_steps,
                  json(e.scenario).dump(-1, ' ', false, json::error_handler_t::replace),
@@ -237,20 +229,16 @@ std::string EpisodeLine(const EpisodeSummaryMessage& e, double wall_time) {
 
 LineKind ApplyLine(const json& line, const std::string& run_id, Hub& hub, double start_time) {
   if (!line.is_object()) throw std::invalid_argument("a line must be a JSON object");
-  const std::string kind = Kind(line);
+  const std::string kind = RecordKind(line);
   if (kind == "episode") {
     const auto wall = line.contains("wall_time") ? std::optional<double>(Get<double>(line, {"wall_time"}, 0))
                                                  : std::nullopt;
     hub.OnEpisode(EpisodeFromJson(line, run_id), wall, Source::kFolder);
     return LineKind::kEpisode;
   }
-  if (kind == "worker_status" || kind == "heartbeat") {
+  if (kind == "worker_status") {
     hub.OnWorkerStatus(WorkerStatusFromJson(line, run_id), Source::kFolder);
     return LineKind::kWorkerStatus;
-  }
-  if (kind == "world") {
-    hub.SetWorld(run_id, WorldFromJson(line));
-    return LineKind::kWorld;
   }
   if (auto m = LearnerMetricsFromJson(line, run_id, start_time)) {
     hub.OnLearnerMetrics(*m, Source::kFolder);

@@ -5,18 +5,16 @@
 //
 // A finished run's summary.json gives its test tiers ("test_tiers", written after the rest).
 //
-// Lines are JSON objects; "kind" (or "type") says what a line is:
+// Lines are JSON objects; "type" says what a line is (common/metrics_record.h RecordKind):
 //   episode        worker_id, policy_version, env_steps, scenario, outcome, return, length,
 //                  min_separation, path ([n,3] flat or [[x,y,z],...]), wall_time
 //   worker_status  worker_id, incarnation, pid, wall_time, env_steps, episodes, policy_version,
 //                  env_steps_per_s, samples_sent, publish_failures, weights_rejected
-//   world          the World JSON (run_model.h ToJson)
-//   anything else  learner metrics (transport/learner_service.cpp records, "type": "learner" or
+//   anything else  learner metrics (common/run_record.h records, "type": "learner" or
 //                  "eval"): env_steps, updates, version and wall_time / wall_s (seconds since the
 //                  start) are the axes; every other number is a metric, nested objects flattened
 //                  as "a.b" ("train": {...} keeps plain names, "eval" records give "eval.<name>"),
 //                  and the inbox's workers list gives "worker.<id>.<field>"
-// ("type" is read before "kind": the learner's eval records use "kind" for the evaluation kind.)
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -38,7 +36,7 @@
 
 namespace wingman::dashboard {
 
-enum class LineKind { kLearner, kEpisode, kWorkerStatus, kWorld, kIgnored };
+enum class LineKind { kLearner, kEpisode, kWorkerStatus, kIgnored };
 
 // Converts one line of a run folder and feeds it to `hub` under `run_id`. Throws
 // std::invalid_argument (with the offending field) for a line that has the kind's shape wrong.

@@ -124,15 +124,9 @@ SeriesXY LearnerSeries(const RunData& r, std::optional<double> LearnerRow::*fiel
   return s;
 }
 
-// Average return: the training episodes' mean when the learner writes it, else the periodic
-// held-out evaluations' mean return.
+// Average return: the periodic evaluations' mean return.
 SeriesXY ReturnSeries(const RunData& r, std::string* source) {
-  SeriesXY s = LearnerSeries(r, &LearnerRow::mean_return);
-  if (s.x.size() >= 2) {
-    if (source) *source = "training episodes";
-    return s;
-  }
-  s = {};
+  SeriesXY s;
   for (const EvalRow& e : r.evals) {
     if (e.mean_return) s.x.push_back(e.env_steps), s.y.push_back(*e.mean_return);
   }

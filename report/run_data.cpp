@@ -1,5 +1,8 @@
 #include "report/run_data.h"
 
+#include "common/metrics_record.h"
+#include "common/run_record.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -18,12 +21,6 @@ std::optional<double> Number(const json& j, const char* key) {
   return it->get<double>();
 }
 
-std::optional<double> FirstNumber(const json& j, std::initializer_list<const char*> keys) {
-  for (const char* k : keys) {
-    if (auto v = Number(j, k)) return v;
-  }
-  return std::nullopt;
-}
 
 json ReadJsonFile(const fs::path& path) {
   std::ifstream in(path);
@@ -35,13 +32,6 @@ json ReadJsonFile(const fs::path& path) {
   }
 }
 
-std::string Kind(const json& line) {
-  for (const char* k : {"type", "kind"}) {
-    auto it = line.find(k);
-    if (it != line.end() && it->is_string()) return it->get<std::string>();
-  }
-  return "";
-}
 
 }  // namespace
 
@@ -50,27 +40,22 @@ const std::vector<std::string> kUpdateStats = {"approx_kl", "entropy", "explaine
 
 namespace {
 
-// The trainer's numbers: top level (in-process trainers) or under "train" (the launcher).
+// The record's counters at the top level, the trainer's numbers under "train".
 LearnerRow ParseLearner(const json& line) {
   LearnerRow r;
   r.env_steps = Number(line, "env_steps").value_or(0);
   r.wall_s = Number(line, "wall_s").value_or(0);
   r.updates = Number(line, "updates").value_or(0);
   r.episodes = Number(line, "episodes").value_or(0);
+  r.success_rate = Number(line, "train_success_rate");
+  r.steps_per_s = Number(line, "env_steps_per_s");
+  r.updates_per_s = Number(line, "updates_per_s");
   const json train = line.contains("train") && line["train"].is_object() ? line["train"] : json::object();
-  auto pick = [&](std::initializer_list<const char*> keys) {
-    auto v = FirstNumber(line, keys);
-    return v ? v : FirstNumber(train, keys);
-  };
-  r.q_taken = pick({"q_taken", "mean_q"});
-  r.success_rate = pick({"success_rate", "train_success_rate"});
-  r.mean_return = pick({"mean_return", "train_mean_return"});
-  r.epsilon = pick({"epsilon"});
-  r.lag = pick({"lag", "policy_lag"});
-  r.steps_per_s = pick({"steps_per_s", "env_steps_per_s"});
-  r.updates_per_s = pick({"updates_per_s"});
+  r.q_taken = Number(train, "q_taken");
+  r.epsilon = Number(train, "epsilon");
+  r.lag = Number(train, "lag");
   for (const std::string& k : kUpdateStats) {
-    if (auto v = pick({k.c_str()})) r.update_stats[k] = *v;
+    if (auto v = Number(train, k.c_str())) r.update_stats[k] = *v;
   }
   if (!r.lag && line.contains("inbox") && line["inbox"].contains("workers")) {
     double sum = 0;
@@ -84,7 +69,8 @@ LearnerRow ParseLearner(const json& line) {
 }
 
 std::optional<EvalRow> ParseEval(const json& line) {
-  const json& e = line.contains("eval") && line["eval"].is_object() ? line["eval"] : line;
+  if (!line.contains("eval") || !line["eval"].is_object()) return std::nullopt;
+  const json& e = line["eval"];
   auto rate = Number(e, "success_rate");
   if (!rate) return std::nullopt;
   EvalRow r;
@@ -113,12 +99,10 @@ void ReadMetrics(const fs::path& path, RunData* run) {
     if (!line.is_object()) {
       throw RunFormatError(path.string() + ":" + std::to_string(line_no) + ": not a JSON object");
     }
-    const std::string kind = Kind(line);
-    const bool eval_line = kind == "eval" || kind == "evaluation" ||
-                           (line.contains("eval") && line["eval"].is_object());
-    if (eval_line) {
+    const std::string kind = RecordKind(line);
+    if (kind == kEvalRecord) {
       if (auto e = ParseEval(line)) run->evals.push_back(*e);
-    } else if (kind == "learner" || kind.empty()) {
+    } else if (kind == kLearnerRecord) {
       if (line.contains("env_steps")) run->learner.push_back(ParseLearner(line));
     }
   }

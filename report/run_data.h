@@ -3,11 +3,11 @@
 // (transport/learner_service.cpp, via `wingman launch`) and the evaluator (report/evaluation.h):
 //
 //   config.yaml       resolved config (algo, seed, sweep values are read from it)
-//   metrics.jsonl     learner rows: {"kind"|"type": "learner", env_steps, wall_s, updates, ...,
-//                     q_taken, success_rate | train_success_rate, steps_per_s | env_steps_per_s,
-//                     updates_per_s, lag, [mean_return]} (the launcher nests the trainer's
-//                     numbers under "train"); evaluation rows: {"type": "eval", "eval": {...}} or
-//                     {"kind": "eval", success_rate, mean_return, ...}
+//   metrics.jsonl     the records of common/run_record.h, the same in both modes: learner rows
+//                     {"type": "learner", env_steps, wall_s, updates, episodes, env_steps_per_s,
+//                     updates_per_s, train_success_rate, "train": {q_taken, epsilon, lag, ...}}
+//                     (over DDS the workers' policy lag under "inbox"), evaluation rows
+//                     {"type": "eval", env_steps, wall_s, "eval": {success_rate, mean_return, ...}}
 //   summary.json      at the end (the launcher's: algo, env_steps, updates, wall_s,
 //                     time_to_success_s, final_eval)
 //   eval.json         the trainer's final greedy evaluation (`wingman train`)
@@ -38,7 +38,7 @@ class RunFormatError : public std::runtime_error {
 
 struct LearnerRow {
   double env_steps = 0, wall_s = 0, updates = 0, episodes = 0;
-  std::optional<double> q_taken, success_rate, mean_return, epsilon, lag;
+  std::optional<double> q_taken, success_rate, epsilon, lag;
   std::optional<double> steps_per_s, updates_per_s;
   // The on-policy learners' update statistics of the window (kUpdateStats keys present).
   std::map<std::string, double> update_stats;

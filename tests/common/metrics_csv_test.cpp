@@ -23,9 +23,9 @@ fs::path MakeRun(const std::string& name, const std::string& metrics) {
 TEST(MetricsCsv, OneRowPerRecordColumnsInOrderOfFirstAppearance) {
   const fs::path dir =
       MakeRun("wingman_csv_test",
-              R"({"kind": "learner", "env_steps": 100, "wall_s": 1.5, "loss": 0.25, "algo": "ddqn"}
+              R"({"type": "learner", "env_steps": 100, "wall_s": 1.5, "loss": 0.25, "algo": "ddqn"}
 {"type": "eval", "kind": "periodic", "env_steps": 200, "eval": {"success_rate": 0.5, "goal": 10}}
-{"kind": "learner", "env_steps": 300, "wall_s": 3, "loss": 1e-07, "flag": true, "list": [1, 2]}
+{"type": "learner", "env_steps": 300, "wall_s": 3, "loss": 1e-07, "flag": true, "list": [1, 2]}
 {"type": "resume", "skipped": 2}
 )");
   std::ostringstream out;
@@ -43,11 +43,11 @@ TEST(MetricsCsv, OneRowPerRecordColumnsInOrderOfFirstAppearance) {
 
 TEST(MetricsCsv, MalformedLinesAreReportedWithFileAndLineSkippedAndCounted) {
   const fs::path dir = MakeRun("wingman_csv_bad_test",
-                               "{\"kind\": \"learner\", \"env_steps\": 1, \"loss\": 2}\n"
+                               "{\"type\": \"learner\", \"env_steps\": 1, \"loss\": 2}\n"
                                "\n"
-                               "{\"kind\": \"learner\", \"env_st\n"
+                               "{\"type\": \"learner\", \"env_st\n"
                                "[1, 2]\n"
-                               "{\"kind\": \"learner\", \"env_steps\": 2, \"loss\": 3}\n");
+                               "{\"type\": \"learner\", \"env_steps\": 2, \"loss\": 3}\n");
   std::ostringstream out;
   const MetricsCsvSummary s = WriteMetricsCsv(dir, out);
   EXPECT_EQ(out.str(), "kind,env_steps,wall_s,loss\nlearner,1,,2\nlearner,2,,3\n");
@@ -60,7 +60,7 @@ TEST(MetricsCsv, MalformedLinesAreReportedWithFileAndLineSkippedAndCounted) {
 }
 
 TEST(MetricsCsv, QuotesKindsWithCommas) {
-  const fs::path dir = MakeRun("wingman_csv_quote_test", "{\"kind\": \"a,\\\"b\\\"\", \"x\": 1}\n");
+  const fs::path dir = MakeRun("wingman_csv_quote_test", "{\"type\": \"a,\\\"b\\\"\", \"x\": 1}\n");
   std::ostringstream out;
   WriteMetricsCsv(dir, out);
   EXPECT_EQ(out.str(), "kind,env_steps,wall_s,x\n\"a,\"\"b\"\"\",,,1\n");

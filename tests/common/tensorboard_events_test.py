@@ -64,10 +64,7 @@ def read_tfrecords(path):
 
 
 def record_kind(rec):
-    for key in ("type", "kind"):
-        if isinstance(rec.get(key), str):
-            return rec[key]
-    return "record"
+    return rec["type"] if isinstance(rec.get("type"), str) else "record"
 
 
 def scalars(obj, prefix=""):
@@ -163,7 +160,7 @@ def check_csv(wingman, run, records, work):
     bad = work / "bad-run"
     bad.mkdir()
     lines = (run / "metrics.jsonl").read_text().splitlines()
-    lines.insert(1, '{"kind": "learner", "env_steps": ')
+    lines.insert(1, '{"type": "learner", "env_steps": ')
     (bad / "metrics.jsonl").write_text("\n".join(lines) + "\n")
     r = subprocess.run([wingman, "export", "--csv", str(bad)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

@@ -144,9 +144,9 @@ TEST(TensorBoardWriter, OneEventPerRecordWithScalarsAndTheLastStepForRecordsWith
   {
     TensorBoardWriter w(dir);
     file = w.file();
-    w.Write({{"kind", "learner"}, {"env_steps", 1000}, {"loss", 0.25}});
+    w.Write({{"type", "learner"}, {"env_steps", 1000}, {"loss", 0.25}});
     w.Write({{"type", "resume"}, {"skipped", 2}});             // no env_steps: step 1000
-    w.Write({{"kind", "learner"}, {"note", "strings only"}});  // no scalars: no event
+    w.Write({{"type", "learner"}, {"note", "strings only"}});  // no scalars: no event
     EXPECT_EQ(w.failed_writes(), 0);
   }
   EXPECT_EQ(file.parent_path(), dir);
@@ -174,8 +174,8 @@ TEST(RunDir, OpenMetricsWritesTheSameRecordsToTensorBoard) {
   RunDir dir(root);
   {
     JsonlWriter metrics = dir.OpenMetrics(true);
-    metrics.Write({{"kind", "eval"}, {"env_steps", 5}, {"success_rate", 0.5}});
-    metrics.WriteLine(R"({"kind": "eval", "env_steps": 6, "success_rate": 0.75})");
+    metrics.Write({{"type", "eval"}, {"env_steps", 5}, {"success_rate", 0.5}});
+    metrics.WriteLine(R"({"type": "eval", "env_steps": 6, "success_rate": 0.75})");
   }
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(dir.tensorboard_dir())) files.push_back(e.path());
@@ -187,7 +187,7 @@ TEST(RunDir, OpenMetricsWritesTheSameRecordsToTensorBoard) {
   const fs::path off = fs::temp_directory_path() / "wingman_open_metrics_off_test";
   fs::remove_all(off);
   RunDir plain(off);
-  plain.OpenMetrics(false).Write({{"kind", "eval"}, {"env_steps", 5}});
+  plain.OpenMetrics(false).Write({{"type", "eval"}, {"env_steps", 5}});
   EXPECT_FALSE(fs::exists(plain.tensorboard_dir()));
   EXPECT_TRUE(fs::exists(plain.metrics_file()));
 }

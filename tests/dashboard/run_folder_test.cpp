@@ -96,7 +96,7 @@ TEST(RunFolder, LiveTailWaitsForWholeLinesAndSeesTheRunFinish) {
   RunFolderTail tail(dir.path(), "live");
   EXPECT_EQ(tail.Poll(hub), 0u);
   const std::string line =
-      R"({"kind":"episode","worker_id":2,"outcome":"goal","return":3.5,"env_steps":10})";
+      R"({"type":"episode","worker_id":2,"outcome":"goal","return":3.5,"env_steps":10})";
   Append(dir.path() / "episodes.jsonl", line.substr(0, 20));
   EXPECT_EQ(tail.Poll(hub), 0u);  // half a line: not yet
   Append(dir.path() / "episodes.jsonl", line.substr(20) + "\n");
@@ -148,8 +148,8 @@ TEST(RunFolder, BadLinesAreCountedAndSkipped) {
   TempDir dir;
   Append(dir.path() / "metrics.jsonl",
          "not json\n"
-         R"({"kind":"episode","return":1})" "\n"  // no outcome
-         R"({"kind":"episode","outcome":"goal","path":[[1,2]]})" "\n"  // bad point
+         R"({"type":"episode","return":1})" "\n"  // no outcome
+         R"({"type":"episode","outcome":"goal","path":[[1,2]]})" "\n"  // bad point
          R"({"env_steps":5,"loss":2})" "\n"
          "[1,2]\n");
   Hub hub = MakeHub();

@@ -43,14 +43,14 @@ fs::path InprocRun(const fs::path& root, const std::string& algo, uint64_t seed,
   std::ofstream m(dir / "metrics.jsonl");
   for (int i = 1; i <= 10; ++i) {
     const double steps = 1000.0 * i, s = final_success * i / 10.0;
-    m << json{{"kind", "learner"}, {"env_steps", steps}, {"updates", 250 * i}, {"wall_s", 0.5 * i},
-              {"q_taken", q_gain * i}, {"success_rate", s}, {"epsilon", 1.0 - 0.09 * i},
-              {"steps_per_s", 2000.0}, {"updates_per_s", 500.0}}
+    m << json{{"type", "learner"}, {"env_steps", steps}, {"updates", 250 * i}, {"wall_s", 0.5 * i},
+              {"train_success_rate", s}, {"env_steps_per_s", 2000.0}, {"updates_per_s", 500.0},
+              {"train", {{"q_taken", q_gain * i}, {"epsilon", 1.0 - 0.09 * i}}}}
              .dump()
       << "\n";
     if (i == 5 || i == 10) {
-      m << json{{"kind", "eval"}, {"env_steps", steps}, {"wall_s", 0.5 * i},
-                {"success_rate", s}, {"mean_return", 10.0 * i}}
+      m << json{{"type", "eval"}, {"kind", "periodic"}, {"env_steps", steps}, {"wall_s", 0.5 * i},
+                {"eval", {{"success_rate", s}, {"mean_return", 10.0 * i}}}}
                .dump()
         << "\n";
     }
@@ -125,7 +125,7 @@ TEST_F(ReportTest, RejectsWhatIsNotARunFolder) {
   EXPECT_THROW(LoadRun(dir_ / "missing"), RunFormatError);
   fs::create_directories(dir_ / "empty");
   EXPECT_THROW(LoadRun(dir_ / "empty"), RunFormatError);
-  Write(dir_ / "bad" / "metrics.jsonl", "{\"kind\": \"learner\"}\nnot json\n{}\n");
+  Write(dir_ / "bad" / "metrics.jsonl", "{\"type\": \"learner\"}\nnot json\n{}\n");
   EXPECT_THROW(LoadRun(dir_ / "bad"), RunFormatError);
   Write(dir_ / "noeval" / "config.yaml", "seed: 1\n");
   Write(dir_ / "noeval" / "eval" / "held-out.json", "{\"episodes\": 10}");
