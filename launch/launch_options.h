@@ -14,7 +14,7 @@ struct LaunchOptions {
   uint32_t envs_per_worker = 16;     // E: environments per worker, one batched forward pass
   uint64_t weights_every = 50;       // K: the learner broadcasts its weights every K updates
   double max_seconds = 600;          // wall budget, seconds (0: none)
-  double target_success = 0.97;      // stop when a validation evaluation reaches this (0: never)
+  double target_success = 0.98;      // stop when a validation evaluation reaches this (0: never)
   double eval_period_s = 15;         // held-out evaluation period, seconds
   double metrics_period_s = 1;       // learner metrics / progress period, seconds
   bool restart_workers = true;       // the launcher restarts a worker that dies
@@ -45,7 +45,7 @@ struct LaunchOptions {
     v.Field("weights_every", weights_every, "broadcast the weights every K updates", 1, 1000000);
     v.Field("max_seconds", max_seconds, "wall-clock budget in seconds (0: none)", 0.0, 1e7);
     v.Field("target_success", target_success,
-            "stop when a held-out evaluation reaches this success rate (0: never)", 0.0, 1.0);
+            "stop when a validation evaluation reaches this success rate (0: never)", 0.0, 1.0);
     v.Field("eval_period_s", eval_period_s, "held-out evaluation period, seconds", 0.1, 1e6);
     v.Field("metrics_period_s", metrics_period_s, "learner metrics period, seconds", 0.05, 3600);
     v.Field("restart_workers", restart_workers, "restart a worker process that dies");
