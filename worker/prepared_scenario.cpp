@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <utility>
 #include <sstream>
 #include <stdexcept>
 
@@ -128,7 +129,7 @@ VerticalClearance::VerticalClearance(const planner::VoxelMap& map)
 // ---- MasterPathField ----------------------------------------------------------------------------
 
 PathTube::PathTube(const planner::Path& path, int nx, int ny, int nz, float exact_radius)
-    : nx_(nx), ny_(ny), nz_(nz) {
+    : nx_(nx), ny_(ny), nz_(nz), exact_radius_(exact_radius) {
   if (path.empty()) throw std::invalid_argument("PathTube: a master path has no points");
   const size_t count = path.size() == 1 ? 1 : path.size() - 1;
   for (size_t k = 0; k < count; ++k) {
@@ -222,6 +223,23 @@ PathTube::Nearest PathTube::Query(const Eigen::Vector3f& p) const {
   return {std::sqrt(best), best_q};
 }
 
+bool PathTube::Within(const Eigen::Vector3f& p, float r) const {
+  if (!(r <= exact_radius_ - 0.01f) ||
+      !(p.x() >= -0.5f && p.x() <= nx_ - 0.5f && p.y() >= -0.5f && p.y() <= ny_ - 0.5f &&
+        p.z() >= -0.5f && p.z() <= nz_ - 0.5f)) {
+    return Query(p).distance < r;
+  }
+  const Eigen::Vector3i c = CellOf(p, nx_, ny_, nz_);
+  const int64_t cell = c.x() + static_cast<int64_t>(nx_) * (c.y() + static_cast<int64_t>(ny_) * c.z());
+  const auto it = std::lower_bound(cells_.begin(), cells_.end(), cell);
+  if (it == cells_.end() || *it != cell) return false;  // farther than exact_radius
+  const size_t list = static_cast<size_t>(it - cells_.begin());
+  float best = std::numeric_limits<float>::infinity();
+  Eigen::Vector3f best_q = Eigen::Vector3f::Zero();
+  for (int32_t i = list_begin_[list]; i < list_begin_[list + 1]; ++i) Consider(candidates_[i], p, &best, &best_q);
+  return std::sqrt(best) < r;  // as Query
+}
+
 PathTube::Nearest PathTube::QueryExact(const Eigen::Vector3f& p) const {
   float best = std::numeric_limits<float>::infinity();
   Eigen::Vector3f best_q = Eigen::Vector3f::Zero();
@@ -247,6 +265,13 @@ MasterPathField::Nearest MasterPathField::Query(const Eigen::Vector3f& p) const 
     if (n.distance < best.distance) best = n;
   }
   return best;
+}
+
+bool MasterPathField::Within(const Eigen::Vector3f& p, float r) const {
+  for (const auto& tube : tubes_) {
+    if (tube->Within(p, r)) return true;
+  }
+  return false;
 }
 
 MasterPathField::Nearest MasterPathField::QueryExact(const Eigen::Vector3f& p) const {
@@ -299,6 +324,67 @@ void ValidateEnvOptions(const EnvOptions& o) {
   range("path_record_every", o.path_record_every, 1, 1000);
 }
 
+namespace {
+
+// The trilinear interpolant of FieldView::Interpolate (clamped at the border) in double.
+double InterpolateExact(const FieldView& f, double x, double y, double z) {
+  auto axis = [](double v, int n, int* i0, int* step, double* t) {
+    v = std::clamp(v, 0.0, static_cast<double>(n - 1));
+    *i0 = std::min(static_cast<int>(v), std::max(n - 2, 0));
+    *step = n > 1 ? 1 : 0;
+    *t = v - *i0;
+  };
+  int i, j, k, di, dj, dk;
+  double tx, ty, tz;
+  axis(x, f.nx, &i, &di, &tx);
+  axis(y, f.ny, &j, &dj, &ty);
+  axis(z, f.nz, &k, &dk, &tz);
+  auto v = [&](int a, int b, int c) { return static_cast<double>(f.values[f.Index(a, b, c)]); };
+  auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
+  const double c00 = lerp(v(i, j, k), v(i + di, j, k), tx);
+  const double c10 = lerp(v(i, j + dj, k), v(i + di, j + dj, k), tx);
+  const double c01 = lerp(v(i, j, k + dk), v(i + di, j, k + dk), tx);
+  const double c11 = lerp(v(i, j + dj, k + dk), v(i + di, j + dj, k + dk), tx);
+  return lerp(lerp(c00, c10, ty), lerp(c01, c11, ty), tz);
+}
+
+}  // namespace
+
+std::vector<uint8_t> BuildingCells(const FieldView& f, const uint8_t* occupancy, float radius) {
+  const int64_t cells = f.Index(0, 0, f.nz);
+  std::vector<uint8_t> out(static_cast<size_t>(cells), kCellNear);
+  double largest = std::abs(static_cast<double>(radius));
+  bool finite = std::isfinite(largest);
+  for (int64_t i = 0; i < cells; ++i) {
+    finite = finite && std::isfinite(f.values[i]);
+    largest = std::max(largest, std::abs(static_cast<double>(f.values[i])));
+  }
+  // FieldView::Interpolate rounds seven lerps of values <= largest: about 15 ulp of it; the
+  // margin is more than 100 of them.
+  const double need = radius + 1e-5 * (largest + 1.0);
+  // Half the cell plus CellOf's rounding (x + 1.5 in float: an ulp of the map size).
+  const double half = 0.5 + 1e-3 + 1e-6 * std::max({f.nx, f.ny, f.nz});
+  for (int k = 0; k < f.nz; ++k)
+    for (int j = 0; j < f.ny; ++j)
+      for (int i = 0; i < f.nx; ++i) {
+        const int64_t c = f.Index(i, j, k);
+        if (occupancy[c] != 0) {
+          out[c] = kCellOccupied;
+          continue;
+        }
+        // The interpolant is multilinear on each octant of the cell's box (the octants lie in
+        // single interpolation cells), so its minimum over the box is at one of the 27 corners.
+        bool free = finite;
+        for (int dz = -1; free && dz <= 1; ++dz)
+          for (int dy = -1; free && dy <= 1; ++dy)
+            for (int dx = -1; free && dx <= 1; ++dx) {
+              free = InterpolateExact(f, i + dx * half, j + dy * half, k + dz * half) >= need;
+            }
+        if (free) out[c] = kCellFree;
+      }
+  return out;
+}
+
 int EnvScenarios::obs_dim() const {
   switch (observation_) {
     case Observation::kThesis:
@@ -321,6 +407,8 @@ EnvScenarios::EnvScenarios(std::vector<planner::Scenario> scenarios, const EnvOp
   ValidateEnvOptions(options);
   if (scenarios.empty()) throw std::invalid_argument("scenario set: no scenarios given");
   std::map<const planner::VoxelMap*, std::shared_ptr<const VerticalClearance>> vertical_cache;
+  std::map<std::pair<const void*, const void*>, std::shared_ptr<const std::vector<uint8_t>>>
+      cells_cache;
   struct SharedTube {
     const planner::Path* path = nullptr;  // in a scenario this set keeps
     std::shared_ptr<const PathTube> tube;
@@ -417,6 +505,12 @@ EnvScenarios::EnvScenarios(std::vector<planner::Scenario> scenarios, const EnvOp
     }
     p.clearance = FieldView{cl.values.data(), cl.nx, cl.ny, cl.nz};
     p.occupancy = map.occupancy().data();
+    auto& cells = cells_cache[{&cl, &map}];
+    if (!cells) {
+      cells = std::make_shared<const std::vector<uint8_t>>(BuildingCells(
+          p.clearance, p.occupancy, static_cast<float>(options.building_radius)));
+    }
+    p.building_cells = cells;
     p.goal = sc.goal.cast<float>();
     p.extent = Eigen::Vector3f(float(map.nx()), float(map.ny()), float(map.nz()));
     p.d_gmax = static_cast<float>(map.Diagonal());

@@ -90,11 +90,16 @@ class PathTube {
   };
   Nearest Query(const Eigen::Vector3f& p) const;
   Nearest QueryExact(const Eigen::Vector3f& p) const;  // every segment, for tests
+  // Query(p).distance < r. For r <= exact_radius - 0.01 a point of the map outside the near
+  // cells answers false without a query: it is at least exact_radius from the path (less the
+  // float rounding, far below 0.01 cells).
+  bool Within(const Eigen::Vector3f& p, float r) const;
   size_t near_cells() const { return cells_.size(); }
 
  private:
   void Consider(int k, const Eigen::Vector3f& p, float* best, Eigen::Vector3f* best_q) const;
   int nx_, ny_, nz_;
+  float exact_radius_;
   std::vector<float> ax_, ay_, az_, dx_, dy_, dz_, inv_len2_;  // start point, direction, 1/|d|^2
   std::vector<int64_t> cells_;       // near cells, ascending
   std::vector<int32_t> list_begin_;  // [cells + 1] CSR offsets into candidates_
@@ -110,6 +115,7 @@ class MasterPathField {
                   float exact_radius);
   Nearest Query(const Eigen::Vector3f& p) const;
   Nearest QueryExact(const Eigen::Vector3f& p) const;  // every segment, for tests
+  bool Within(const Eigen::Vector3f& p, float r) const;  // Query(p).distance < r
   const std::vector<std::shared_ptr<const PathTube>>& tubes() const { return tubes_; }
 
  private:
@@ -137,6 +143,18 @@ struct PreparedMaster {
   }
 };
 
+// What the building check (InBuilding, worker/uav_env.cpp) has to look at for the points whose
+// nearest cell is a given cell: the point is in a building (kCellOccupied), or its interpolated
+// clearance decides (kCellNear), or it is free (kCellFree): the cell is free and the clearance's
+// interpolant is at least `radius`, plus a bound on the interpolation's float rounding,
+// everywhere in the cell's box (half a cell and CellOf's rounding around its centre, clamped at
+// the border as the interpolation clamps). The table gives the same answers as the full check.
+enum : uint8_t { kCellFree = 0, kCellNear = 1, kCellOccupied = 2 };
+// The table for a field and its map's occupancy (same size, x fastest); a non-finite value makes
+// no cell kCellFree.
+std::vector<uint8_t> BuildingCells(const FieldView& clearance, const uint8_t* occupancy,
+                                   float radius);
+
 enum class Observation { kThesis, kSensing, kLocal };
 
 struct PreparedScenario {
@@ -148,6 +166,8 @@ struct PreparedScenario {
   std::shared_ptr<const MasterPathField> tube;  // path mode or env.path_fraction > 0 only
   FieldView clearance;                          // distance to the nearest building, cells
   const uint8_t* occupancy = nullptr;           // the map's cells, x fastest
+  // BuildingCells of `clearance` for env.building_radius, shared per map.
+  std::shared_ptr<const std::vector<uint8_t>> building_cells;
   Eigen::Vector3f goal = Eigen::Vector3f::Zero();
   Eigen::Vector3f extent = Eigen::Vector3f::Ones();  // map size (nx, ny, nz), cells
   float d_gmax = 1.0f;                               // map diagonal (eq. 6.6)

@@ -24,11 +24,14 @@ inline bool OutsideMap(const PreparedScenario& sc, const Eigen::Vector3f& p) {
            p.y() <= sc.extent.y() - 0.5f && p.z() <= sc.extent.z() - 0.5f);
 }
 
-// Inside an occupied cell, or closer than `radius` to a building (interpolated clearance).
+// Inside an occupied cell, or closer than `radius` (env.building_radius) to a building
+// (interpolated clearance). The cell table (BuildingCells) answers without the interpolation
+// away from buildings.
 inline bool InBuilding(const PreparedScenario& sc, const Eigen::Vector3f& p, float radius) {
   const FieldView& f = sc.clearance;
   const Eigen::Vector3i c = CellOf(p, f.nx, f.ny, f.nz);
-  return sc.occupancy[f.Index(c.x(), c.y(), c.z())] != 0 || f.Interpolate(p) < radius;
+  const uint8_t cell = (*sc.building_cells)[f.Index(c.x(), c.y(), c.z())];
+  return cell != kCellFree && (cell == kCellOccupied || f.Interpolate(p) < radius);
 }
 
 }  // namespace
@@ -417,14 +420,26 @@ void UavEnv::WriteLookahead(float* out) const {
       if ((o.point - pos_).squaredNorm() < reach * reach) near[num_near++] = &o;
     }
   }
+  // The path points of the steps, looked up once for the actions of equal dx (+-25 and +-45
+  // degrees fly the same arc lengths): path[owner][t - 1] for the first ready[owner] steps.
+  std::array<std::array<Eigen::Vector3f, kLookaheadSteps>, kNumActions> path;
+  std::array<int, kNumActions> ready{};
   for (int a = 0; a < kNumActions; ++a) {
+    int owner = 0;
+    while (dx_[owner] != dx_[a]) ++owner;
+    std::array<Eigen::Vector3f, kLookaheadSteps>& points = path[owner];
     float s = s_, h = h_;
     Eigen::Vector3f prev = pos_;
     int free = kLookaheadSteps;
     for (int t = 1; t <= kLookaheadSteps; ++t) {
       s = std::min(s + dx_[a], length);
       h += dz_[a];
-      const Eigen::Vector3f p = SlaveAt(s, h);
+      if (ready[owner] < t) {  // the steps come in order: ready[owner] == t - 1
+        points[t - 1] = sc.slave.At(s);
+        ready[owner] = t;
+      }
+      Eigen::Vector3f p = points[t - 1];  // SlaveAt(s, h)
+      p.z() += h;
       bool conflict = Blocked(p);
       if (!conflict && dynamic_) {
         // Each observed master flies on at its observed velocity; the check is the ending's
@@ -436,7 +451,7 @@ void UavEnv::WriteLookahead(float* out) const {
           conflict = SweptDistance2(d, (p - (before + o.vel)) - d) < sep2;
         }
       } else if (!conflict) {
-        conflict = sc.tube->Query(p).distance < sep_;
+        conflict = sc.tube->Within(p, sep_);
       }
       if (conflict) {
         free = t - 1;

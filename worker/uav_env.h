@@ -24,6 +24,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "planner/random.h"
@@ -84,6 +85,13 @@ class UavEnv {
   float episode_return() const { return return_; }
   float min_separation() const { return min_sep_; }
   planner::Rng& rng() { return rng_; }
+  // The look-ahead's inputs besides the state: the masters as observed at this step, nearest
+  // first (after the observed ones seen = false; local observation), and this episode's
+  // collision rule (false: the static tube).
+  std::span<const SeenMaster> observed_masters() const {
+    return {sorted_.data(), static_cast<size_t>(num_masters())};
+  }
+  bool dynamic_rule() const { return dynamic_; }
 
   // The slave's position at arc length s and offset h on the current scenario.
   Eigen::Vector3f SlaveAt(float s, float h) const {

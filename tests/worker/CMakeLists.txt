@@ -1,5 +1,6 @@
 wingman_add_test(worker_tests
   SOURCES env_test.cpp batch_test.cpp scenario_file_test.cpp variation_test.cpp oracle_test.cpp
+          lookahead_test.cpp
   LIBS wingman_worker
   LABELS unit)
 wingman_add_test(worker_baseline_tests
