@@ -207,37 +207,38 @@ void PathTube::Consider(int k, const Eigen::Vector3f& p, float* best, Eigen::Vec
   }
 }
 
-PathTube::Nearest PathTube::Query(const Eigen::Vector3f& p) const {
+int64_t PathTube::NearList(const Eigen::Vector3f& p) const {
   if (!(p.x() >= -0.5f && p.x() <= nx_ - 0.5f && p.y() >= -0.5f && p.y() <= ny_ - 0.5f &&
         p.z() >= -0.5f && p.z() <= nz_ - 0.5f)) {
-    return QueryExact(p);  // outside the map: no cell holds it
+    return kOutside;  // no cell holds it
   }
   const Eigen::Vector3i c = CellOf(p, nx_, ny_, nz_);
-  const int64_t cell = c.x() + static_cast<int64_t>(nx_) * (c.y() + static_cast<int64_t>(ny_) * c.z());
+  const int64_t cell =
+      c.x() + static_cast<int64_t>(nx_) * (c.y() + static_cast<int64_t>(ny_) * c.z());
   const auto it = std::lower_bound(cells_.begin(), cells_.end(), cell);
-  if (it == cells_.end() || *it != cell) return QueryExact(p);
-  const size_t list = static_cast<size_t>(it - cells_.begin());
+  if (it == cells_.end() || *it != cell) return kFar;
+  return it - cells_.begin();
+}
+
+PathTube::Nearest PathTube::FromList(int64_t list, const Eigen::Vector3f& p) const {
   float best = std::numeric_limits<float>::infinity();
   Eigen::Vector3f best_q = Eigen::Vector3f::Zero();
-  for (int32_t i = list_begin_[list]; i < list_begin_[list + 1]; ++i) Consider(candidates_[i], p, &best, &best_q);
+  for (int32_t i = list_begin_[list]; i < list_begin_[list + 1]; ++i) {
+    Consider(candidates_[i], p, &best, &best_q);
+  }
   return {std::sqrt(best), best_q};
 }
 
+PathTube::Nearest PathTube::Query(const Eigen::Vector3f& p) const {
+  const int64_t list = NearList(p);
+  return list < 0 ? QueryExact(p) : FromList(list, p);
+}
+
 bool PathTube::Within(const Eigen::Vector3f& p, float r) const {
-  if (!(r <= exact_radius_ - 0.01f) ||
-      !(p.x() >= -0.5f && p.x() <= nx_ - 0.5f && p.y() >= -0.5f && p.y() <= ny_ - 0.5f &&
-        p.z() >= -0.5f && p.z() <= nz_ - 0.5f)) {
-    return Query(p).distance < r;
-  }
-  const Eigen::Vector3i c = CellOf(p, nx_, ny_, nz_);
-  const int64_t cell = c.x() + static_cast<int64_t>(nx_) * (c.y() + static_cast<int64_t>(ny_) * c.z());
-  const auto it = std::lower_bound(cells_.begin(), cells_.end(), cell);
-  if (it == cells_.end() || *it != cell) return false;  // farther than exact_radius
-  const size_t list = static_cast<size_t>(it - cells_.begin());
-  float best = std::numeric_limits<float>::infinity();
-  Eigen::Vector3f best_q = Eigen::Vector3f::Zero();
-  for (int32_t i = list_begin_[list]; i < list_begin_[list + 1]; ++i) Consider(candidates_[i], p, &best, &best_q);
-  return std::sqrt(best) < r;  // as Query
+  if (!(r <= exact_radius_ - 0.01f)) return Query(p).distance < r;
+  const int64_t list = NearList(p);
+  if (list == kFar) return false;  // at least exact_radius from the path
+  return (list < 0 ? QueryExact(p) : FromList(list, p)).distance < r;
 }
 
 PathTube::Nearest PathTube::QueryExact(const Eigen::Vector3f& p) const {

@@ -98,6 +98,10 @@ class PathTube {
 
  private:
   void Consider(int k, const Eigen::Vector3f& p, float* best, Eigen::Vector3f* best_q) const;
+  // p's index in cells_, or kOutside (outside the map) or kFar (its cell is not near).
+  static constexpr int64_t kOutside = -1, kFar = -2;
+  int64_t NearList(const Eigen::Vector3f& p) const;
+  Nearest FromList(int64_t list, const Eigen::Vector3f& p) const;  // the list's nearest segment
   int nx_, ny_, nz_;
   float exact_radius_;
   std::vector<float> ax_, ay_, az_, dx_, dy_, dz_, inv_len2_;  // start point, direction, 1/|d|^2
