@@ -79,8 +79,6 @@ void EnvBatch::Step(std::span<const int32_t> actions) {
   if (next_refresh_ > 0 && env_steps_ >= next_refresh_) Refresh();
 }
 
-// The teacher's search: the avoidability check's grid and beam (worker/oracle.h), which solve
-// the evaluation sets' episodes at a few milliseconds each.
 void EnvBatch::Guide(double fraction, std::span<int32_t> actions) {
   const int n = num_envs();
   if (static_cast<int>(actions.size()) != n) {
@@ -97,6 +95,7 @@ void EnvBatch::Guide(double fraction, std::span<int32_t> actions) {
     if (t == 0) {
       d.active = demo_rng_.Bernoulli(fraction);
       if (d.active) {
+        // The avoidability check's grid and beam: about 7 ms per episode on the test sets.
         OracleSummary o = SolveEpisode(env, kAvoidableCheck);
         d.active = o.solved;
         d.actions = std::move(o.actions);
