@@ -125,12 +125,11 @@ SeriesXY LearnerSeries(const RunData& r, std::optional<double> LearnerRow::*fiel
 }
 
 // Average return: the periodic evaluations' mean return.
-SeriesXY ReturnSeries(const RunData& r, std::string* source) {
+SeriesXY ReturnSeries(const RunData& r) {
   SeriesXY s;
   for (const EvalRow& e : r.evals) {
     if (e.mean_return) s.x.push_back(e.env_steps), s.y.push_back(*e.mean_return);
   }
-  if (source) *source = "held-out evaluations during training";
   return s;
 }
 
@@ -196,13 +195,11 @@ void DrawAll(const std::vector<RunData>& runs, const std::vector<GroupRow>& rows
             "Fig. 6.4: mean Q of the sampled (s, a) per learner metrics window, DQN against Double DQN "
             "(the overestimation of max-based targets).");
 
-  std::string return_source;
-  if (!runs.empty()) ReturnSeries(runs[0], &return_source);
-  LinePlot ret = Curves(rows, by_row, [](const RunData& r) { return ReturnSeries(r, nullptr); }, dqn_pair);
+  LinePlot ret = Curves(rows, by_row, [](const RunData& r) { return ReturnSeries(r); }, dqn_pair);
   ret.title = "Average reward of DQN and Double DQN (thesis fig. 6.5)";
   ret.xlabel = "environment steps";
   ret.ylabel = "mean episode return";
-  figs.Line("reward_dqn_ddqn.svg", ret, "Fig. 6.5: mean episode return, from " + return_source + ".");
+  figs.Line("reward_dqn_ddqn.svg", ret, "Fig. 6.5: mean episode return, from held-out evaluations during training.");
 
   std::set<std::string> sweep_keys;
   for (const RunData& r : runs) {
@@ -217,7 +214,7 @@ void DrawAll(const std::vector<RunData>& runs, const std::vector<GroupRow>& rows
     s.yrange = {{0.0, 1.0}};
     figs.Line("sweep_" + Slug(key) + "_success.svg", s,
               "Sweep over " + key + " (thesis fig. 6.6 for epsilon_decay): success rate per value.");
-    LinePlot rr = Curves(rows, by_row, [](const RunData& r) { return ReturnSeries(r, nullptr); }, swept);
+    LinePlot rr = Curves(rows, by_row, [](const RunData& r) { return ReturnSeries(r); }, swept);
     rr.title = "Sweep " + key + ": average reward";
     rr.xlabel = "environment steps";
     rr.ylabel = "mean episode return";
