@@ -35,10 +35,9 @@ int RunPlay(const PlayArgs& args) {
     throw ConfigError("--episodes must be >= 1, got " + std::to_string(args.episodes));
   }
   auto set = worker::MakeEnvScenarios(report::PlayScenarios(config, args.set_name, args.scenario), config.env);
-  worker::UavEnv env(set, config.seed, 0);
-  auto policy = report::PlayPolicy::Make(args.policy, env.obs_dim());
-  const report::PlayOutcome outcome =
-      report::FlyEpisodes(env, *policy, args.episodes, [&](int i, const worker::EpisodeRecord& ep) {
+  auto policy = report::MakePlayPolicy(args.policy, set->obs_dim());
+  const report::PlayOutcome outcome = report::FlyEpisodes(
+      set, config.seed, *policy, args.episodes, [&](int i, const worker::EpisodeRecord& ep) {
         if (args.json) return;
         std::printf("%4d  %-28s %-19s steps %4u  return %8.2f  min separation %5.2f\n", i,
                     ep.scenario.c_str(), worker::ToString(ep.outcome), ep.length,

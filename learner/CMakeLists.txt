@@ -14,6 +14,8 @@ set(WINGMAN_LEARNER_SOURCES
   q_learning.cpp
   dqn.cpp
   double_dqn.cpp
+  acting_policy.cpp
+  evaluation.cpp
   trainer.cpp
   nn/lstm.cpp
   nn/actor_critic.cpp

@@ -73,7 +73,8 @@ class Bookkeeping {
     }
     if (next_eval_ > 0 && steps >= next_eval_ && eval_env_ != nullptr) {
       next_eval_ += config_.train.eval_every;
-      const EvalResult e = EvaluatePolicy(policy, *eval_env_, config_.eval.episodes);
+      GreedyActorCriticPolicy greedy(policy, eval_env_->num_envs());
+      const EvalResult e = Evaluate(greedy, *eval_env_, config_.eval.episodes);
       Refresh();
       if (hooks_.evaluated) hooks_.evaluated(e, r_.progress);
     }
@@ -212,47 +213,6 @@ OnPolicyResult TrainOnPolicy(const OnPolicyConfig& config, const VecEnvFactory& 
     TrainA3c(config, pool, spec, seed, book, &result);
   }
   book.Refresh();
-  return result;
-}
-
-EvalResult EvaluatePolicy(const nn::ActorCritic& policy, VecEnv& env, int64_t episodes) {
-  if (env.obs_dim() != policy.spec().obs_dim || env.num_actions() != policy.spec().num_actions) {
-    throw std::invalid_argument("EvaluatePolicy: the environment has obs_dim " +
-                                std::to_string(env.obs_dim()) + " and " +
-                                std::to_string(env.num_actions()) + " actions, the network is '" +
-                                policy.spec().ToString() + "'");
-  }
-  const int E = env.num_envs();
-  GreedyPolicy greedy(policy, E);
-  std::vector<int64_t> quota(E), done(E, 0);
-  for (int e = 0; e < E; ++e) quota[e] = e < episodes ? (episodes - e + E - 1) / E : 0;
-  std::vector<int32_t> actions(E);
-  std::vector<EpisodeEnd> ended;
-  EvalResult result;
-  result.outcomes = OutcomeTally(env.outcome_names());
-  double return_sum = 0;
-  env.Reset();
-  while (result.episodes < episodes) {
-    greedy.Act(env.obs(), actions.data());
-    env.Step(actions);
-    ended.clear();
-    env.TakeEnded(&ended);
-    for (const EpisodeEnd& end : ended) {
-      greedy.EndEpisode(end.env);
-      if (done[end.env] >= quota[end.env]) continue;  // beyond this env's share
-      ++done[end.env];
-      ++result.episodes;
-      result.successes += end.success;
-      result.outcomes.Add(end.outcome);
-      return_sum += end.episode_return;
-      if (end.min_separation >= 0) {
-        result.min_separation = result.min_separation < 0
-                                    ? end.min_separation
-                                    : std::min<double>(result.min_separation, end.min_separation);
-      }
-    }
-  }
-  result.mean_return = return_sum / static_cast<double>(result.episodes);
   return result;
 }
 

@@ -2,8 +2,8 @@
 // inproc`): actors with their own environments produce RolloutSegments, the learner consumes
 // them, weights go back to the actors. Only the wiring lives here; the maths is in a3c.h /
 // ppo.h, acting in rollout.h. The DDS mode runs the same actors in workers and the same learners
-// behind the transport. Options, progress, hooks and the evaluation result are the DQN
-// trainer's (trainer.h), so both families write the same run folder.
+// behind the transport. Options, progress and hooks are the DQN trainer's (trainer.h) and
+// evaluations learner/evaluation.h's, so both families write the same run folder.
 //
 //   a2c: one actor with train.envs environments; every segment has lag 0.
 //   a3c: a3c.actors actors with train.envs / a3c.actors environments each act concurrently with
@@ -64,10 +64,5 @@ nn::ActorCriticSpec OnPolicySpec(const OnPolicyConfig& config, int obs_dim, int 
 // evaluations (train.eval_every). Throws std::invalid_argument on inconsistent options.
 OnPolicyResult TrainOnPolicy(const OnPolicyConfig& config, const VecEnvFactory& make_env,
                              VecEnv* eval_env, uint64_t seed, const OnPolicyHooks& hooks = {});
-
-// The greedy policy argmax_a pi(a|s) (LSTM state carried, reset at episode ends) on
-// `episodes` episodes, counted as Evaluate counts them (env e plays its first
-// ceil((episodes - e) / E) episodes).
-EvalResult EvaluatePolicy(const nn::ActorCritic& policy, VecEnv& env, int64_t episodes);
 
 }  // namespace wingman::learner

@@ -77,25 +77,6 @@ void OnPolicyActor::Collect(int steps, RolloutSegment* seg, std::vector<EpisodeE
   seg->bootstrap_obs.assign(env_->obs(), env_->obs() + static_cast<size_t>(E) * D);
 }
 
-GreedyPolicy::GreedyPolicy(const nn::ActorCritic& net, int num_envs)
-    : net_(net), envs_(num_envs), state_(nn::MatrixXf::Zero(net.state_dim(), num_envs)) {}
-
-void GreedyPolicy::Act(const float* obs, int32_t* actions) {
-  net_.Forward(Eigen::Map<const nn::MatrixXf>(obs, net_.spec().obs_dim, envs_), 1, nullptr, state_);
-  state_ = net_.final_state();
-  for (int e = 0; e < envs_; ++e) {
-    Eigen::Index best = 0;
-    net_.logits().col(e).maxCoeff(&best);  // ties to the lowest index
-    actions[e] = static_cast<int32_t>(best);
-  }
-}
-
-void GreedyPolicy::EndEpisode(int env) {
-  if (state_.rows() > 0) state_.col(env).setZero();
-}
-
-void GreedyPolicy::Reset() { state_.setZero(); }
-
 std::string CheckSegment(const RolloutSegment& s, const nn::ActorCriticSpec& spec) {
   if (s.steps < 1 || s.envs < 1) return "segment has no steps or no environments";
   if (static_cast<int>(s.obs_dim) != spec.obs_dim) {

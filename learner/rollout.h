@@ -48,21 +48,6 @@ class OnPolicyActor {
   std::vector<int32_t> actions_;
 };
 
-// The greedy policy argmax_a pi(a|s) for E environments, carrying the LSTM state across steps
-// (evaluation on held-out starts).
-class GreedyPolicy {
- public:
-  GreedyPolicy(const nn::ActorCritic& net, int num_envs);
-  void Act(const float* obs, int32_t* actions);  // obs [E, obs_dim] -> actions [E]
-  void EndEpisode(int env);                      // zeroes env's recurrent state
-  void Reset();                                  // zeroes every state
-
- private:
-  nn::ActorCritic net_;
-  int envs_;
-  nn::MatrixXf state_;  // [S, E]
-};
-
 // A segment as network inputs: T + 1 steps (the T acted ones, then the bootstrap observation),
 // so one Forward gives V(s_0..s_T) and carries the LSTM state through to s_T.
 struct SegmentInputs {

@@ -91,7 +91,8 @@ fs::path RunDqnTrain(const AppConfig& config, const RunDir& dir, JsonlWriter& me
   nn::SaveCheckpoint(final_ckpt, result.learner->online(),
                      DqnCheckpointMetadata(config, *result.learner, p));
 
-  const EvalResult eval = Evaluate(result.learner->online(), eval_env, config.eval.episodes);
+  GreedyQPolicy greedy(result.learner->online());
+  const EvalResult eval = Evaluate(greedy, eval_env, config.eval.episodes);
   WriteFinal(config, dir, metrics, p, eval, final_ckpt,
              {{"rejected_batches", result.learner->rejected_batches()},
               {"replay_rejected", result.replay_rejected},
@@ -121,7 +122,8 @@ fs::path RunOnPolicyTrain(const AppConfig& config, const RunDir& dir, JsonlWrite
   const fs::path final_ckpt = dir.checkpoints_dir() / "final.wnet";
   nn::SaveCheckpoint(final_ckpt, *result.policy, OnPolicyCheckpointMetadata(config, p));
 
-  const EvalResult eval = EvaluatePolicy(*result.policy, eval_env, config.eval.episodes);
+  GreedyActorCriticPolicy greedy(*result.policy, eval_env.num_envs());
+  const EvalResult eval = Evaluate(greedy, eval_env, config.eval.episodes);
   WriteFinal(config, dir, metrics, p, eval, final_ckpt,
              {{"architecture", result.policy->spec().ToString()},
               {"segments", result.segments},

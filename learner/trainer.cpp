@@ -31,24 +31,6 @@ nlohmann::json MetricsJson(const MetricsWindow& window, const TrainProgress& p, 
 
 }  // namespace
 
-OutcomeTally::OutcomeTally(std::span<const char* const> outcome_names)
-    : names(outcome_names.begin(), outcome_names.end()), counts(outcome_names.size(), 0) {}
-
-void OutcomeTally::Add(int outcome) {
-  if (outcome < 0 || outcome >= static_cast<int>(counts.size())) {
-    throw std::out_of_range("episode outcome " + std::to_string(outcome) +
-                            ": the environment names " + std::to_string(counts.size()) +
-                            " outcome codes");
-  }
-  ++counts[outcome];
-}
-
-nlohmann::json OutcomeTally::ToJson() const {
-  nlohmann::json j = nlohmann::json::object();
-  for (size_t k = 1; k < counts.size(); ++k) j[names[k]] = counts[k];
-  return j;
-}
-
 void RecentSuccess::Add(bool success) {
   recent_.push_back(success);
   successes_ += success;
@@ -56,54 +38,6 @@ void RecentSuccess::Add(bool success) {
     successes_ -= recent_.front();
     recent_.pop_front();
   }
-}
-
-nlohmann::json EvalResult::ToJson() const {
-  nlohmann::json j = {{"episodes", episodes}};
-  j.update(outcomes.ToJson());
-  j["success_rate"] = success_rate();
-  j["mean_return"] = mean_return;
-  if (min_separation >= 0) j["min_separation"] = min_separation;
-  return j;
-}
-
-EvalResult Evaluate(nn::QNetwork& net, VecEnv& env, int64_t episodes) {
-  if (env.obs_dim() != net.spec().obs_dim || env.num_actions() != net.spec().num_actions) {
-    throw std::invalid_argument("Evaluate: the environment has obs_dim " +
-                                std::to_string(env.obs_dim()) + " and " +
-                                std::to_string(env.num_actions()) + " actions, the network is '" +
-                                net.spec().ToString() + "'");
-  }
-  const int E = env.num_envs();
-  std::vector<int64_t> quota(E), done(E, 0);
-  for (int e = 0; e < E; ++e) quota[e] = e < episodes ? (episodes - e + E - 1) / E : 0;
-  std::vector<int32_t> actions(E);
-  std::vector<EpisodeEnd> ended;
-  EvalResult result;
-  result.outcomes = OutcomeTally(env.outcome_names());
-  double return_sum = 0;
-  env.Reset();
-  while (result.episodes < episodes) {
-    net.GreedyActions(Eigen::Map<const Eigen::MatrixXf>(env.obs(), env.obs_dim(), E), actions);
-    env.Step(actions);
-    ended.clear();
-    env.TakeEnded(&ended);
-    for (const EpisodeEnd& end : ended) {
-      if (done[end.env] >= quota[end.env]) continue;  // beyond this env's share
-      ++done[end.env];
-      ++result.episodes;
-      result.successes += end.success;
-      result.outcomes.Add(end.outcome);
-      return_sum += end.episode_return;
-      if (end.min_separation >= 0) {
-        result.min_separation = result.min_separation < 0
-                                    ? end.min_separation
-                                    : std::min<double>(result.min_separation, end.min_separation);
-      }
-    }
-  }
-  result.mean_return = return_sum / static_cast<double>(result.episodes);
-  return result;
 }
 
 TrainResult Train(const DqnTrainConfig& config, VecEnv& env, VecEnv* eval_env, uint64_t seed,
@@ -208,7 +142,8 @@ TrainResult Train(const DqnTrainConfig& config, VecEnv& env, VecEnv* eval_env, u
     }
     if (next_eval > 0 && p.env_steps >= next_eval && eval_env) {
       next_eval += opt.eval_every;
-      const EvalResult r = Evaluate(learner.online(), *eval_env, config.eval.episodes);
+      GreedyQPolicy greedy(learner.online());
+      const EvalResult r = Evaluate(greedy, *eval_env, config.eval.episodes);
       refresh();
       if (hooks.evaluated) hooks.evaluated(r, p);
     }

@@ -20,23 +20,12 @@
 #include <vector>
 
 #include "common/vec_env.h"
+#include "learner/evaluation.h"
 #include "learner/exploration.h"
 #include "learner/q_learning.h"
 #include "learner/replay.h"
 
 namespace wingman::learner {
-
-// Finished episodes per outcome code, under the environment's names (VecEnv::outcome_names).
-struct OutcomeTally {
-  std::vector<std::string> names;  // [K] names[0]: "not ended"
-  std::vector<int64_t> counts;     // [K] episodes per outcome code
-  OutcomeTally() = default;
-  explicit OutcomeTally(std::span<const char* const> outcome_names);
-  // Throws std::out_of_range for a code the environment did not name.
-  void Add(int outcome);
-  // {name: episodes} for codes 1 .. K - 1.
-  nlohmann::json ToJson() const;
-};
 
 // The success rate of the last `window` episodes (the progress lines' "success (last 100)").
 class RecentSuccess {
@@ -124,24 +113,6 @@ struct DqnTrainConfig {
   TrainOptions train;
   EvalOptions eval;
 };
-
-struct EvalResult {
-  int64_t episodes = 0;
-  int64_t successes = 0;  // episodes with EpisodeEnd::success
-  OutcomeTally outcomes;
-  double mean_return = 0;
-  double min_separation = -1;  // smallest over the episodes (< 0: not reported)
-  double success_rate() const { return episodes ? double(successes) / episodes : 0; }
-  // {"episodes", one count per outcome name (the UAV env: "goal", "collision_building",
-  //  "collision_master", "out_of_map", "timeout"), "success_rate", "mean_return",
-  //  ["min_separation"]}
-  nlohmann::json ToJson() const;
-};
-
-// Greedy policy, `episodes` episodes: env e of E plays its first ceil((episodes - e) / E)
-// episodes, so with an environment that cycles through its scenarios (env e: e, e + E, ...)
-// each of the first `episodes` scenarios is flown exactly once.
-EvalResult Evaluate(nn::QNetwork& net, VecEnv& env, int64_t episodes);
 
 struct TrainProgress {
   int64_t env_steps = 0, updates = 0, episodes = 0;

@@ -13,11 +13,12 @@ namespace wingman::python {
 namespace {
 
 // A Python callable as a deterministic evaluation policy (called with the GIL held).
-class CallablePolicy final : public report::EvalPolicy {
+class CallablePolicy final : public learner::ActingPolicy {
  public:
   CallablePolicy(py::function fn, int obs_dim, std::string name)
       : fn_(std::move(fn)), obs_dim_(obs_dim), name_(std::move(name)) {}
   int obs_dim() const override { return obs_dim_; }
+  int num_actions() const override { return worker::kNumActions; }
   void Act(const float* obs, int num_envs, int32_t* actions) override {
     py::array_t<float> view(
         {static_cast<py::ssize_t>(num_envs), static_cast<py::ssize_t>(obs_dim_)}, obs);

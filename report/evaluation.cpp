@@ -1,21 +1,19 @@
 #include "report/evaluation.h"
 
-#include <Eigen/Core>
-
 #include <algorithm>
 #include <functional>
 #include <stdexcept>
 
+#include "common/run_dir.h"
+#include "learner/evaluation.h"
 #include "learner/nn/actor_critic.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/nn/network.h"
-#include "learner/rollout.h"
-#include "common/run_dir.h"
 #include "planner/path.h"
 #include "planner/svg.h"
 #include "worker/baselines.h"
-#include "worker/oracle.h"
 #include "worker/env_batch.h"
+#include "worker/oracle.h"
 #include "worker/prepared_scenario.h"
 
 namespace wingman::report {
@@ -25,51 +23,19 @@ using planner::ConflictPlace;
 
 namespace {
 
-class QPolicy : public EvalPolicy {
- public:
-  explicit QPolicy(nn::NetworkSpec spec) : net_(std::move(spec)) {}
-  nn::QNetwork& net() { return net_; }
-  int obs_dim() const override { return net_.spec().obs_dim; }
-  void Act(const float* obs, int num_envs, int32_t* actions) override {
-    net_.GreedyActions(Eigen::Map<const Eigen::MatrixXf>(obs, obs_dim(), num_envs),
-                       std::span<int32_t>(actions, num_envs));
-  }
-  std::string architecture() const override { return net_.spec().ToString(); }
-
- private:
-  nn::QNetwork net_;
-};
-
-class ActorCriticPolicy : public EvalPolicy {
- public:
-  ActorCriticPolicy(const nn::ActorCritic& net, int num_envs)
-      : spec_(net.spec()), envs_(num_envs), greedy_(net, num_envs) {}
-  int obs_dim() const override { return spec_.obs_dim; }
-  void Act(const float* obs, int num_envs, int32_t* actions) override {
-    // The recurrent state is sized for envs_: another count would read and write past the buffers.
-    if (num_envs != envs_) {
-      throw std::invalid_argument("ActorCriticPolicy: made for " + std::to_string(envs_) +
-                                  " environments, asked to act for " + std::to_string(num_envs));
-    }
-    greedy_.Act(obs, actions);
-  }
-  void EndEpisode(int env) override { greedy_.EndEpisode(env); }
-  std::string architecture() const override { return spec_.ToString(); }
-
- private:
-  nn::ActorCriticSpec spec_;
-  int envs_;
-  learner::GreedyPolicy greedy_;
-};
-
 // A scripted baseline or the oracle: actions from the batch's state, not from the observation.
-class BaselinePolicy : public EvalPolicy {
+class BaselinePolicy final : public learner::ActingPolicy {
  public:
   using Actor = std::function<void(worker::EnvBatch&, std::span<int32_t>)>;
   BaselinePolicy(Actor act, std::string name, int obs_dim)
       : act_(std::move(act)), name_(std::move(name)), obs_dim_(obs_dim) {}
   int obs_dim() const override { return obs_dim_; }
-  void Bind(worker::EnvBatch& batch) override { batch_ = &batch; }
+  int num_actions() const override { return worker::kNumActions; }
+  void Bind(VecEnv& env) override {
+    batch_ = dynamic_cast<worker::EnvBatch*>(&env);
+    if (!batch_)
+      throw std::invalid_argument("baseline '" + name_ + "' flies the UAV environment only");
+  }
   void Act(const float*, int num_envs, int32_t* actions) override {
     if (!batch_) throw std::logic_error("BaselinePolicy: Act before Bind");
     act_(*batch_, std::span<int32_t>(actions, num_envs));
@@ -104,7 +70,7 @@ nlohmann::json PathJson(const planner::Path& path) {
 
 }  // namespace
 
-std::unique_ptr<EvalPolicy> MakeBaselinePolicy(const std::string& name, int obs_dim) {
+std::unique_ptr<learner::ActingPolicy> MakeBaselinePolicy(const std::string& name, int obs_dim) {
   if (name == "oracle") {  // worker/oracle.h: a search per episode with the masters' motion known
     auto oracle = std::make_shared<worker::OracleActor>(worker::kAvoidableCheck);
     return std::make_unique<BaselinePolicy>(
@@ -120,17 +86,18 @@ std::unique_ptr<EvalPolicy> MakeBaselinePolicy(const std::string& name, int obs_
       obs_dim);
 }
 
-std::unique_ptr<EvalPolicy> LoadPolicy(const fs::path& checkpoint, int num_envs) {
+std::unique_ptr<learner::ActingPolicy> LoadPolicy(const fs::path& checkpoint, int num_envs) {
   const nn::Checkpoint ckpt = nn::ReadCheckpoint(checkpoint);
   if (ckpt.architecture.rfind("mlp-", 0) == 0) {
-    auto policy = std::make_unique<QPolicy>(nn::NetworkSpec::Parse(ckpt.architecture));
+    auto policy =
+        std::make_unique<learner::GreedyQPolicy>(nn::NetworkSpec::Parse(ckpt.architecture));
     policy->net().SetParameters(ckpt.params);
     return policy;
   }
   if (ckpt.architecture.rfind("ac-", 0) == 0) {
     nn::ActorCritic net(nn::ActorCriticSpec::Parse(ckpt.architecture));
     net.SetParameters(ckpt.params);
-    return std::make_unique<ActorCriticPolicy>(net, num_envs);
+    return std::make_unique<learner::GreedyActorCriticPolicy>(net, num_envs);
   }
   throw std::invalid_argument(checkpoint.string() + ": unknown network architecture '" +
                               ckpt.architecture + "'");
@@ -173,7 +140,8 @@ std::vector<planner::Scenario> ScenariosOfSet(planner::ScenarioLibrary& library,
   return out;
 }
 
-EvalReport EvaluateScenarios(EvalPolicy& policy, const std::vector<planner::Scenario>& scenarios,
+EvalReport EvaluateScenarios(learner::ActingPolicy& policy,
+                             const std::vector<planner::Scenario>& scenarios,
                              worker::EnvOptions env_options, int64_t episodes, int num_envs,
                              uint64_t seed, const std::string& set_name) {
   if (scenarios.empty()) throw std::invalid_argument("evaluation set '" + set_name + "' has no scenarios");
@@ -182,60 +150,46 @@ EvalReport EvaluateScenarios(EvalPolicy& policy, const std::vector<planner::Scen
   env_options.path_record_every = 1;  // the whole flown path, for its length
   const int E = static_cast<int>(std::clamp<int64_t>(num_envs, 1, episodes));
   auto prepared = worker::MakeEnvScenarios(scenarios, env_options);
+  // Env e flies scenarios e, e + E, ...: the evaluation's episode i is scenario i.
   worker::EnvBatch batch(prepared, E, seed, worker::ScenarioOrder::kCycle);
-  policy.Bind(batch);
   if (batch.obs_dim() != policy.obs_dim()) {
     throw std::invalid_argument("evaluation: the environment's observation has " +
                                 std::to_string(batch.obs_dim()) + " values (env.observation = " +
                                 env_options.observation + "), the policy '" + policy.architecture() +
                                 "' expects " + std::to_string(policy.obs_dim()));
   }
-  // Env e flies its first ceil((episodes - e) / E) scenarios: each of the first `episodes` once.
-  std::vector<int64_t> quota(E), done(E, 0);
-  for (int e = 0; e < E; ++e) quota[e] = (episodes - e + E - 1) / E;
-  std::vector<int32_t> actions(E);
   EvalReport report;
   report.set = set_name;
-  double return_sum = 0, sep_sum = 0, ratio_sum = 0, flown_sum = 0, planned_sum = 0;
+  double sep_sum = 0, ratio_sum = 0, flown_sum = 0, planned_sum = 0;
   int64_t ratio_n = 0;
-  batch.Reset();
-  while (report.episodes < episodes) {
-    policy.Act(batch.obs(), E, actions.data());
-    batch.Step(actions);
-    std::vector<worker::EpisodeRecord> finished = batch.TakeFinished();
-    size_t next = 0;
-    for (int e = 0; e < E && next < finished.size(); ++e) {
-      if (!(batch.terminal()[e] | batch.truncated()[e])) continue;
-      worker::EpisodeRecord& rec = finished[next++];  // EnvBatch appends in env order
-      policy.EndEpisode(e);
-      if (done[e] >= quota[e]) continue;
-      ++done[e];
-      ++report.episodes;
-      report.counts.Add(rec.outcome);
-      report.by_place[PlaceIndex(rec.place)].Add(rec.outcome);
-      return_sum += rec.episode_return;
-      sep_sum += rec.min_separation;
-      report.min_separation = report.min_separation < 0 ? rec.min_separation
-                                                        : std::min<double>(report.min_separation, rec.min_separation);
-      EpisodeTrace t;
-      t.scenario = rec.scenario_index;
-      t.outcome = rec.outcome;
-      t.episode_return = rec.episode_return;
-      t.length = rec.length;
-      t.min_separation = rec.min_separation;
-      for (size_t i = 0; i + 2 < rec.path.size(); i += 3) t.path.emplace_back(rec.path[i], rec.path[i + 1], rec.path[i + 2]);
-      t.flown_length = planner::Length(t.path);
-      t.planned_length = planner::Length(scenarios.at(t.scenario).slave_path);
-      if (t.outcome == worker::Outcome::kGoal && t.planned_length > 0) {
-        ratio_sum += t.flown_length / t.planned_length;
-        flown_sum += t.flown_length;
-        planned_sum += t.planned_length;
-        ++ratio_n;
-      }
-      report.episodes_flown.push_back(std::move(t));
-    }
-  }
-  report.mean_return = return_sum / report.episodes;
+  const learner::EvalResult result =
+      learner::Evaluate(policy, batch, episodes, [&](const EpisodeEnd& end, int64_t i) {
+        EpisodeTrace t;
+        t.scenario = static_cast<size_t>(i);
+        t.outcome = static_cast<worker::Outcome>(end.outcome);
+        t.episode_return = end.episode_return;
+        t.length = end.length;
+        t.min_separation = end.min_separation;
+        report.counts.Add(t.outcome);
+        report.by_place[PlaceIndex(scenarios.at(t.scenario).place)].Add(t.outcome);
+        sep_sum += t.min_separation;
+        report.min_separation = report.min_separation < 0
+                                    ? t.min_separation
+                                    : std::min<double>(report.min_separation, t.min_separation);
+        for (size_t k = 0; k + 2 < end.path.size(); k += 3)
+          t.path.emplace_back(end.path[k], end.path[k + 1], end.path[k + 2]);
+        t.flown_length = planner::Length(t.path);
+        t.planned_length = planner::Length(scenarios.at(t.scenario).slave_path);
+        if (t.outcome == worker::Outcome::kGoal && t.planned_length > 0) {
+          ratio_sum += t.flown_length / t.planned_length;
+          flown_sum += t.flown_length;
+          planned_sum += t.planned_length;
+          ++ratio_n;
+        }
+        report.episodes_flown.push_back(std::move(t));
+      });
+  report.episodes = result.episodes;
+  report.mean_return = result.mean_return;
   report.mean_min_separation = sep_sum / report.episodes;
   if (ratio_n) {
     report.path_length_ratio = ratio_sum / ratio_n;

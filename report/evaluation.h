@@ -13,15 +13,15 @@
 // of that conflict place).
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "learner/acting_policy.h"
 #include "planner/scenario.h"
 #include "planner/scenario_generator.h"
 #include "worker/env_batch.h"
@@ -30,27 +30,17 @@
 
 namespace wingman::report {
 
-// A deterministic policy for E environments.
-class EvalPolicy {
- public:
-  virtual ~EvalPolicy() = default;
-  virtual int obs_dim() const = 0;
-  // obs: [E, obs_dim] row-major (= column-major [obs_dim, E]) -> actions: [E]
-  virtual void Act(const float* obs, int num_envs, int32_t* actions) = 0;
-  virtual void EndEpisode(int /*env*/) {}  // recurrent policies zero that env's state
-  virtual std::string architecture() const = 0;
-  // Called with the evaluation's batch before the first Act (scripted baselines read its state).
-  virtual void Bind(worker::EnvBatch& /*batch*/) {}
-};
-
-// A scripted baseline (worker/baselines.h) as an evaluation policy: "straight" | "avoider" |
-// "random". Throws std::invalid_argument for another name.
-std::unique_ptr<EvalPolicy> MakeBaselinePolicy(const std::string& name, int obs_dim);
+// A scripted baseline (worker/baselines.h) or the oracle (worker/oracle.h) as an acting policy:
+// "straight" | "avoider" | "random" | "oracle". It acts from the state of the worker::EnvBatch it
+// is bound to (learner::ActingPolicy::Bind), not from the observation. Throws
+// std::invalid_argument for another name.
+std::unique_ptr<learner::ActingPolicy> MakeBaselinePolicy(const std::string& name, int obs_dim);
 
 // The greedy policy of a checkpoint file: a Q network ("mlp-v1 ...": argmax_a Q) or an
 // actor-critic ("ac-v1 ...": argmax_a pi, LSTM state carried). Throws
 // learner::nn::CheckpointError for a bad file, std::invalid_argument for an unknown architecture.
-std::unique_ptr<EvalPolicy> LoadPolicy(const std::filesystem::path& checkpoint, int num_envs);
+std::unique_ptr<learner::ActingPolicy> LoadPolicy(const std::filesystem::path& checkpoint,
+                                                  int num_envs);
 
 // The checkpoint a run folder's evaluation uses: checkpoints/final.wnet (or final.ckpt) if
 // present, else the newest *.wnet / *.ckpt in checkpoints/. Empty path when there is none.
@@ -118,8 +108,10 @@ nlohmann::json EvaluateCheckpoint(const EvalRequest& request, planner::ScenarioL
                                   const std::filesystem::path& out_dir);
 
 // Flies `episodes` episodes (at most scenarios.size(): each scenario once) with `num_envs`
-// environments. Throws std::invalid_argument when the policy does not fit the environment.
-EvalReport EvaluateScenarios(EvalPolicy& policy, const std::vector<planner::Scenario>& scenarios,
+// environments, through learner::Evaluate. Throws std::invalid_argument when the policy does not
+// fit the environment.
+EvalReport EvaluateScenarios(learner::ActingPolicy& policy,
+                             const std::vector<planner::Scenario>& scenarios,
                              worker::EnvOptions env_options, int64_t episodes, int num_envs,
                              uint64_t seed, const std::string& set_name);
 

@@ -2,53 +2,37 @@
 
 #include <filesystem>
 #include <fstream>
-#include <span>
 
-#include "learner/nn/checkpoint.h"
+#include "learner/evaluation.h"
 #include "planner/scenario_generator.h"
 #include "planner/svg.h"
+#include "report/evaluation.h"
+#include "worker/baselines.h"
+#include "worker/env_batch.h"
 
 namespace wingman::report {
 
-std::unique_ptr<PlayPolicy> PlayPolicy::Make(const std::string& text, int obs_dim) {
-  auto p = std::unique_ptr<PlayPolicy>(new PlayPolicy);
-  if (worker::ParseBaseline(text, &p->baseline_)) return p;
+std::unique_ptr<learner::ActingPolicy> MakePlayPolicy(const std::string& text, int obs_dim) {
+  worker::Baseline baseline;
+  if (worker::ParseBaseline(text, &baseline)) return MakeBaselinePolicy(text, obs_dim);
   if (!std::filesystem::is_regular_file(text)) {
     throw ConfigError("--policy '" + text +
                       "': neither random, straight, avoider nor a checkpoint file");
   }
-  learner::nn::Checkpoint c;
-  learner::nn::NetworkSpec spec;
+  std::unique_ptr<learner::ActingPolicy> policy;
   try {
-    c = learner::nn::ReadCheckpoint(text);
-    spec = learner::nn::NetworkSpec::Parse(c.architecture);
+    policy = LoadPolicy(text, 1);      // FlyEpisodes flies one environment
   } catch (const std::exception& e) {  // a malformed checkpoint is bad input
     throw ConfigError("--policy '" + text + "': " + e.what());
   }
-  if (spec.obs_dim != obs_dim || spec.num_actions != worker::kNumActions) {
+  if (policy->obs_dim() != obs_dim || policy->num_actions() != worker::kNumActions) {
     throw ConfigError("--policy '" + text + "': the network takes " +
-                      std::to_string(spec.obs_dim) + " observations and has " +
-                      std::to_string(spec.num_actions) + " actions; this environment has " +
+                      std::to_string(policy->obs_dim()) + " observations and has " +
+                      std::to_string(policy->num_actions()) + " actions; this environment has " +
                       std::to_string(obs_dim) + " observations (env.observation) and " +
                       std::to_string(worker::kNumActions) + " actions");
   }
-  p->net_ = std::make_unique<learner::nn::QNetwork>(spec);
-  p->net_->SetParameters(c.params);
-  return p;
-}
-
-int PlayPolicy::Act(worker::UavEnv& env, const std::vector<float>& obs) {
-  if (!net_) {
-    switch (baseline_) {
-      case worker::Baseline::kRandom: return worker::RandomAction(env);
-      case worker::Baseline::kStraight: return worker::StraightAction();
-      case worker::Baseline::kAvoider: return worker::AvoiderAction(env);
-    }
-  }
-  int32_t action = 0;
-  net_->GreedyActions(Eigen::Map<const Eigen::MatrixXf>(obs.data(), env.obs_dim(), 1),
-                      std::span<int32_t>(&action, 1));
-  return action;
+  return policy;
 }
 
 std::vector<planner::Scenario> PlayScenarios(const AppConfig& config, const std::string& set_name,
@@ -72,22 +56,30 @@ std::vector<planner::Scenario> PlayScenarios(const AppConfig& config, const std:
   return out;
 }
 
-PlayOutcome FlyEpisodes(worker::UavEnv& env, PlayPolicy& policy, int episodes,
+PlayOutcome FlyEpisodes(std::shared_ptr<const worker::EnvScenarios> set, uint64_t seed,
+                        learner::ActingPolicy& policy, int episodes,
                         const std::function<void(int, const worker::EpisodeRecord&)>& on_episode) {
-  std::vector<float> obs(env.obs_dim());
+  // One env cycling from scenario 0 with stride 1: episode i flies scenario i modulo the size.
+  worker::EnvBatch env(set, 1, seed, worker::ScenarioOrder::kCycle);
   PlayOutcome out;
-  const size_t scenarios = env.scenarios().size();
-  for (int i = 0; i < episodes; ++i) {
-    env.ResetTo(static_cast<size_t>(i) % scenarios, obs.data());
-    worker::StepResult r;
-    while (r.outcome == worker::Outcome::kNone) r = env.Step(policy.Act(env, obs), obs.data());
-    worker::EpisodeRecord ep = env.TakeLastEpisode();
+  learner::Evaluate(policy, env, episodes, [&](const EpisodeEnd& end, int64_t i) {
+    const worker::PreparedScenario& sc = (*set)[static_cast<size_t>(i) % set->size()];
+    worker::EpisodeRecord ep;
+    ep.outcome = static_cast<worker::Outcome>(end.outcome);
+    ep.episode_return = end.episode_return;
+    ep.length = end.length;
+    ep.min_separation = end.min_separation;
+    ep.scenario_index = static_cast<size_t>(i) % set->size();
+    ep.scenario = sc.name;
+    ep.place = sc.source->place;
+    ep.source = sc.source;
+    ep.path = end.path;
     out.counts.Add(ep.outcome);
     out.total_return += ep.episode_return;
     out.total_length += ep.length;
-    if (on_episode) on_episode(i, ep);
+    if (on_episode) on_episode(static_cast<int>(i), ep);
     out.episodes.push_back(std::move(ep));
-  }
+  });
   return out;
 }
 

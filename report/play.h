@@ -3,36 +3,24 @@
 // counts as JSON, and the SVG views of one flown episode (planner/svg.h).
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "common/app_config.h"
-#include "learner/nn/network.h"
+#include "learner/acting_policy.h"
 #include "planner/scenario.h"
-#include "worker/baselines.h"
 #include "worker/episode.h"
 #include "worker/prepared_scenario.h"
-#include "worker/uav_env.h"
 
 namespace wingman::report {
 
-// A policy: a baseline, or the greedy policy of a network checkpoint.
-class PlayPolicy {
- public:
-  // `text`: random | straight | avoider, or a checkpoint file whose network takes `obs_dim`
-  // observations. Throws ConfigError for anything else.
-  static std::unique_ptr<PlayPolicy> Make(const std::string& text, int obs_dim);
-  int Act(worker::UavEnv& env, const std::vector<float>& obs);
-
- private:
-  PlayPolicy() = default;
-  worker::Baseline baseline_ = worker::Baseline::kStraight;
-  std::unique_ptr<learner::nn::QNetwork> net_;
-};
+// The policy `wingman play --policy` names: random | straight | avoider (report's
+// MakeBaselinePolicy), or a checkpoint file (LoadPolicy) whose network takes `obs_dim`
+// observations. Throws ConfigError for anything else.
+std::unique_ptr<learner::ActingPolicy> MakePlayPolicy(const std::string& text, int obs_dim);
 
 // The scenarios of set `set_name` (held-out | train | held-out-maps), only those of conflict
 // place `place` unless it is empty. Throws ConfigError for an unknown set or an empty selection.
@@ -44,9 +32,11 @@ struct PlayOutcome {
   double total_return = 0, total_length = 0;
   std::vector<worker::EpisodeRecord> episodes;
 };
-// Flies `episodes` episodes, episode i on scenario i modulo the set's size; `on_episode` sees each
-// one as it ends.
-PlayOutcome FlyEpisodes(worker::UavEnv& env, PlayPolicy& policy, int episodes,
+// Flies `episodes` episodes in one environment seeded from `seed` (learner::Evaluate on a
+// one-env worker::EnvBatch), episode i on scenario i modulo the set's size; `on_episode` sees
+// each one as it ends.
+PlayOutcome FlyEpisodes(std::shared_ptr<const worker::EnvScenarios> set, uint64_t seed,
+                        learner::ActingPolicy& policy, int episodes,
                         const std::function<void(int, const worker::EpisodeRecord&)>& on_episode);
 
 // The `wingman play --json` object.

@@ -104,7 +104,8 @@ struct Flown {
   std::map<std::string, worker::OutcomeCounts> by_map;
 };
 
-Flown Fly(EvalPolicy& policy, const TierPart& part, int envs, int64_t episodes, uint64_t seed) {
+Flown Fly(learner::ActingPolicy& policy, const TierPart& part, int envs, int64_t episodes,
+          uint64_t seed) {
   const EvalReport r = EvaluateScenarios(policy, part.scenarios, part.env, episodes, envs, seed, part.name);
   Flown f{r.counts, r.by_place, {}};
   for (const EpisodeTrace& t : r.episodes_flown) f.by_map[part.scenarios.at(t.scenario).map_id].Add(t.outcome);

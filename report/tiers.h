@@ -92,7 +92,7 @@ std::vector<planner::Scenario> AvoidableValidation(planner::ScenarioLibrary& lib
 // Flies every part of the tier with `policy` (made for `num_envs` envs by `make_policy`) and
 // with the baselines on the same episodes: {tier, description, episodes, success_rate, ci95,
 // by_place, baselines {straight, avoider}, parts [...]}.
-using PolicyFactory = std::function<std::unique_ptr<EvalPolicy>(int num_envs)>;
+using PolicyFactory = std::function<std::unique_ptr<learner::ActingPolicy>(int num_envs)>;
 nlohmann::json EvaluateTier(const Tier& tier, const PolicyFactory& make_policy, int num_envs,
                             int64_t episodes, uint64_t seed,
                             const std::vector<std::string>& baselines = {"straight", "avoider"});

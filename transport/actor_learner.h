@@ -12,17 +12,16 @@
 
 #include "common/messages.h"
 #include "common/vec_env.h"
+#include "learner/acting_policy.h"
 
 namespace wingman::transport {
 
-// The acting side of a policy: greedy actions from the latest weights.
-class ActingPolicy {
+// The acting side of a DQN worker: the shared acting contract (learner/acting_policy.h: greedy
+// actions for E environments) that also loads the latest broadcast weights.
+class ActingPolicy : public learner::ActingPolicy {
  public:
-  virtual ~ActingPolicy() = default;
   // Loads broadcast weights; false (with the reason) when they do not fit this network.
   virtual bool Load(const WeightsMessage& weights, std::string* why) = 0;
-  // obs [E, obs_dim] -> actions [E].
-  virtual void Greedy(const float* obs, int num_envs, int32_t* actions) = 0;
 };
 
 // The learning side (DQN family, Ape-X style: replay lives in the learner).

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "learner/best_checkpoint.h"
+#include "learner/evaluation.h"
 #include "learner/learner_state.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/q_learning.h"
@@ -144,14 +145,15 @@ int RunDqnLearnerProcess(const LearnerProcess& p) {
                                 uint64_t) { return trainer.RestoreState(f, meta); });
     p.metrics.Write(resumed.record);
   }
-  learner::nn::QNetwork eval_net(trainer.spec());  // not `spec`: dueling has its own head
+  learner::GreedyQPolicy eval_policy(trainer.spec());  // not `spec`: dueling has its own head
   learner::BestCheckpoint best(dir.checkpoints_dir());
   Evaluator evaluate = [&](const std::vector<float>& params) {
-    eval_net.SetParameters(params);
-    nlohmann::json j = learner::Evaluate(eval_net, eval_env, config.eval.episodes).ToJson();
+    eval_policy.net().SetParameters(params);
+    nlohmann::json j = learner::Evaluate(eval_policy, eval_env, config.eval.episodes).ToJson();
     j["set"] = config.eval.set;
     best.Offer(j.value("success_rate", 0.0), [&](const fs::path& f) {
-      learner::nn::SaveCheckpoint(f, eval_net, nlohmann::json{{"chosen_by", config.eval.set}}.dump());
+      learner::nn::SaveCheckpoint(f, eval_policy.net(),
+                                  nlohmann::json{{"chosen_by", config.eval.set}}.dump());
     });
     return j;
   };

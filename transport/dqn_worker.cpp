@@ -6,8 +6,7 @@
 
 #include <chrono>
 
-#include <Eigen/Core>
-
+#include "learner/acting_policy.h"
 #include "learner/exploration.h"
 #include "learner/nn/network.h"
 #include "transport/actor_learner.h"
@@ -17,30 +16,31 @@
 namespace wingman::transport {
 namespace {
 
-// The acting copy of the Q-network; accepts only weights of its own architecture.
-class GreedyQPolicy final : public ActingPolicy {
+// The acting copy of the Q-network (learner::GreedyQPolicy); accepts only weights of its own
+// architecture.
+class BroadcastQPolicy final : public ActingPolicy {
  public:
-  explicit GreedyQPolicy(const learner::nn::NetworkSpec& spec)
-      : net_(spec), arch_(spec.ToString()) {}
+  explicit BroadcastQPolicy(const learner::nn::NetworkSpec& spec)
+      : greedy_(spec), arch_(spec.ToString()) {}
   bool Load(const WeightsMessage& w, std::string* why) override {
-    if (w.architecture != arch_ ||
-        static_cast<int64_t>(w.params.size()) != net_.parameter_count()) {
+    const int64_t count = greedy_.net().parameter_count();
+    if (w.architecture != arch_ || static_cast<int64_t>(w.params.size()) != count) {
       *why = "weights of '" + w.architecture + "' (" + std::to_string(w.params.size()) +
-             " parameters), this worker runs '" + arch_ + "' (" +
-             std::to_string(net_.parameter_count()) + ")";
+             " parameters), this worker runs '" + arch_ + "' (" + std::to_string(count) + ")";
       return false;
     }
-    net_.SetParameters(w.params);
+    greedy_.net().SetParameters(w.params);
     return true;
   }
-  void Greedy(const float* obs, int num_envs, int32_t* actions) override {
-    // obs: [E, obs_dim] row-major = [obs_dim, E] column-major
-    net_.GreedyActions(Eigen::Map<const Eigen::MatrixXf>(obs, net_.spec().obs_dim, num_envs),
-                       {actions, static_cast<size_t>(num_envs)});
+  int obs_dim() const override { return greedy_.obs_dim(); }
+  int num_actions() const override { return greedy_.num_actions(); }
+  std::string architecture() const override { return arch_; }
+  void Act(const float* obs, int num_envs, int32_t* actions) override {
+    greedy_.Act(obs, num_envs, actions);
   }
 
  private:
-  learner::nn::QNetwork net_;
+  learner::GreedyQPolicy greedy_;
   std::string arch_;
 };
 
@@ -55,7 +55,7 @@ int RunDqnWorkerProcess(const WorkerProcess& p) {
   // Built from config.network alone, a dueling run's worker would reject every broadcast and act
   // with its initial weights for the whole run.
   if (config.train.algo == "dueling") spec.head = learner::nn::Head::kDueling;
-  GreedyQPolicy policy(spec);
+  BroadcastQPolicy policy(spec);
 
   WorkerLoopOptions o;
   o.worker_id = p.id;

@@ -21,6 +21,7 @@
 
 #include "learner/a3c.h"
 #include "learner/best_checkpoint.h"
+#include "learner/evaluation.h"
 #include "learner/learner_state.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/on_policy_metrics.h"
@@ -259,7 +260,8 @@ int RunOnPolicyLearnerProcess(const LearnerProcess& p) {
   learner::BestCheckpoint best(dir.checkpoints_dir());
   Evaluator evaluate = [&](const std::vector<float>& params) {
     eval_net.SetParameters(params);
-    nlohmann::json j = learner::EvaluatePolicy(eval_net, eval_env, config.eval.episodes).ToJson();
+    learner::GreedyActorCriticPolicy greedy(eval_net, eval_env.num_envs());
+    nlohmann::json j = learner::Evaluate(greedy, eval_env, config.eval.episodes).ToJson();
     j["set"] = config.eval.set;
     best.Offer(j.value("success_rate", 0.0), [&](const std::filesystem::path& f) {
       learner::nn::SaveCheckpoint(f, eval_net, nlohmann::json{{"chosen_by", config.eval.set}}.dump());

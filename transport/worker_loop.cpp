@@ -138,7 +138,7 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VecEnv& env, ActingPol
       }
     }
     // Until the first weights arrive the actor explores uniformly (Ape-X actors start likewise).
-    if (!o.act_randomly && have_weights) policy->Greedy(env.obs(), E, actions.data());
+    if (!o.act_randomly && have_weights) policy->Act(env.obs(), E, actions.data());
     for (int e = 0; e < E; ++e) {
       if (o.act_randomly || !have_weights || uniform(rng) < epsilon[e])
         actions[e] = random_action(rng);
@@ -176,6 +176,7 @@ WorkerLoopStats RunWorkerLoop(const WorkerLoopOptions& o, VecEnv& env, ActingPol
       }
     }
     for (EpisodeEnd& end : ended) {
+      if (policy) policy->EndEpisode(end.env);  // a recurrent policy starts the next one afresh
       if (o.epsilon_decay > 0) {
         for (float& eps : epsilon) {
           eps = std::max<float>(o.epsilon_min, eps * (1.0 - o.epsilon_decay));

@@ -1,6 +1,6 @@
 wingman_add_test(learner_tests
   SOURCES gradient_test.cpp algorithm_test.cpp replay_test.cpp checkpoint_test.cpp trainer_test.cpp
-          k_of_n_test.cpp
+          k_of_n_test.cpp evaluate_test.cpp
   LIBS wingman_learner
   LABELS unit)
 

@@ -15,6 +15,7 @@
 #include <span>
 #include <vector>
 
+#include "learner/acting_policy.h"
 #include "learner/rollout.h"
 
 namespace wingman::learner::testing {
@@ -113,11 +114,11 @@ inline double GreedyCueAccuracy(const nn::ActorCritic& net, int length, bool vis
                                 uint64_t seed) {
   const int E = 16;
   CueEnv env(E, length, visible, seed);
-  GreedyPolicy policy(net, E);
+  GreedyActorCriticPolicy policy(net, E);
   env.Reset();
   std::vector<int32_t> actions(E);
   while (env.episodes() < static_cast<uint64_t>(episodes)) {
-    policy.Act(env.obs(), actions.data());
+    policy.Act(env.obs(), E, actions.data());
     env.Step(actions);
     for (int e = 0; e < E; ++e) {
       if (env.terminal()[e]) policy.EndEpisode(e);

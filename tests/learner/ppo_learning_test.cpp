@@ -43,7 +43,8 @@ double TrainAndScore(const OnPolicyConfig& c, int length, bool visible, uint64_t
                      OnPolicyResult* out = nullptr) {
   OnPolicyResult r = TrainOnPolicy(c, CueFactory(length, visible), nullptr, seed);
   testing::CueEnv eval(16, length, visible, seed + 99);
-  const EvalResult e = EvaluatePolicy(*r.policy, eval, 400);
+  GreedyActorCriticPolicy greedy(*r.policy, eval.num_envs());
+  const EvalResult e = Evaluate(greedy, eval, 400);
   if (out != nullptr) *out = std::move(r);
   return e.success_rate();
 }

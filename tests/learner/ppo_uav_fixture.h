@@ -69,9 +69,11 @@ inline Outcome TrainAndEvaluate(const AppConfig& config) {
   learner::nn::ActorCritic untrained(
       learner::OnPolicySpec(c, eval_env.obs_dim(), eval_env.num_actions()));
   untrained.Initialize(learner::nn::Init::kOrthogonal, 99);
-  out.before = learner::EvaluatePolicy(untrained, eval_env, config.eval.episodes);
+  learner::GreedyActorCriticPolicy untrained_greedy(untrained, eval_env.num_envs());
+  out.before = learner::Evaluate(untrained_greedy, eval_env, config.eval.episodes);
   out.result = learner::TrainOnPolicy(c, worker::TrainEnvFactory(std::make_shared<worker::ScenarioFeed>(train_set)), nullptr, config.seed);
-  out.after = learner::EvaluatePolicy(*out.result.policy, eval_env, config.eval.episodes);
+  learner::GreedyActorCriticPolicy trained_greedy(*out.result.policy, eval_env.num_envs());
+  out.after = learner::Evaluate(trained_greedy, eval_env, config.eval.episodes);
   std::printf("%s %s: untrained %s\n  trained (%ld steps, %ld updates, %.1f s): %s\n",
               config.train.algo.c_str(), out.result.policy->spec().ToString().c_str(),
               out.before.ToJson().dump().c_str(), static_cast<long>(out.result.progress.env_steps),

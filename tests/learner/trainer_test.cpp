@@ -47,7 +47,8 @@ EvalResult TrainAndEvaluate(const DqnTrainConfig& c, uint64_t seed, int* metric_
   EXPECT_GE(r.progress.env_steps, c.train.budget);
   EXPECT_GT(r.progress.updates, 0);
   testing::ChainEnv held_out(10, 12, /*held_out=*/true, seed + 100);
-  return Evaluate(r.learner->online(), held_out, 200);
+  GreedyQPolicy greedy(r.learner->online());
+  return Evaluate(greedy, held_out, 200);
 }
 
 TEST(Trainer, DoubleDqnLearnsTheCorridorFromHeldOutStarts) {
@@ -83,7 +84,8 @@ TEST(Trainer, UntrainedPolicyDoesNotSolveIt) {
   TrainResult r = Train(c, env, nullptr, 5);
   EXPECT_EQ(r.progress.updates, 0);
   testing::ChainEnv held_out(10, 12, true, 6);
-  EXPECT_LT(Evaluate(r.learner->online(), held_out, 200).success_rate(), 0.95);
+  GreedyQPolicy greedy(r.learner->online());
+  EXPECT_LT(Evaluate(greedy, held_out, 200).success_rate(), 0.95);
 }
 
 TEST(Trainer, SameSeedSameWeights) {
@@ -98,30 +100,26 @@ TEST(Trainer, SameSeedSameWeights) {
                          rb.learner->online().parameters().begin()));
 }
 
-TEST(Evaluate, EachEnvPlaysItsShareAndJsonHasTheKeys) {
-  nn::QNetwork net(nn::NetworkSpec{2, 3, {8}, nn::Activation::kReLU, nn::Head::kQ});
-  net.Initialize(nn::Init::kHe, 1);
-  testing::ChainEnv env(7, 12, true, 8);
-  const EvalResult r = Evaluate(net, env, 50);
-  EXPECT_EQ(r.episodes, 50);
-  // The outcome counts are the environment's, under its names.
-  ASSERT_EQ(r.outcomes.counts.size(), env.outcome_names().size());
-  EXPECT_EQ(r.outcomes.counts[testing::ChainEnv::kNone], 0);
-  int64_t total = 0;
-  for (size_t k = 1; k < r.outcomes.counts.size(); ++k) total += r.outcomes.counts[k];
-  EXPECT_EQ(total, 50);
-  EXPECT_EQ(r.successes, r.outcomes.counts[testing::ChainEnv::kGoal]);
-  EXPECT_DOUBLE_EQ(r.success_rate(), r.successes / 50.0);
-  const nlohmann::json j = r.ToJson();
-  for (const char* key :
-       {"episodes", "goal", "fell_off", "timeout", "success_rate", "mean_return"}) {
-    EXPECT_TRUE(j.contains(key)) << key;
+// The periodic evaluations (the shared learner::Evaluate with the greedy Q policy) keep the
+// results the DQN trainer's own evaluator gave on this run (bit-identical: returns compare
+// exactly).
+TEST(Trainer, PeriodicEvaluationsKeepTheirPinnedResults) {
+  DqnTrainConfig c = ChainConfig("ddqn");
+  c.train.eval_every = 5000;
+  c.eval.episodes = 50;
+  testing::ChainEnv env(8, 12, false, 3), eval(5, 12, true, 9);
+  std::vector<EvalResult> evals;
+  TrainHooks hooks;
+  hooks.evaluated = [&](const EvalResult& r, const TrainProgress&) { evals.push_back(r); };
+  Train(c, env, &eval, 3, hooks);
+  const std::vector<double> pinned = {0.9256000113487244, 0.928000009059906,  0.9304000067710877,
+                                      0.932400004863739,  0.9316000056266784, 0.9248000121116638};
+  ASSERT_EQ(evals.size(), pinned.size());
+  for (size_t k = 0; k < pinned.size(); ++k) {
+    EXPECT_EQ(evals[k].episodes, 50) << k;
+    EXPECT_EQ(evals[k].successes, 50) << k;
+    EXPECT_EQ(evals[k].mean_return, pinned[k]) << k;
   }
-  EXPECT_EQ(j["fell_off"], r.outcomes.counts[testing::ChainEnv::kFellOff]);
-  EXPECT_FALSE(j.contains("none"));
-  EXPECT_FALSE(j.contains("collision_building"));  // no UAV names in the learner
-  nn::QNetwork wrong(nn::NetworkSpec{3, 3, {8}, nn::Activation::kReLU, nn::Head::kQ});
-  EXPECT_THROW(Evaluate(wrong, env, 10), std::invalid_argument);
 }
 
 }  // namespace

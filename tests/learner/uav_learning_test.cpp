@@ -39,13 +39,15 @@ TEST(UavLearning, DoubleDqnReachesNinetyPercentGoalOnHeldOutStarts) {
     learner::nn::QNetwork untrained(
         learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions()));
     untrained.Initialize(learner::nn::Init::kHe, 99);
+    learner::GreedyQPolicy untrained_greedy(untrained);
     const learner::EvalResult before =
-        learner::Evaluate(untrained, eval_untrained, config.eval.episodes);
+        learner::Evaluate(untrained_greedy, eval_untrained, config.eval.episodes);
 
     learner::TrainResult result =
         learner::Train(learner::DqnTrainConfigOf(config), env, &eval_env, config.seed);
+    learner::GreedyQPolicy trained_greedy(result.learner->online());
     const learner::EvalResult after =
-        learner::Evaluate(result.learner->online(), eval_env, config.eval.episodes);
+        learner::Evaluate(trained_greedy, eval_env, config.eval.episodes);
     std::printf("untrained: %s\ntrained (%ld steps, %ld updates, %.1f s): %s\n",
                 before.ToJson().dump().c_str(), static_cast<long>(result.progress.env_steps),
                 static_cast<long>(result.progress.updates), result.progress.wall_s,

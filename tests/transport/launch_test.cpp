@@ -59,7 +59,8 @@ double UntrainedQSuccess() {
   learner::nn::QNetwork net(
       learner::nn::NetworkSpec::From(config.network, env.obs_dim(), env.num_actions()));
   net.Initialize(learner::nn::Init::kHe, 99);
-  return learner::Evaluate(net, env, 200).success_rate();
+  learner::GreedyQPolicy greedy(net);
+  return learner::Evaluate(greedy, env, 200).success_rate();
 }
 
 double UntrainedPolicySuccess() {
@@ -72,7 +73,8 @@ double UntrainedPolicySuccess() {
   c.ppo = config.ppo;
   learner::nn::ActorCritic net(learner::OnPolicySpec(c, env.obs_dim(), env.num_actions()));
   net.Initialize(learner::nn::Init::kOrthogonal, 99);
-  return learner::EvaluatePolicy(net, env, 200).success_rate();
+  learner::GreedyActorCriticPolicy greedy(net, env.num_envs());
+  return learner::Evaluate(greedy, env, 200).success_rate();
 }
 
 json RunLaunch(const fs::path& dir, const std::string& config) {

@@ -42,7 +42,10 @@ class CheckingPolicy final : public ActingPolicy {
     ++loads;
     return true;
   }
-  void Greedy(const float*, int n, int32_t* actions) override {
+  int obs_dim() const override { return 0; }  // acts without looking at the observation
+  int num_actions() const override { return num_actions_; }
+  std::string architecture() const override { return "checking"; }
+  void Act(const float*, int n, int32_t* actions) override {
     std::fill(actions, actions + n, num_actions_ - 1);
   }
   std::atomic<int> loads{0};
