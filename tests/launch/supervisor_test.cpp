@@ -158,7 +158,8 @@ TEST(Supervisor, AWorkerIsRestartedOnceItsRestartDelayHasPassed) {
   const auto deaths = ExitsOf(s, "worker 0", false);
   ASSERT_EQ(worker_starts.size(), 2u);
   ASSERT_EQ(deaths.size(), 1u);
-  EXPECT_LT(worker_starts[0].at_s, deaths[0].at_s);
+  // A child that exits before the supervisor's first poll dies on the step it started on.
+  EXPECT_LE(worker_starts[0].at_s, deaths[0].at_s);
   EXPECT_GE(worker_starts[1].at_s, deaths[0].at_s + o.restart_delay_s);
   EXPECT_LT(worker_starts[1].at_s, deaths[0].at_s + o.restart_delay_s + o.poll_period_s + 1e-9);
   ExpectNothingOutlived(s);
